@@ -1,0 +1,244 @@
+"""Fast assembly of the elasticity stiffness and the mass for EFG bases.
+
+scikit-fem's ``asm`` calls a form Nbfun² times and builds Nbfun²·ncells
+COO entries: correct, and kept for custom forms and cross-checks, but slow
+and memory-hungry for EFG cells with ~100 local DOFs. Here the stiffness
+goes straight into CSR with a precomputed node-pair pattern; numba kernels
+compute each cell's node-pair integrals G_ab = ∫ φ_I,a φ_J,b dΩ in
+parallel and scatter rows owned by each thread, so there are no races.
+
+All matrices are per unit thickness, like scikit-fem's forms.
+"""
+
+from __future__ import annotations
+
+from typing import Union
+
+import numpy as np
+from numba import njit, prange
+from numpy import ndarray
+from scipy.sparse import csr_matrix
+
+from .materials import Elastic
+
+CHUNK = 512  # cells per parallel batch: bounds the scratch memory
+
+
+def _is_efg(basis) -> bool:
+    return hasattr(basis, "mls") and hasattr(basis, "nbr")
+
+
+def _D_per_cell(material, ncells: int) -> ndarray:
+    if isinstance(material, Elastic):
+        D = material.D
+    else:
+        D = np.asarray(material, dtype=float)
+    if D.shape == (3, 3):
+        D = np.broadcast_to(D, (ncells, 3, 3))
+    if D.shape != (ncells, 3, 3):
+        raise ValueError(f"constitutive matrix must be (3, 3) or ({ncells}, 3, 3), got {D.shape}")
+    if not np.all(np.isfinite(D)):
+        raise ValueError("constitutive matrix has non-finite entries")
+    return np.ascontiguousarray(D)
+
+
+def node_pattern(nbr: ndarray, nvertices: int) -> tuple[ndarray, ndarray]:
+    """CSR pattern (indptr, indices) of the node graph: I ~ J when they
+    share a group (cell). nbr : (ng, nmax) -1 padded."""
+    g, k = np.nonzero(nbr >= 0)
+    C = csr_matrix((np.ones(g.size, dtype=np.int8), (g, nbr[g, k])),
+                   shape=(nbr.shape[0], nvertices))
+    G = (C.T @ C).tocsr()
+    G.sort_indices()
+    return G.indptr.astype(np.int64), G.indices.astype(np.int64)
+
+
+def dof_pattern(nptr: ndarray, nidx: ndarray) -> tuple[ndarray, ndarray]:
+    """Interleaved 2-DOF CSR pattern from the node pattern: DOF row 2I+a
+    holds 2J, 2J+1 for every J in node row I; entry (2I+a, 2J+b) sits at
+    4·nptr[I] + 2a·len(I) + 2k + b, k the position of J in row I."""
+    nn = nptr.size - 1
+    lens = np.diff(nptr)
+    dptr = np.zeros(2 * nn + 1, dtype=np.int64)
+    dptr[1:] = np.cumsum(np.repeat(2 * lens, 2))
+    cols = np.empty(2 * nidx.size, dtype=np.int64)
+    cols[0::2] = 2 * nidx
+    cols[1::2] = 2 * nidx + 1
+    out = np.empty(4 * nidx.size, dtype=np.int64)
+    _fill_dof_cols(nptr, cols, out)  # each node row's columns, twice
+    return dptr, out
+
+
+@njit(cache=True)
+def _fill_dof_cols(nptr, cols, out):
+    nn = nptr.size - 1
+    for i in range(nn):
+        a0 = nptr[i]
+        L = nptr[i + 1] - a0
+        base = 4 * a0
+        for a in range(2):
+            for t in range(2 * L):
+                out[base + 2 * a * L + t] = cols[2 * a0 + t]
+
+
+@njit(cache=True, parallel=True)
+def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = dx.shape[1]
+    pos = np.zeros((nthreads, nvert), dtype=np.int64)
+    for c0 in range(0, ng, 512):
+        c1 = min(ng, c0 + 512)
+        nc = c1 - c0
+        G = np.zeros((nc, nmax, nmax, 4))
+        for t in prange(nc):
+            c = c0 + t
+            n = nnb[c]
+            wx = np.empty((nmax, nq))
+            wy = np.empty((nmax, nq))
+            for i in range(n):
+                for q in range(nq):
+                    wx[i, q] = dphi[0, c, i, q] * dx[c, q]
+                    wy[i, q] = dphi[1, c, i, q] * dx[c, q]
+            for i in range(n):
+                for j in range(i, n):
+                    gxx = 0.0
+                    gxy = 0.0
+                    gyx = 0.0
+                    gyy = 0.0
+                    for q in range(nq):
+                        bx = dphi[0, c, j, q]
+                        by = dphi[1, c, j, q]
+                        gxx += wx[i, q] * bx
+                        gxy += wx[i, q] * by
+                        gyx += wy[i, q] * bx
+                        gyy += wy[i, q] * by
+                    G[t, i, j, 0] = gxx
+                    G[t, i, j, 1] = gxy
+                    G[t, i, j, 2] = gyx
+                    G[t, i, j, 3] = gyy
+                    G[t, j, i, 0] = gxx
+                    G[t, j, i, 1] = gyx
+                    G[t, j, i, 2] = gxy
+                    G[t, j, i, 3] = gyy
+        # scatter: thread th owns node rows I with I % nthreads == th
+        for th in prange(nthreads):
+            mypos = pos[th]
+            for t in range(nc):
+                c = c0 + t
+                n = nnb[c]
+                d = D[c]
+                for i in range(n):
+                    I = nbr[c, i]
+                    if I % nthreads != th:
+                        continue
+                    r0 = nptr[I]
+                    L = nptr[I + 1] - r0
+                    for s in range(r0, r0 + L):
+                        mypos[nidx[s]] = s - r0
+                    base = 4 * r0
+                    for j in range(n):
+                        k = mypos[nbr[c, j]]
+                        gxx = G[t, i, j, 0]
+                        gxy = G[t, i, j, 1]
+                        gyx = G[t, i, j, 2]
+                        gyy = G[t, i, j, 3]
+                        o0 = base + 2 * k
+                        o1 = base + 2 * L + 2 * k
+                        data[o0] += d[0, 0] * gxx + d[0, 2] * gxy + d[2, 0] * gyx + d[2, 2] * gyy
+                        data[o0 + 1] += (d[0, 1] * gxy + d[0, 2] * gxx + d[2, 1] * gyy
+                                         + d[2, 2] * gyx)
+                        data[o1] += (d[1, 0] * gyx + d[1, 2] * gyy + d[2, 0] * gxx
+                                     + d[2, 2] * gxy)
+                        data[o1 + 1] += (d[1, 1] * gyy + d[1, 2] * gyx + d[2, 1] * gxy
+                                         + d[2, 2] * gxx)
+
+
+def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None) -> csr_matrix:
+    """Elasticity stiffness ∫ B_Iᵀ D B_J dΩ (per unit thickness), (N, N) CSR.
+
+    material : an :class:`~skfem_efg.Elastic`, a (3, 3) Voigt matrix or one
+    per cell (ncells, 3, 3). EFG bases use the numba kernel unless
+    ``fast=False``; other bases (scikit-fem FE) go through scikit-fem's
+    ``asm(linear_elasticity)`` (isotropic material) or a Voigt form.
+    """
+    if _is_efg(basis) and fast is not False:
+        D = _D_per_cell(material, basis.nelems)
+        nptr, nidx = node_pattern(basis.nbr, basis.mesh.nvertices)
+        dptr, dcols = dof_pattern(nptr, nidx)
+        data = np.zeros(dcols.size)
+        from numba import get_num_threads
+
+        _stiffness_kernel(np.ascontiguousarray(basis.dphi), np.ascontiguousarray(basis.dx),
+                          basis.nbr, basis.nnb, D, nptr, nidx, basis.mesh.nvertices,
+                          get_num_threads(), data)
+        return csr_matrix((data, dcols, dptr), shape=(basis.N, basis.N))
+    from skfem import asm
+
+    return asm(voigt_elasticity(material, getattr(basis, "nelems", None)), basis)
+
+
+def voigt_elasticity(material, ncells=None):
+    """scikit-fem bilinear form ∫ ε(v)ᵀ D ε(u) with Voigt D (isotropic
+    materials use scikit-fem's own ``linear_elasticity``)."""
+    from skfem import BilinearForm
+    from skfem.models.elasticity import linear_elasticity
+
+    if isinstance(material, Elastic):
+        return linear_elasticity(material.lam, material.mu)
+    D = np.asarray(material, dtype=float)
+    if D.shape != (3, 3):
+        raise ValueError("the scikit-fem path takes one (3, 3) matrix")
+
+    @BilinearForm
+    def form(u, v, w):
+        eu = [u.grad[0][0], u.grad[1][1], u.grad[0][1] + u.grad[1][0]]
+        ev = [v.grad[0][0], v.grad[1][1], v.grad[0][1] + v.grad[1][0]]
+        return sum(D[i, j] * eu[j] * ev[i] for i in range(3) for j in range(3))
+
+    return form
+
+
+def lumped_mass(basis, rho: Union[float, ndarray]) -> ndarray:
+    """Row-sum lumped mass (S2.35) as an (N,) vector, per unit thickness.
+
+    For EFG bases the row sum Σ_J ∫ρ φ_I φ_J = ∫ρ φ_I exactly, since the
+    shape functions sum to one. rho: scalar or one value per cell.
+    Raises ValueError if any diagonal entry of a DOF that has a shape
+    function is not positive.
+    """
+    if _is_efg(basis):
+        rho_c = np.broadcast_to(np.asarray(rho, dtype=float), (basis.nelems,))
+        integ = np.einsum("gkq,gq->gk", basis.phi, basis.dx * rho_c[:, None])
+        valid = basis.nbr >= 0
+        m_node = np.bincount(basis.nbr[valid], weights=integ[valid],
+                             minlength=basis.mesh.nvertices)
+        m = np.repeat(m_node, 2)
+        used = np.zeros(basis.mesh.nvertices, dtype=bool)
+        used[basis.nbr[valid]] = True
+        used = np.repeat(used, 2)
+    else:
+        from skfem import BilinearForm, asm
+        from skfem.helpers import dot
+
+        M = asm(BilinearForm(lambda u, v, w: w.rho * dot(u, v)), basis,
+                rho=np.broadcast_to(np.asarray(rho, float), basis.dx.shape[:1])[:, None]
+                + 0 * basis.dx)
+        m = np.asarray(M.sum(axis=1)).ravel()
+        used = np.diff(M.tocsr().indptr) > 0
+    bad = np.nonzero(used & ~(m > 0))[0]
+    if bad.size:
+        raise ValueError(f"lumped mass is not positive at DOFs {bad[:10].tolist()} "
+                         f"(values {m[bad[:5]].tolist()})")
+    return m
+
+
+def mass(basis, rho: Union[float, ndarray] = 1.0, lumped: bool = False):
+    """Mass matrix ∫ρ u·v: lumped (N,) vector or consistent (N, N) CSR."""
+    if lumped:
+        return lumped_mass(basis, rho)
+    from skfem import BilinearForm, asm
+    from skfem.helpers import dot
+
+    rho_q = np.broadcast_to(np.asarray(rho, float).reshape(-1, 1), basis.dx.shape).copy()
+    return asm(BilinearForm(lambda u, v, w: w.rho * dot(u, v)), basis, rho=rho_q)

@@ -1,0 +1,424 @@
+"""EFG (meshfree MLS) approximation as scikit-fem-compatible bases.
+
+:class:`EFGBasis` integrates over background cells of a ``skfem.MeshQuad``
+(n×n Gauss, default 4×4 as in the seed); :class:`EFGFacetBasis` over
+boundary facets of those cells. Global DOFs are scikit-fem's numbering for
+``ElementVector(ElementQuad1())`` on the whole mesh (DOFs 2i, 2i+1 of mesh
+vertex i), so FE and EFG matrices add up.
+
+Truth is kept in compact scalar arrays per group (cell or facet):
+``nbr`` (ng, nmax) node indices, ``phi`` (ng, nmax, nq) and ``dphi``
+(2, ng, nmax, nq). scikit-fem's ``basis`` sequence (one vector
+``DiscreteField`` per local DOF, local DOF 2k + c = component c of node
+``nbr[:, k]``) is built lazily on access; padded local DOFs point at a real
+DOF of the cell and are exactly zero, so they add no sparsity.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
+from numpy import ndarray
+from scipy.sparse import coo_matrix
+from skfem import ElementQuad1, ElementVector, MeshQuad1, MeshQuad2
+from skfem.assembly.basis import AbstractBasis
+from skfem.element import DiscreteField
+from skfem.quadrature import get_quadrature
+from skfem.refdom import RefLine
+
+from .nodes import MLSData, NodeCloud
+
+DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
+
+
+def check_mesh(mesh) -> None:
+    """Raise ValueError unless ``mesh`` is a bilinear quad mesh with finite
+    coordinates."""
+    if not isinstance(mesh, MeshQuad1) or isinstance(mesh, MeshQuad2):
+        raise ValueError(f"EFG bases need a skfem.MeshQuad (bilinear quads), got "
+                         f"{type(mesh).__name__}")
+    bad = np.nonzero(~np.isfinite(mesh.p).all(axis=0))[0]
+    if bad.size:
+        raise ValueError(f"mesh has non-finite coordinates at nodes {bad[:10].tolist()}")
+
+
+def _normalize_elements(mesh, elements) -> ndarray:
+    if elements is None:
+        return np.arange(mesh.nelements, dtype=np.int64)
+    if isinstance(elements, ndarray) and elements.dtype == bool:
+        if elements.shape != (mesh.nelements,):
+            raise ValueError(f"element mask must have shape ({mesh.nelements},), "
+                             f"got {elements.shape}")
+        return np.nonzero(elements)[0].astype(np.int64)
+    if isinstance(elements, (ndarray, list, tuple, range)):
+        idx = np.asarray(elements)
+        if idx.size == 0:
+            raise ValueError("no elements given for the EFG basis")
+        if not np.issubdtype(idx.dtype, np.integer):
+            raise ValueError(f"element indices must be integers, got dtype {idx.dtype}")
+        out = idx[(idx < 0) | (idx >= mesh.nelements)]
+        if out.size:
+            raise ValueError(f"element indices out of range [0, {mesh.nelements}): "
+                             f"{out[:10].tolist()}")
+        return np.unique(idx).astype(np.int64)
+    idx = mesh.normalize_elements(elements)  # callable, subdomain name
+    if len(idx) == 0:
+        raise ValueError(f"no elements selected by {elements!r}")
+    return np.asarray(idx, dtype=np.int64)
+
+
+class _LazyBasis(Sequence):
+    """scikit-fem's ``basis``: item j is ``(DiscreteField,)`` of local DOF j,
+    value (2, ng, nq), grad (2, 2, ng, nq); built on access."""
+
+    def __init__(self, data: MLSData):
+        self._data = data
+        self._n = 2 * data.nbr.shape[1]
+        self._get = lru_cache(maxsize=4)(self._build)
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __getitem__(self, j):
+        if isinstance(j, slice):
+            return [self[i] for i in range(*j.indices(self._n))]
+        if j < 0:
+            j += self._n
+        if not 0 <= j < self._n:
+            raise IndexError(j)
+        return self._get(j)
+
+    def _build(self, j: int):
+        k, c = divmod(j, 2)
+        phi, dphi = self._data.phi, self._data.dphi
+        ng, _, nq = phi.shape
+        value = np.zeros((2, ng, nq))
+        grad = np.zeros((2, 2, ng, nq))
+        value[c] = phi[:, k, :]
+        grad[c, 0] = dphi[0, :, k, :]
+        grad[c, 1] = dphi[1, :, k, :]
+        return (DiscreteField(value, grad),)
+
+
+class _EFGCommon(AbstractBasis):
+    """Shared machinery of the cell and facet bases."""
+
+    mls: MLSData
+    cloud: NodeCloud
+
+    def _setup_dofs(self) -> None:
+        nbr = self.mls.nbr
+        first = np.where(nbr[:, :1] >= 0, nbr[:, :1], 0)
+        filled = np.where(nbr >= 0, nbr, first)
+        ed = np.empty((2 * nbr.shape[1], nbr.shape[0]), dtype=np.int64)
+        ed[0::2] = 2 * filled.T
+        ed[1::2] = 2 * filled.T + 1
+        self._element_dofs = ed
+        self.Nbfun = ed.shape[0]
+        self.basis = _LazyBasis(self.mls)
+
+    # compact arrays ------------------------------------------------------
+    @property
+    def nbr(self) -> ndarray:
+        """(ng, nmax) mesh-vertex indices of each group's nodes, -1 padded."""
+        return self.mls.nbr
+
+    @property
+    def nnb(self) -> ndarray:
+        return self.mls.nnb
+
+    @property
+    def phi(self) -> ndarray:
+        """(ng, nmax, nq) shape-function values."""
+        return self.mls.phi
+
+    @property
+    def dphi(self) -> ndarray:
+        """(2, ng, nmax, nq) shape-function gradients."""
+        return self.mls.dphi
+
+    @property
+    def nodes(self) -> ndarray:
+        """Mesh-vertex indices of the nodes carrying EFG functions."""
+        return self.cloud.index
+
+    def global_coordinates(self) -> DiscreteField:
+        return DiscreteField(np.ascontiguousarray(self.xq.transpose(2, 0, 1)))
+
+    def mesh_parameters(self) -> DiscreteField:
+        return DiscreteField(np.broadcast_to(self._h[:, None], self.dx.shape).copy())
+
+    def interpolate(self, w: ndarray) -> DiscreteField:
+        """Values (2, ng, nq) and gradients (2, 2, ng, nq) of the vector field
+        with DOF vector w at the quadrature points."""
+        w = np.asarray(w)
+        if w.shape[0] != self.N:
+            raise ValueError(f"DOF vector has length {w.shape[0]}, expected {self.N}")
+        nbr = self.mls.nbr
+        valid = nbr >= 0
+        ui = np.where(valid[None], w[2 * np.maximum(nbr, 0)[None] + np.arange(2)[:, None, None]],
+                      0.0)  # (2, ng, nmax)
+        value = np.einsum("cgk,gkq->cgq", ui, self.mls.phi)
+        grad = np.einsum("cgk,dgkq->cdgq", ui, self.mls.dphi)
+        return DiscreteField(value, grad)
+
+    def zeros(self, dtype=None) -> ndarray:
+        return np.zeros(self.N, dtype=dtype)
+
+
+class EFGBasis(_EFGCommon):
+    """EFG basis over all or some cells of a ``skfem.MeshQuad``.
+
+    Parameters
+    ----------
+    mesh : ``skfem.MeshQuad``; its vertices are the EFG nodes, its cells the
+        background integration cells.
+    elements : cells to integrate over (indices, boolean mask, callable on
+        centroids or a subdomain name); all cells by default.
+    dmax : support scale: node I's support half-widths are d_max·(c_xI, c_yI)
+        with c the nodal spacing (S2.8).
+    intorder : Gauss order per cell (default 7: 4×4 points); or give
+        ``quadrature=(X, W)`` on the reference square [0, 1]².
+    weight : "cubic-tensor" (seed), "quartic-tensor", "cubic-circle",
+        "quartic-circle".
+    basis : MLS basis, "linear" for now (enriched kinds need crack tips).
+    nodes : mesh vertices carrying EFG functions (default: the vertices of
+        ``elements``).
+    support : optional (2, nvertices) nodal spacings c_I.
+    cond_max : largest accepted condition estimate of the moment matrix.
+    """
+
+    def __init__(self, mesh, elements: Any = None, dmax: float = 3.5,
+                 intorder: Optional[int] = None,
+                 quadrature: Optional[tuple[ndarray, ndarray]] = None,
+                 weight: str = "cubic-tensor", basis: str = "linear",
+                 nodes: Optional[ndarray] = None, support: Optional[ndarray] = None,
+                 cond_max: float = 1e12, tips: Optional[ndarray] = None,
+                 mask_fn: Optional[Callable] = None):
+        check_mesh(mesh)
+        elem = ElementVector(ElementQuad1())
+        super().__init__(mesh, elem, intorder=DEFAULT_INTORDER if intorder is None else intorder,
+                         quadrature=quadrature, refdom=mesh.refdom)
+        self.tind = _normalize_elements(mesh, elements)
+        self.nelems = len(self.tind)
+        if nodes is None:
+            nodes = np.unique(mesh.t[:, self.tind])
+        else:
+            nodes = np.unique(np.asarray(nodes, dtype=np.int64))
+            if nodes.size == 0 or nodes.min() < 0 or nodes.max() >= mesh.nvertices:
+                raise ValueError(f"EFG node indices must lie in [0, {mesh.nvertices})")
+        self.cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
+        self.dmax = float(dmax)
+        self.weight = weight
+        self.mls_basis = basis
+        self.cond_max = cond_max
+        detDF = self.mapping.detDF(self.X, tind=self.tind)
+        sign = np.sign(detDF)
+        broken = (detDF == 0).any(axis=1) | (sign != sign[:, :1]).any(axis=1)
+        if broken.any():
+            bad = self.tind[np.nonzero(broken)[0]]
+            raise ValueError(f"cells {bad[:10].tolist()} are inverted or degenerate")
+        self.dx = np.abs(detDF) * np.broadcast_to(self.W, (self.nelems, self.W.shape[-1]))
+        self.xq = np.ascontiguousarray(self.mapping.F(self.X, tind=self.tind).transpose(1, 2, 0))
+        self._h = np.sqrt(self.dx.sum(axis=1))
+        self.mls = self.cloud.evaluate(self.xq, basis=basis, tips=tips, mask_fn=mask_fn,
+                                       cond_max=cond_max, where="cell")
+        self._setup_dofs()
+        self._tips = tips
+        self._mask_fn = mask_fn
+
+    def default_parameters(self):
+        return {"x": self.global_coordinates(), "h": self.mesh_parameters()}
+
+    def __repr__(self):
+        return (f"<skfem_efg EFGBasis: {self.nelems} cells, {self.cloud.index.size} nodes, "
+                f"{self.N} DOFs, Nbfun {self.Nbfun}, {self.X.shape[1]} points/cell, "
+                f"dmax {self.dmax:g}, {self.weight}, {self.mls_basis}>")
+
+    # ------------------------------------------------------------------
+    # evaluation at arbitrary points
+    # ------------------------------------------------------------------
+    def _points(self, x: ndarray) -> ndarray:
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1 and x.shape[0] == 2:
+            x = x[:, None]
+        if x.ndim != 2 or x.shape[0] != 2:
+            raise ValueError(f"points must have shape (2, n), got {x.shape}")
+        bad = np.nonzero(~np.isfinite(x).all(axis=0))[0]
+        if bad.size:
+            raise ValueError(f"non-finite probe points at columns {bad[:10].tolist()}")
+        cells = self.find_cells(x)
+        inside = np.isin(cells, self.tind)
+        if not inside.all():
+            j = np.nonzero(~inside)[0]
+            raise ValueError(
+                f"{j.size} probe point(s) lie outside the EFG cells, e.g. "
+                f"({x[0, j[0]]:.6g}, {x[1, j[0]]:.6g}) at column {j[0]}")
+        return x
+
+    def find_cells(self, x: ndarray) -> ndarray:
+        """Mesh cell containing each point (2, n); -1 outside the mesh."""
+        try:
+            cells = self.mesh.element_finder(mapping=self.mapping)(x[0], x[1])
+        except ValueError:
+            cells = np.array([self._find_one(x[:, i]) for i in range(x.shape[1])])
+        return np.asarray(cells)
+
+    def _find_one(self, xi):
+        try:
+            return int(self.mesh.element_finder(mapping=self.mapping)(xi[:1], xi[1:])[0])
+        except ValueError:
+            return -1
+
+    def _mls_at(self, x: ndarray) -> MLSData:
+        pts = np.ascontiguousarray(x.T[:, None, :])
+        tips = None if self._tips is None else np.asarray(self._tips).reshape(-1, 3)[:1]
+        return self.cloud.evaluate(pts, basis=self.mls_basis, tips=tips,
+                                   mask_fn=self._mask_fn, cond_max=self.cond_max,
+                                   where="probe point")
+
+    def _probe_matrix(self, d: MLSData, vals: ndarray, n: int):
+        nbr = d.nbr
+        valid = nbr >= 0
+        p, k = np.nonzero(valid)
+        node = nbr[p, k]
+        v = vals[p, k, 0]
+        rows = np.concatenate([p, n + p])
+        cols = np.concatenate([2 * node, 2 * node + 1])
+        return coo_matrix((np.concatenate([v, v]), (rows, cols)), shape=(2 * n, self.N)).tocsr()
+
+    def probes(self, x: ndarray):
+        """Sparse (2n, N) matrix P with (P @ u)[c·n + i] = u_c(x[:, i]),
+        ordered like scikit-fem's ``CellBasis.probes`` for vector elements."""
+        x = self._points(x)
+        d = self._mls_at(x)
+        return self._probe_matrix(d, d.phi, x.shape[1])
+
+    def gradient_probes(self, x: ndarray):
+        """(Px, Py): sparse (2n, N) matrices giving ∂u_c/∂x and ∂u_c/∂y at x."""
+        x = self._points(x)
+        d = self._mls_at(x)
+        n = x.shape[1]
+        return self._probe_matrix(d, d.dphi[0], n), self._probe_matrix(d, d.dphi[1], n)
+
+    def displacement(self, u: ndarray, x: ndarray) -> ndarray:
+        """u^h at points x (2, n) → (2, n)."""
+        x = self._points(x)
+        return (self.probes(x) @ u).reshape(2, -1)
+
+    def gradient(self, u: ndarray, x: ndarray) -> ndarray:
+        """∇u^h at points x (2, n) → (2, 2, n), [i, j] = ∂u_i/∂x_j."""
+        Px, Py = self.gradient_probes(x)
+        n = np.asarray(x).reshape(2, -1).shape[1]
+        return np.stack([(Px @ u).reshape(2, n), (Py @ u).reshape(2, n)], axis=1)
+
+    def strain(self, u: ndarray, x: ndarray) -> ndarray:
+        """Voigt strain [ε_xx, ε_yy, γ_xy] at points x (2, n) → (3, n)."""
+        g = self.gradient(u, x)
+        return np.array([g[0, 0], g[1, 1], g[0, 1] + g[1, 0]])
+
+    def stress(self, u: ndarray, x: ndarray, material) -> ndarray:
+        """Voigt stress [σ_xx, σ_yy, σ_xy] at points x (2, n) → (3, n)."""
+        return material.D @ self.strain(u, x)
+
+    def nodal_values(self, u: ndarray) -> ndarray:
+        """u^h evaluated at the EFG nodes (2, nnodes): the displacements to
+        output, not the nodal parameters u_I."""
+        return self.displacement(u, self.mesh.p[:, self.cloud.index])
+
+    def boundary(self, facets: Any = None, intorder: Optional[int] = None) -> "EFGFacetBasis":
+        """The :class:`EFGFacetBasis` on ``facets`` of this basis."""
+        return EFGFacetBasis(self, facets=facets, intorder=intorder)
+
+
+class EFGFacetBasis(_EFGCommon):
+    """EFG shape functions on boundary facets of an :class:`EFGBasis`'s cells,
+    for tractions and boundary conditions.
+
+    Parameters
+    ----------
+    efg : the cell basis whose nodes and supports are used.
+    facets : facet indices, a boundary name, a callable on facet midpoints,
+        or None for every facet on the boundary of the EFG cells.
+    intorder : Gauss order along a facet (default: that of the cell basis).
+
+    Attributes beyond scikit-fem's: ``normals`` (DiscreteField (2, nf, nq),
+    outward from the EFG cells), ``s`` (nf, nq) position along each facet in
+    [0, 1] from vertex ``mesh.facets[0, f]`` to ``mesh.facets[1, f]``.
+    """
+
+    def __init__(self, efg: EFGBasis, facets: Any = None, intorder: Optional[int] = None):
+        mesh = efg.mesh
+        self.efg = efg
+        self.cloud = efg.cloud
+        order = intorder if intorder is not None else self._cell_order(efg)
+        self.X, self.W = get_quadrature(RefLine, order)
+        self.mesh = mesh
+        self.elem = efg.elem
+        self.mapping = efg.mapping
+        self.dofs = efg.dofs
+        incell = np.zeros(mesh.nelements, dtype=bool)
+        incell[efg.tind] = True
+        f2t = mesh.f2t
+        left = np.where(f2t[0] >= 0, incell[np.maximum(f2t[0], 0)], False)
+        right = np.where(f2t[1] >= 0, incell[np.maximum(f2t[1], 0)], False)
+        on_boundary = left ^ right
+        if facets is None:
+            find = np.nonzero(on_boundary)[0]
+        else:
+            if isinstance(facets, str):
+                if mesh.boundaries is None or facets not in mesh.boundaries:
+                    raise ValueError(f"mesh has no boundary named {facets!r}")
+                find = np.asarray(mesh.boundaries[facets])
+            elif callable(facets):
+                find = mesh.facets_satisfying(facets)
+            else:
+                find = np.asarray(facets)
+            find = np.asarray(find, dtype=np.int64)
+            if find.size == 0:
+                raise ValueError(f"no facets selected by {facets!r}")
+            if find.min() < 0 or find.max() >= mesh.nfacets:
+                raise ValueError(f"facet indices out of range [0, {mesh.nfacets})")
+            off = find[~(left[find] | right[find])]
+            if off.size:
+                raise ValueError(f"facets {off[:10].tolist()} do not touch the EFG cells")
+        self.find = find.astype(np.int64)
+        self.tind = np.where(left[self.find], f2t[0, self.find], f2t[1, self.find])
+        self.nelems = self.find.size
+        p0 = mesh.p[:, mesh.facets[0, self.find]]
+        p1 = mesh.p[:, mesh.facets[1, self.find]]
+        t = p1 - p0
+        length = np.hypot(t[0], t[1])
+        s = np.broadcast_to(self.X[0], (self.nelems, self.X.shape[1]))
+        self.s = np.ascontiguousarray(s)
+        self.xq = np.ascontiguousarray(p0.T[:, None, :] + s[..., None] * t.T[:, None, :])
+        self.dx = length[:, None] * np.broadcast_to(self.W, s.shape)
+        self._h = length
+        n = np.array([t[1], -t[0]]) / length
+        centroid = mesh.p[:, mesh.t[:, self.tind]].mean(axis=1)
+        mid = 0.5 * (p0 + p1)
+        flip = ((mid - centroid) * n).sum(axis=0) < 0
+        n[:, flip] *= -1
+        self.normals = DiscreteField(np.ascontiguousarray(
+            np.broadcast_to(n[:, :, None], (2, self.nelems, s.shape[1]))))
+        self.mls = self.cloud.evaluate(self.xq, basis=efg.mls_basis,
+                                       tips=None if efg._tips is None else
+                                       np.asarray(efg._tips).reshape(-1, 3)[:1],
+                                       mask_fn=efg._mask_fn, cond_max=efg.cond_max,
+                                       where="facet")
+        self._setup_dofs()
+
+    @staticmethod
+    def _cell_order(efg: EFGBasis) -> int:
+        npts = int(round(np.sqrt(efg.X.shape[1])))
+        return 2 * npts - 1
+
+    def default_parameters(self):
+        return {"x": self.global_coordinates(), "h": self.mesh_parameters(),
+                "n": self.normals}
+
+    def __repr__(self):
+        return (f"<skfem_efg EFGFacetBasis: {self.nelems} facets, {self.N} DOFs, "
+                f"Nbfun {self.Nbfun}, {self.X.shape[1]} points/facet>")

@@ -1,0 +1,176 @@
+"""EFG nodes with their supports, and MLS evaluation at groups of points.
+
+This is the bridge between the array kernels of :mod:`skfem_efg.mls` and
+the scikit-fem-compatible bases: it owns the node coordinates, the support
+sizes d_max·c_I (S2.8), the neighbour search and the error reporting.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy import ndarray
+
+from .. import mls
+
+
+def nodal_spacing(mesh) -> ndarray:
+    """(2, nvertices) spacings (c_x, c_y) of every mesh node: the largest
+    x- and y-extent of the mesh edges meeting at the node (for a regular
+    grid, the grid spacings; S2.8)."""
+    p = mesh.p
+    f = mesh.facets
+    ext = np.abs(p[:, f[1]] - p[:, f[0]])
+    c = np.zeros_like(p)
+    for k in range(2):
+        np.maximum.at(c[k], f[0], ext[k])
+        np.maximum.at(c[k], f[1], ext[k])
+    return c
+
+
+@dataclass
+class MLSData:
+    """Shape functions at groups of points.
+
+    nbr : (ng, nmax) global node indices, -1 padded; nnb : (ng,) counts;
+    phi : (ng, nmax, nq) values; dphi : (2, ng, nmax, nq) gradients
+    (padded entries exactly zero).
+    """
+
+    nbr: ndarray
+    nnb: ndarray
+    phi: ndarray
+    dphi: ndarray
+
+
+class NodeCloud:
+    """The nodes that carry EFG shape functions.
+
+    Parameters
+    ----------
+    mesh : the scikit-fem mesh whose vertices are the candidate nodes.
+    nodes : (n,) indices of the mesh vertices that carry EFG functions.
+    dmax : support scale d_max (S2.8).
+    weight : one of ``mls.WEIGHTS``.
+    support : optional (2, nvertices) or (2, n) spacings c_I overriding
+        :func:`nodal_spacing`.
+    """
+
+    def __init__(self, mesh, nodes: ndarray, dmax: float = 3.5,
+                 weight: str = "cubic-tensor", support: ndarray | None = None):
+        if not np.isfinite(dmax) or dmax <= 0:
+            raise ValueError(f"dmax must be a positive number, got {dmax}")
+        self.wkind = mls.weight_code(weight)
+        self.weight = weight
+        self.dmax = float(dmax)
+        self.index = np.asarray(nodes, dtype=np.int64)
+        self.x = np.ascontiguousarray(mesh.p[:, self.index].T, dtype=float)
+        if support is None:
+            c = nodal_spacing(mesh)[:, self.index]
+        else:
+            support = np.asarray(support, dtype=float)
+            if support.shape == (2, mesh.nvertices):
+                c = support[:, self.index]
+            elif support.shape == (2, self.index.size):
+                c = support
+            else:
+                raise ValueError(
+                    f"support must have shape (2, {mesh.nvertices}) or (2, {self.index.size}),"
+                    f" got {support.shape}")
+        if not np.all(np.isfinite(c)) or np.any(c <= 0):
+            bad = np.nonzero(~(np.isfinite(c) & (c > 0)).all(axis=0))[0][:5]
+            raise ValueError(f"nodal spacing must be positive and finite; bad at nodes "
+                             f"{self.index[bad].tolist()}")
+        s = self.dmax * c.T
+        if self.wkind >= 2:  # circular support: one radius
+            s[:] = s.max(axis=1, keepdims=True)
+        self.supp = np.ascontiguousarray(s)
+        self._tree = None
+        self.nvertices = mesh.nvertices
+
+    @property
+    def tree(self):
+        if self._tree is None:
+            from scipy.spatial import cKDTree
+
+            self._tree = cKDTree(self.x)
+        return self._tree
+
+    @property
+    def reach(self) -> float:
+        """Largest distance from a node at which its weight is nonzero."""
+        if self.wkind <= 1:
+            return float(np.max(np.hypot(self.supp[:, 0], self.supp[:, 1])))
+        return float(np.max(self.supp[:, 0]))
+
+    def neighbours(self, xq: ndarray) -> tuple[ndarray, ndarray]:
+        """Local node indices seen by each group of points.
+
+        xq : (ng, nq, 2). Returns (nbr (ng, nmax) local indices, -1 padded,
+        sorted; nnb (ng,))."""
+        centre = xq.mean(axis=1)
+        radius = np.sqrt(((xq - centre[:, None, :]) ** 2).sum(-1)).max(axis=1)
+        lists = self.tree.query_ball_point(centre, radius * (1 + 1e-12) + self.reach * (1 + 1e-12))
+        lens = np.fromiter((len(a) for a in lists), dtype=np.int64, count=len(lists))
+        ptr = np.zeros(len(lists) + 1, dtype=np.int64)
+        np.cumsum(lens, out=ptr[1:])
+        idx = (np.concatenate([np.asarray(a, dtype=np.int64) for a in lists])
+               if ptr[-1] else np.zeros(0, dtype=np.int64))
+        return mls.filter_candidates(np.ascontiguousarray(xq), self.x, self.supp, ptr, idx,
+                                     self.wkind)
+
+    def evaluate(self, xq: ndarray, basis: str = "linear", tips: ndarray | None = None,
+                 mask_fn=None, cond_max: float = 1e12, where: str = "point group",
+                 require: bool = True) -> MLSData:
+        """MLS shape functions at points xq (ng, nq, 2).
+
+        ``mask_fn(nbr_global, xq) -> (ng, nmax, nq) bool`` cuts weights
+        (visibility). With ``require`` a point where the moment matrix is
+        singular or ill-conditioned raises ``ValueError``.
+        """
+        xq = np.ascontiguousarray(xq, dtype=float)
+        if xq.ndim != 3 or xq.shape[2] != 2:
+            raise ValueError(f"points must have shape (ngroups, npoints, 2), got {xq.shape}")
+        if not np.all(np.isfinite(xq)):
+            raise ValueError(f"non-finite coordinates among the {where} points")
+        bkind, m = mls.basis_code(basis)
+        nbr, nnb = self.neighbours(xq)
+        valid = nbr >= 0
+        smax = self.supp.max(axis=1)
+        rho = np.where(valid, smax[np.maximum(nbr, 0)], 0.0).sum(axis=1) / np.maximum(nnb, 1)
+        rho = np.where(nnb > 0, rho, 1.0)
+        if bkind == 0:
+            tips_arr = np.zeros((1, 1, 3))
+        else:
+            if tips is None:
+                raise ValueError(f"the {basis!r} basis needs crack-tip data (x_t, y_t, angle)")
+            tips_arr = np.ascontiguousarray(np.broadcast_to(tips, xq.shape[:2] + (3,)),
+                                            dtype=float)
+        gnbr = np.where(valid, self.index[np.maximum(nbr, 0)], -1)
+        if mask_fn is not None:
+            mask = np.ascontiguousarray(mask_fn(gnbr, xq), dtype=np.bool_)
+            use_mask = True
+        else:
+            mask = np.ones((1, 1, 1), dtype=np.bool_)
+            use_mask = False
+        phi, dphi, cond, seen, status = mls.shape_functions(
+            xq, self.x, self.supp, nbr, nnb, rho, self.wkind, bkind, m, tips_arr, mask,
+            use_mask, float(cond_max))
+        if require and np.any(status != mls.OK):
+            self._raise(xq, status, cond, seen, basis, m, cond_max, where)
+        return MLSData(gnbr, nnb, phi, dphi)
+
+    def _raise(self, xq, status, cond, seen, basis, m, cond_max, where):
+        bad = np.argwhere(status != mls.OK)
+        g, q = bad[0]
+        x, y = xq[g, q]
+        st = status[g, q]
+        what = {mls.SINGULAR: "singular", mls.ILL_CONDITIONED: "ill-conditioned",
+                mls.AT_TIP: "evaluated at a crack tip (the √r basis has no gradient there)"}[st]
+        raise ValueError(
+            f"MLS moment matrix is {what} at ({x:.6g}, {y:.6g}) ({where} {g}, point {q}):"
+            f" it sees {seen[g, q]} node(s) with nonzero weight (the {basis!r} basis has"
+            f" {m} terms and needs at least {m} nodes not on a line), condition estimate"
+            f" {cond[g, q]:.3g} (limit {cond_max:.3g}); {len(bad)} point(s) fail."
+            f" Increase dmax (now {self.dmax:g}) or refine the nodes there.")

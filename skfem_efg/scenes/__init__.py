@@ -1,0 +1,1 @@
+"""Ready-made scenes: verification problems and the seed's examples."""

@@ -1,0 +1,208 @@
+"""Timoshenko cantilever (REFERENCES §7): exact solution, FE and EFG runs.
+
+Plane stress, unit thickness, x ∈ [0, L], y ∈ [−D/2, D/2]; the exact
+displacement is imposed on x = 0 (it is not zero there) and the exact
+traction t = σ·n on x = L (parabolic shear). Errors are the relative
+energy norm √(½∫(ε−ε_h)ᵀD(ε−ε_h)dΩ) / √(½∫εᵀDε dΩ).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy import ndarray
+
+from ..materials import Elastic
+
+
+@dataclass(frozen=True)
+class Cantilever:
+    """Geometry, material and load of the benchmark (defaults: L = 48,
+    D = 12, E = 3e7, ν = 0.3, P = 1000: tip deflection 8.9e-3)."""
+
+    L: float = 48.0
+    D: float = 12.0
+    E: float = 3e7
+    nu: float = 0.3
+    P: float = 1000.0
+
+    @property
+    def I(self) -> float:  # noqa: E743
+        return self.D**3 / 12.0
+
+    @property
+    def material(self) -> Elastic:
+        return Elastic(self.E, self.nu, 1.0, plane="stress")
+
+    def displacement(self, x: ndarray) -> ndarray:
+        """Exact (u_x, u_y) at points x (2, ...)."""
+        X, Y = x[0], x[1]
+        L, D, E, nu, P, I = self.L, self.D, self.E, self.nu, self.P, self.I
+        ux = -P * Y / (6 * E * I) * ((6 * L - 3 * X) * X + (2 + nu) * (Y**2 - D**2 / 4))
+        uy = P / (6 * E * I) * (3 * nu * Y**2 * (L - X) + (4 + 5 * nu) * D**2 * X / 4
+                                + (3 * L - X) * X**2)
+        return np.array([ux, uy])
+
+    def stress(self, x: ndarray) -> ndarray:
+        """Exact Voigt stress (σ_xx, σ_yy, σ_xy) at points x (2, ...)."""
+        X, Y = x[0], x[1]
+        sxx = -self.P * (self.L - X) * Y / self.I
+        sxy = self.P / (2 * self.I) * (self.D**2 / 4 - Y**2)
+        return np.array([sxx, 0.0 * sxx, sxy])
+
+    def strain(self, x: ndarray) -> ndarray:
+        """Exact Voigt strain (ε_xx, ε_yy, γ_xy) = D⁻¹σ."""
+        C = np.linalg.inv(self.material.D)
+        return np.einsum("ij,j...->i...", C, self.stress(x))
+
+    def traction_right(self, x: ndarray) -> ndarray:
+        """t = σ·n on x = L (n = e_x): (σ_xx, σ_xy) = (0, σ_xy)."""
+        s = self.stress(x)
+        return np.array([s[0], s[2]])
+
+    @property
+    def tip_deflection(self) -> float:
+        return float(self.displacement(np.array([self.L, 0.0]))[1])
+
+    def mesh(self, nx: int, ny: int, perturb: float = 0.0, seed: int = 0):
+        """nx × ny Q4 cells with boundaries 'left', 'right'; ``perturb``
+        moves interior nodes randomly by up to that fraction of the spacing."""
+        import skfem
+
+        if nx < 1 or ny < 1:
+            raise ValueError(f"need at least one cell each way, got {nx} × {ny}")
+        m = skfem.MeshQuad.init_tensor(np.linspace(0, self.L, nx + 1),
+                                       np.linspace(-self.D / 2, self.D / 2, ny + 1))
+        if perturb:
+            p = m.p.copy()
+            h = np.array([[self.L / nx], [self.D / ny]])
+            rng = np.random.default_rng(seed)
+            inner = np.setdiff1d(np.arange(m.nvertices), m.boundary_nodes())
+            p[:, inner] += perturb * h * rng.uniform(-1, 1, (2, inner.size))
+            m = skfem.MeshQuad(p, m.t)
+        return m.with_boundaries({
+            "left": lambda x: np.isclose(x[0], 0.0),
+            "right": lambda x: np.isclose(x[0], self.L),
+        })
+
+
+@dataclass
+class Result:
+    """One run: DOF vector, bases and error measures, run times in s."""
+
+    kind: str
+    nx: int
+    ny: int
+    u: ndarray
+    basis: object
+    energy_error: float
+    tip_error: float
+    times: dict = field(default_factory=dict)
+
+    @property
+    def ndofs(self) -> int:
+        return int(self.u.size)
+
+    @property
+    def time(self) -> float:
+        return float(sum(self.times.values()))
+
+
+def energy_error(basis, u: ndarray, problem: Cantilever) -> float:
+    """Relative energy-norm error of u on ``basis`` (FE or EFG) against the
+    exact strain, with the basis's own quadrature."""
+    field_ = basis.interpolate(u)
+    g = field_.grad
+    eh = np.array([g[0, 0], g[1, 1], g[0, 1] + g[1, 0]])
+    x = np.asarray(basis.global_coordinates())
+    e = problem.strain(x)
+    D = problem.material.D
+    de = e - eh
+    num = np.einsum("igq,ij,jgq,gq->", de, D, de, basis.dx)
+    den = np.einsum("igq,ij,jgq,gq->", e, D, e, basis.dx)
+    return float(np.sqrt(num / den))
+
+
+def solve_fe(nx: int, ny: int, problem: Cantilever = Cantilever(), intorder: int = 2,
+             error_intorder: int = 7, mesh=None) -> Result:
+    """scikit-fem Q4 run: exact u at the left nodes, exact traction on the right."""
+    import skfem
+    from skfem.helpers import dot
+    from skfem.models.elasticity import linear_elasticity
+
+    mat = problem.material
+    m = problem.mesh(nx, ny) if mesh is None else mesh
+    times = {}
+    t0 = time.perf_counter()
+    e = skfem.ElementVector(skfem.ElementQuad1())
+    ib = skfem.Basis(m, e, intorder=intorder)
+    fb = skfem.FacetBasis(m, e, facets=m.boundaries["right"], intorder=7)
+    K = skfem.asm(linear_elasticity(mat.lam, mat.mu), ib)
+
+    @skfem.LinearForm
+    def traction(v, w):
+        return dot(problem.traction_right(w.x), v)
+
+    f = skfem.asm(traction, fb)
+    times["assemble"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    D = ib.get_dofs("left").all()
+    x = problem.displacement(ib.doflocs)[np.arange(ib.N) % 2, np.arange(ib.N)]
+    u = skfem.solve(*skfem.condense(K, f, D=D, x=x))
+    times["solve"] = time.perf_counter() - t0
+    eb = skfem.Basis(m, e, intorder=error_intorder)
+    tip = _tip(ib, u, problem)
+    return Result("FE", nx, ny, u, ib, energy_error(eb, u, problem),
+                  abs(tip / problem.tip_deflection - 1), times)
+
+
+def _tip(basis, u, problem):
+    x = np.array([[problem.L - 1e-12 * problem.L], [0.0]])
+    return float((basis.probes(x) @ u)[1])
+
+
+def solve_efg(nx: int, ny: int, problem: Cantilever = Cantilever(), bc: str = "lagrange",
+              dmax: float = 3.5, intorder: int = 7, weight: str = "cubic-tensor",
+              fast: bool = True, factor: float | None = None, mesh=None) -> Result:
+    """Pure-EFG run: exact u on x = 0 by ``bc`` ("lagrange", "nitsche",
+    "penalty"), exact traction on x = L, background cells = the Q4 mesh."""
+    import skfem
+    from skfem.helpers import dot
+
+    from ..assembly import stiffness
+    from ..bases import EFGBasis, EFGFacetBasis
+    from ..boundary import Dirichlet
+    from ..solvers.static import solve
+
+    mat = problem.material
+    m = problem.mesh(nx, ny) if mesh is None else mesh
+    times = {}
+    t0 = time.perf_counter()
+    efg = EFGBasis(m, dmax=dmax, intorder=intorder, weight=weight)
+    right = EFGFacetBasis(efg, facets=m.boundaries["right"])
+    left = EFGFacetBasis(efg, facets=m.boundaries["left"])
+    times["shape functions"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    if fast:
+        K = stiffness(efg, mat)
+    else:
+        from skfem.models.elasticity import linear_elasticity
+
+        K = skfem.asm(linear_elasticity(mat.lam, mat.mu), efg)
+
+    @skfem.LinearForm
+    def traction(v, w):
+        return dot(problem.traction_right(w.x), v)
+
+    f = skfem.asm(traction, right)
+    times["assemble"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    cond = Dirichlet(left, value=problem.displacement, components="xy", method=bc,
+                     material=mat, factor=factor)
+    u = solve(K, f, bcs=[cond])
+    times["solve"] = time.perf_counter() - t0
+    tip = float(efg.displacement(u, np.array([[problem.L], [0.0]]))[1, 0])
+    return Result("EFG", nx, ny, np.asarray(u), efg, energy_error(efg, u, problem),
+                  abs(tip / problem.tip_deflection - 1), times)

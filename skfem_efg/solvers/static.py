@@ -1,0 +1,91 @@
+"""Static linear solve with essential conditions of every kind.
+
+``solve(K, f, bcs=[...], D=dofs, x=values)``: nodal DOFs D (FE nodes) are
+eliminated as scikit-fem's ``condense`` does; EFG :class:`Dirichlet`
+conditions add Nitsche/penalty terms or Lagrange-multiplier rows; DOFs
+that no basis touches (empty rows and columns) are left at zero.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Optional
+
+import warnings
+
+import numpy as np
+from numpy import ndarray
+from scipy.sparse import bmat, csr_matrix
+from scipy.sparse.linalg import MatrixRankWarning, spsolve
+
+
+class SolveResult(ndarray):
+    """The displacement vector, with ``.multipliers`` (Lagrange) attached."""
+
+    multipliers: Optional[ndarray] = None
+
+
+def solve(K, f: ndarray, bcs: Iterable = (), D: Optional[ndarray] = None,
+          x: Optional[ndarray] = None) -> SolveResult:
+    """Solve K u = f subject to the conditions.
+
+    K : (N, N) sparse stiffness; f : (N,) load; bcs : :class:`Dirichlet`
+    conditions on EFG facets; D : DOFs with prescribed values (FE nodes),
+    x : (N,) array holding those values (zero by default).
+    Returns u (N,); for Lagrange conditions ``u.multipliers`` holds λ
+    (the reaction tractions at the multiplier vertices).
+    """
+    K = csr_matrix(K, dtype=float)
+    f = np.asarray(f, dtype=float).copy()
+    N = K.shape[0]
+    if K.shape != (N, N) or f.shape != (N,):
+        raise ValueError(f"K is {K.shape} and f is {f.shape}: expected (N, N) and (N,)")
+    if not np.all(np.isfinite(f)) or not np.all(np.isfinite(K.data)):
+        raise ValueError("K or f has non-finite entries")
+    Gs, qs = [], []
+    for bc in bcs:
+        if bc.method == "lagrange":
+            G, q = bc.constraint()
+            Gs.append(G)
+            qs.append(q)
+        else:
+            Kb, fb = bc.terms()
+            K = K + Kb
+            f = f + fb
+    u = np.zeros(N)
+    if x is not None:
+        x = np.asarray(x, dtype=float)
+        if x.shape != (N,):
+            raise ValueError(f"x must have shape ({N},), got {x.shape}")
+    fixed = np.zeros(N, dtype=bool)
+    if D is not None:
+        D = np.asarray(D, dtype=np.int64).ravel()
+        if D.size and (D.min() < 0 or D.max() >= N):
+            raise ValueError(f"prescribed DOFs out of range [0, {N})")
+        fixed[D] = True
+        if x is not None:
+            u[fixed] = x[fixed]
+    G = csr_matrix(np.zeros((0, N))) if not Gs else csr_matrix(bmat([[g] for g in Gs]))
+    q = np.concatenate(qs) if qs else np.zeros(0)
+    used = (np.diff(K.indptr) > 0) | (np.diff(G.tocsc().indptr) > 0)
+    free = np.nonzero(used & ~fixed)[0]
+    rhs = f - K @ u
+    q = q - G @ u
+    Kff = K[free][:, free]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MatrixRankWarning)
+        try:
+            if G.shape[0]:
+                Gf = G[:, free]
+                A = bmat([[Kff, Gf.T], [Gf, None]], format="csc")
+                sol = spsolve(A, np.concatenate([rhs[free], q]))
+            else:
+                sol = np.atleast_1d(spsolve(Kff.tocsc(), rhs[free]))
+        except MatrixRankWarning:
+            sol = np.array([np.nan])
+    if not np.all(np.isfinite(sol)):
+        raise ValueError("the linear system is singular: some rigid-body motion is not "
+                         "constrained (check the boundary conditions)")
+    u[free] = sol[: free.size]
+    out = u.view(SolveResult)
+    out.multipliers = sol[free.size:] if G.shape[0] else None
+    return out
