@@ -4,8 +4,8 @@ scikit-fem's ``asm`` calls a form Nbfun² times and builds Nbfun²·ncells
 COO entries: correct, and kept for custom forms and cross-checks, but slow
 and memory-hungry for EFG cells with ~100 local DOFs. Here the stiffness
 goes straight into CSR with a precomputed node-pair pattern; numba kernels
-compute each cell's node-pair integrals G_ab = ∫ φ_I,a φ_J,b dΩ in
-parallel and scatter rows owned by each thread, so there are no races.
+compute each cell's node-pair integrals G_ab = ∫ φ_I,a φ_J,b dΩ and
+each thread adds only the rows it owns, so there are no races.
 
 All matrices are per unit thickness, like scikit-fem's forms.
 """
@@ -20,9 +20,6 @@ from numpy import ndarray
 from scipy.sparse import csr_matrix
 
 from .materials import Elastic
-
-CHUNK = 512  # cells per parallel batch: bounds the scratch memory
-
 
 def _is_efg(basis) -> bool:
     return hasattr(basis, "mls") and hasattr(basis, "nbr")
@@ -53,6 +50,18 @@ def node_pattern(nbr: ndarray, nvertices: int) -> tuple[ndarray, ndarray]:
     return G.indptr.astype(np.int64), G.indices.astype(np.int64)
 
 
+def csr_pattern(basis) -> tuple[ndarray, ndarray, ndarray, ndarray]:
+    """(node indptr, node indices, DOF indptr, DOF indices) of an EFG
+    basis, cached on the basis (it depends on its neighbour lists only)."""
+    key = id(basis.nbr)
+    cached = getattr(basis, "_csr_pattern", None)
+    if cached is None or cached[0] != key:
+        nptr, nidx = node_pattern(basis.nbr, basis.mesh.nvertices)
+        cached = (key, (nptr, nidx) + dof_pattern(nptr, nidx))
+        basis._csr_pattern = cached
+    return cached[1]
+
+
 def dof_pattern(nptr: ndarray, nidx: ndarray) -> tuple[ndarray, ndarray]:
     """Interleaved 2-DOF CSR pattern from the node pattern: DOF row 2I+a
     holds 2J, 2J+1 for every J in node row I; entry (2I+a, 2J+b) sits at
@@ -81,77 +90,81 @@ def _fill_dof_cols(nptr, cols, out):
                 out[base + 2 * a * L + t] = cols[2 * a0 + t]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
 def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
+    """Add ∫ B_Iᵀ D B_J dΩ of every cell into CSR ``data``.
+
+    Thread th owns the node rows I with I % nthreads == th and computes, for
+    each cell, the full rows i of the node-pair integrals
+    G_ab[i, j] = Σ_q φ_i,a φ_j,b dx_q (vectorised over j), then adds the
+    2×2 blocks D-weighted into its own rows: no races, no scratch per cell
+    beyond (nq, nmax) arrays."""
     ng = nbr.shape[0]
     nmax = nbr.shape[1]
     nq = dx.shape[1]
-    pos = np.zeros((nthreads, nvert), dtype=np.int64)
-    for c0 in range(0, ng, 512):
-        c1 = min(ng, c0 + 512)
-        nc = c1 - c0
-        G = np.zeros((nc, nmax, nmax, 4))
-        for t in prange(nc):
-            c = c0 + t
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        BX = np.empty((nq, nmax))
+        BY = np.empty((nq, nmax))
+        WX = np.empty((nq, nmax))
+        WY = np.empty((nq, nmax))
+        gxx = np.empty(nmax)
+        gxy = np.empty(nmax)
+        gyx = np.empty(nmax)
+        gyy = np.empty(nmax)
+        for c in range(ng):
             n = nnb[c]
-            wx = np.empty((nmax, nq))
-            wy = np.empty((nmax, nq))
+            mine = False
             for i in range(n):
+                if nbr[c, i] % nthreads == th:
+                    mine = True
+                    break
+            if not mine:
+                continue
+            for q in range(nq):
+                w = dx[c, q]
+                for j in range(n):
+                    bx = dphi[0, c, j, q]
+                    by = dphi[1, c, j, q]
+                    BX[q, j] = bx
+                    BY[q, j] = by
+                    WX[q, j] = bx * w
+                    WY[q, j] = by * w
+            d = D[c]
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for j in range(n):
+                    gxx[j] = 0.0
+                    gxy[j] = 0.0
+                    gyx[j] = 0.0
+                    gyy[j] = 0.0
                 for q in range(nq):
-                    wx[i, q] = dphi[0, c, i, q] * dx[c, q]
-                    wy[i, q] = dphi[1, c, i, q] * dx[c, q]
-            for i in range(n):
-                for j in range(i, n):
-                    gxx = 0.0
-                    gxy = 0.0
-                    gyx = 0.0
-                    gyy = 0.0
-                    for q in range(nq):
-                        bx = dphi[0, c, j, q]
-                        by = dphi[1, c, j, q]
-                        gxx += wx[i, q] * bx
-                        gxy += wx[i, q] * by
-                        gyx += wy[i, q] * bx
-                        gyy += wy[i, q] * by
-                    G[t, i, j, 0] = gxx
-                    G[t, i, j, 1] = gxy
-                    G[t, i, j, 2] = gyx
-                    G[t, i, j, 3] = gyy
-                    G[t, j, i, 0] = gxx
-                    G[t, j, i, 1] = gyx
-                    G[t, j, i, 2] = gxy
-                    G[t, j, i, 3] = gyy
-        # scatter: thread th owns node rows I with I % nthreads == th
-        for th in prange(nthreads):
-            mypos = pos[th]
-            for t in range(nc):
-                c = c0 + t
-                n = nnb[c]
-                d = D[c]
-                for i in range(n):
-                    I = nbr[c, i]
-                    if I % nthreads != th:
-                        continue
-                    r0 = nptr[I]
-                    L = nptr[I + 1] - r0
-                    for s in range(r0, r0 + L):
-                        mypos[nidx[s]] = s - r0
-                    base = 4 * r0
+                    ax = WX[q, i]
+                    ay = WY[q, i]
                     for j in range(n):
-                        k = mypos[nbr[c, j]]
-                        gxx = G[t, i, j, 0]
-                        gxy = G[t, i, j, 1]
-                        gyx = G[t, i, j, 2]
-                        gyy = G[t, i, j, 3]
-                        o0 = base + 2 * k
-                        o1 = base + 2 * L + 2 * k
-                        data[o0] += d[0, 0] * gxx + d[0, 2] * gxy + d[2, 0] * gyx + d[2, 2] * gyy
-                        data[o0 + 1] += (d[0, 1] * gxy + d[0, 2] * gxx + d[2, 1] * gyy
-                                         + d[2, 2] * gyx)
-                        data[o1] += (d[1, 0] * gyx + d[1, 2] * gyy + d[2, 0] * gxx
-                                     + d[2, 2] * gxy)
-                        data[o1 + 1] += (d[1, 1] * gyy + d[1, 2] * gyx + d[2, 1] * gxy
-                                         + d[2, 2] * gxx)
+                        gxx[j] += ax * BX[q, j]
+                        gxy[j] += ax * BY[q, j]
+                        gyx[j] += ay * BX[q, j]
+                        gyy[j] += ay * BY[q, j]
+                r0 = nptr[I]
+                L = nptr[I + 1] - r0
+                for s in range(r0, r0 + L):
+                    mypos[nidx[s]] = s - r0
+                base = 4 * r0
+                for j in range(n):
+                    k = mypos[nbr[c, j]]
+                    o0 = base + 2 * k
+                    o1 = base + 2 * L + 2 * k
+                    data[o0] += (d[0, 0] * gxx[j] + d[0, 2] * gxy[j] + d[2, 0] * gyx[j]
+                                 + d[2, 2] * gyy[j])
+                    data[o0 + 1] += (d[0, 1] * gxy[j] + d[0, 2] * gxx[j] + d[2, 1] * gyy[j]
+                                     + d[2, 2] * gyx[j])
+                    data[o1] += (d[1, 0] * gyx[j] + d[1, 2] * gyy[j] + d[2, 0] * gxx[j]
+                                 + d[2, 2] * gxy[j])
+                    data[o1 + 1] += (d[1, 1] * gyy[j] + d[1, 2] * gyx[j] + d[2, 1] * gxy[j]
+                                     + d[2, 2] * gxx[j])
 
 
 def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None) -> csr_matrix:
@@ -164,8 +177,7 @@ def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None
     """
     if _is_efg(basis) and fast is not False:
         D = _D_per_cell(material, basis.nelems)
-        nptr, nidx = node_pattern(basis.nbr, basis.mesh.nvertices)
-        dptr, dcols = dof_pattern(nptr, nidx)
+        nptr, nidx, dptr, dcols = csr_pattern(basis)
         data = np.zeros(dcols.size)
         from numba import get_num_threads
 

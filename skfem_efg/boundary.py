@@ -5,7 +5,7 @@ on nodal DOFs is wrong on a pure-EFG edge. Three ways are offered, all on
 an :class:`~skfem_efg.EFGFacetBasis`:
 
 - ``"lagrange"`` (Dolbow & Belytschko 1998): multipliers λ interpolated
-  linearly between the facet vertices; constraint rows
+  linearly between the facet vertices, split at corners; constraint rows
   G_Kc,I = ∫_Γ N_K φ_I dΓ, q_Kc = ∫_Γ N_K g_c dΓ, saddle system
   [[K, Gᵀ], [G, 0]];
 - ``"nitsche"`` (symmetric): K += −∫(Pσ(u)n)·v − ∫(Pσ(v)n)·u + β∫Pu·v,
@@ -160,16 +160,44 @@ class Dirichlet:
         return self._assemble_local(Ke, fe)
 
     def multiplier_nodes(self) -> ndarray:
-        """Mesh vertices carrying the multipliers (vertices of the facets)."""
-        return np.unique(self.fb.mesh.facets[:, self.fb.find])
+        """Mesh vertices carrying the multipliers, one entry per multiplier
+        node (a corner vertex appears once per side)."""
+        return self._multipliers()[0]
+
+    def _multipliers(self, corner_angle: float = 30.0) -> tuple[ndarray, ndarray]:
+        """(vertex of each multiplier node, (2, nf) multiplier index of each
+        facet end). Multipliers are continuous along a side and split where
+        the normals of the two facets at a vertex differ by more than
+        ``corner_angle`` degrees, so a traction jump at a corner is
+        representable (the patch test needs it)."""
+        fb = self.fb
+        ends = fb.mesh.facets[:, fb.find]  # (2, nf)
+        nf = ends.shape[1]
+        normal = np.asarray(fb.normals)[:, :, 0]  # (2, nf)
+        v = ends.ravel()
+        f = np.tile(np.arange(nf), 2)
+        order = np.argsort(v, kind="stable")
+        vs = v[order]
+        key = v.astype(np.int64).copy()
+        same = np.nonzero(vs[1:] == vs[:-1])[0]  # pairs of facet ends at one vertex
+        if same.size:
+            o1, o2 = order[same], order[same + 1]
+            cosang = (normal[:, f[o1]] * normal[:, f[o2]]).sum(axis=0)
+            corner = cosang < np.cos(np.radians(corner_angle))
+            base = fb.mesh.nvertices
+            key[o1[corner]] = base + o1[corner]
+            key[o2[corner]] = base + o2[corner]
+        uniq, inv = np.unique(key, return_inverse=True)
+        vert = np.where(uniq < fb.mesh.nvertices, uniq, v[np.clip(uniq - fb.mesh.nvertices, 0,
+                                                                   v.size - 1)])
+        return vert, inv.reshape(2, nf)
 
     def constraint(self) -> tuple[csr_matrix, ndarray]:
         """(G, q) with G u = q: G (n_λ, N), rows ordered (vertex, component)."""
         if self.method != "lagrange":
             raise ValueError(f"the {self.method} method adds terms, use terms()")
         fb = self.fb
-        verts = self.multiplier_nodes()
-        local = np.searchsorted(verts, fb.mesh.facets[:, fb.find])  # (2, nf)
+        verts, local = self._multipliers()  # local: (2, nf) multiplier of each facet end
         hats = np.stack([1.0 - fb.s, fb.s])  # (2, nf, nq)
         g = self._g()
         ncomp = len(self.components)

@@ -33,6 +33,13 @@ BASES = {"linear": (0, 3), "sqrt-r": (1, 4), "fleming": (2, 7)}
 # status codes of a point
 OK, SINGULAR, ILL_CONDITIONED, AT_TIP = 0, 1, 2, 3
 
+# Reassociation lets LLVM vectorise the neighbour reductions; no 'nnan' or
+# 'ninf', so non-finite values stay detectable.
+FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
+# smallest accepted Cholesky pivot of the moment matrix relative to its
+# largest diagonal entry: below it the matrix is rank-deficient to round-off
+PIVOT_TOL = 1e-13
+
 
 def weight_code(weight: str) -> int:
     try:
@@ -56,16 +63,18 @@ def basis_code(basis: str) -> tuple[int, int]:
 
 @njit(cache=True, inline="always")
 def _spline(r, quartic):
-    """1D weight and dw/dr at r >= 0 (cubic spline S2.6 or quartic)."""
+    """1D weight and dw/dr at r >= 0 (cubic spline S2.6 or quartic), in
+    factored forms that vanish exactly at r = 1:
+    cubic 4/3 − 4r + 4r² − 4/3 r³ = 4/3 (1 − r)³ on (½, 1],
+    quartic 1 − 6r² + 8r³ − 3r⁴ = (1 − r)³ (1 + 3r)."""
     if r >= 1.0:
         return 0.0, 0.0
+    s = 1.0 - r
     if quartic:
-        r2 = r * r
-        return 1.0 - 6.0 * r2 + 8.0 * r2 * r - 3.0 * r2 * r2, -12.0 * r + 24.0 * r2 - 12.0 * r2 * r
+        return s * s * s * (1.0 + 3.0 * r), -12.0 * r * s * s
     if r <= 0.5:
         return 2.0 / 3.0 - 4.0 * r * r + 4.0 * r * r * r, -8.0 * r + 12.0 * r * r
-    return (4.0 / 3.0 - 4.0 * r + 4.0 * r * r - (4.0 / 3.0) * r * r * r,
-            -4.0 + 8.0 * r - 4.0 * r * r)
+    return (4.0 / 3.0) * s * s * s, -4.0 * s * s
 
 
 @njit(cache=True, inline="always")
@@ -74,10 +83,10 @@ def _spline_over_r(r, quartic):
     if r >= 1.0:
         return 0.0
     if quartic:
-        return -12.0 + 24.0 * r - 12.0 * r * r
+        return -12.0 * (1.0 - r) * (1.0 - r)
     if r <= 0.5:
         return -8.0 + 12.0 * r
-    return (-4.0 + 8.0 * r - 4.0 * r * r) / r
+    return -4.0 * (1.0 - r) * (1.0 - r) / r
 
 
 @njit(cache=True, inline="always")
@@ -100,6 +109,43 @@ def _weight(dx, dy, sx, sy, wkind):
     r = np.sqrt(d2) / sx
     w, _ = _spline(r, quartic)
     c = _spline_over_r(r, quartic) / (sx * sx)
+    return w, c * dx, c * dy
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def _spline_branchless(r, quartic):
+    """_spline for r in [0, 1] without data-dependent branches; exactly
+    zero at r = 1."""
+    s = 1.0 - r
+    s2 = s * s
+    if quartic:
+        return s2 * s * (1.0 + 3.0 * r), -12.0 * r * s2
+    inner = r <= 0.5
+    r2 = r * r
+    w1 = 2.0 / 3.0 - 4.0 * r2 + 4.0 * r2 * r
+    d1 = -8.0 * r + 12.0 * r2
+    w2 = (4.0 / 3.0) * s2 * s
+    d2 = -4.0 * s2
+    return (w1 if inner else w2), (d1 if inner else d2)
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def _weight_fast(dx, dy, isx, isy, wkind):
+    """_weight from inverse supports, branch-free in the data."""
+    quartic = wkind == 1 or wkind == 3
+    if wkind <= 1:
+        rx = min(abs(dx) * isx, 1.0)
+        ry = min(abs(dy) * isy, 1.0)
+        wx, dwx = _spline_branchless(rx, quartic)
+        wy, dwy = _spline_branchless(ry, quartic)
+        gx = np.copysign(isx, dx) * dwx
+        gy = np.copysign(isy, dy) * dwy
+        return wx * wy, gx * wy, wx * gy
+    r = min(np.sqrt(dx * dx + dy * dy) * isx, 1.0)
+    w, dw = _spline_branchless(r, quartic)
+    c = dw / max(r, 1e-300) * isx * isx
+    if r <= 0.0:
+        c = (-12.0 if quartic else -8.0) * isx * isx
     return w, c * dx, c * dy
 
 
@@ -228,7 +274,7 @@ def _invert(A, Ainv, m):
             if abs(work[i, c]) > best:
                 best = abs(work[i, c])
                 p = i
-        if best <= 1e-300 * max(anorm, 1e-300) or not np.isfinite(best):
+        if best <= PIVOT_TOL * anorm or not np.isfinite(best):
             return np.inf
         if p != c:
             for j in range(2 * m):
@@ -259,102 +305,150 @@ def _invert(A, Ainv, m):
 # --------------------------------------------------------------------------
 
 
-@njit(cache=True, inline="always")
-def _linear_point(px, py, rho, nodes, supp, nbr, ng_row, wkind, mask, use_mask,
-                  phi, dphx, dphy, c, q):
-    """Linear-basis MLS at one point, specialised with scalars. Returns
-    (condition estimate, number of nodes with w > 0)."""
-    s0 = sa = sb = saa = sab = sbb = 0.0
-    x0 = xa = xb = xaa = xab = xbb = 0.0
-    y0 = ya = yb = yaa = yab = ybb = 0.0
-    seen = 0
-    ir = 1.0 / rho
-    for k in range(ng_row):
-        i = nbr[k]
-        w, wx, wy = _weight(px - nodes[i, 0], py - nodes[i, 1], supp[i, 0], supp[i, 1], wkind)
-        if use_mask and not mask[c, k, q]:
-            w = 0.0
-            wx = 0.0
-            wy = 0.0
-        phi[c, k, q] = w
-        dphx[c, k, q] = wx
-        dphy[c, k, q] = wy
-        if w == 0.0 and wx == 0.0 and wy == 0.0:
-            continue
-        if w > 0.0:
-            seen += 1
-        a = (nodes[i, 0] - px) * ir
-        b = (nodes[i, 1] - py) * ir
-        s0 += w
-        sa += w * a
-        sb += w * b
-        saa += w * a * a
-        sab += w * a * b
-        sbb += w * b * b
-        x0 += wx
-        xa += wx * a
-        xb += wx * b
-        xaa += wx * a * a
-        xab += wx * a * b
-        xbb += wx * b * b
-        y0 += wy
-        ya += wy * a
-        yb += wy * b
-        yaa += wy * a * a
-        yab += wy * a * b
-        ybb += wy * b * b
-    # inverse of the symmetric 3x3 moment matrix by cofactors
-    c00 = saa * sbb - sab * sab
-    c01 = sb * sab - sa * sbb
-    c02 = sa * sab - sb * saa
-    c11 = s0 * sbb - sb * sb
-    c12 = sa * sb - s0 * sab
-    c22 = s0 * saa - sa * sa
-    det = s0 * c00 + sa * c01 + sb * c02
-    anorm = max(abs(s0) + abs(sa) + abs(sb), abs(sa) + abs(saa) + abs(sab),
-                abs(sb) + abs(sab) + abs(sbb))
-    if not (abs(det) > 1e-300) or not np.isfinite(det):
-        return np.inf, seen
-    idet = 1.0 / det
-    i00 = c00 * idet
-    i01 = c01 * idet
-    i02 = c02 * idet
-    i11 = c11 * idet
-    i12 = c12 * idet
-    i22 = c22 * idet
-    inorm = max(abs(i00) + abs(i01) + abs(i02), abs(i01) + abs(i11) + abs(i12),
-                abs(i02) + abs(i12) + abs(i22))
-    # gamma = A^-1 [1, 0, 0]
-    g0 = i00
-    g1 = i01
-    g2 = i02
-    # rhs_x = [0, 1/rho, 0] - A_x gamma
-    rx0 = -(x0 * g0 + xa * g1 + xb * g2)
-    rx1 = ir - (xa * g0 + xaa * g1 + xab * g2)
-    rx2 = -(xb * g0 + xab * g1 + xbb * g2)
-    ry0 = -(y0 * g0 + ya * g1 + yb * g2)
-    ry1 = -(ya * g0 + yaa * g1 + yab * g2)
-    ry2 = ir - (yb * g0 + yab * g1 + ybb * g2)
-    gx0 = i00 * rx0 + i01 * rx1 + i02 * rx2
-    gx1 = i01 * rx0 + i11 * rx1 + i12 * rx2
-    gx2 = i02 * rx0 + i12 * rx1 + i22 * rx2
-    gy0 = i00 * ry0 + i01 * ry1 + i02 * ry2
-    gy1 = i01 * ry0 + i11 * ry1 + i12 * ry2
-    gy2 = i02 * ry0 + i12 * ry1 + i22 * ry2
-    for k in range(ng_row):
-        w = phi[c, k, q]
-        wx = dphx[c, k, q]
-        wy = dphy[c, k, q]
-        if w == 0.0 and wx == 0.0 and wy == 0.0:
-            continue
-        i = nbr[k]
-        a = (nodes[i, 0] - px) * ir
-        b = (nodes[i, 1] - py) * ir
-        gp = g0 + g1 * a + g2 * b
-        phi[c, k, q] = gp * w
-        dphx[c, k, q] = (gx0 + gx1 * a + gx2 * b) * w + gp * wx
-        dphy[c, k, q] = (gy0 + gy1 * a + gy2 * b) * w + gp * wy
-    return anorm * inorm, seen
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
+def _shape_linear(xq, nodes, supp, nbr, nnb, rho, wkind, mask, use_mask, phi, dphx, dphy,
+                  cond, seen):
+    """Linear-basis MLS, specialised with scalars; the 3×3 moment matrix is
+    inverted by cofactors. Candidates are gathered per group so the
+    neighbour loops are contiguous and vectorise."""
+    ng, nq = xq.shape[0], xq.shape[1]
+    nmax = nbr.shape[1]
+    for c in prange(ng):
+        n = nnb[c]
+        CX = np.empty(n)
+        CY = np.empty(n)
+        ISX = np.empty(n)
+        ISY = np.empty(n)
+        W = np.empty(n)
+        WX = np.empty(n)
+        WY = np.empty(n)
+        AA = np.empty(n)
+        BB = np.empty(n)
+        for k in range(n):
+            i = nbr[c, k]
+            CX[k] = nodes[i, 0]
+            CY[k] = nodes[i, 1]
+            ISX[k] = 1.0 / supp[i, 0]
+            ISY[k] = 1.0 / supp[i, 1]
+        for k in range(n, nmax):
+            for q in range(nq):
+                phi[c, k, q] = 0.0
+                dphx[c, k, q] = 0.0
+                dphy[c, k, q] = 0.0
+        ir = 1.0 / rho[c]
+        for q in range(nq):
+            px = xq[c, q, 0]
+            py = xq[c, q, 1]
+            s0 = sa = sb = saa = sab = sbb = 0.0
+            x0 = xa = xb = xaa = xab = xbb = 0.0
+            y0 = ya = yb = yaa = yab = ybb = 0.0
+            for k in range(n):
+                dx = px - CX[k]
+                dy = py - CY[k]
+                w, wx, wy = _weight_fast(dx, dy, ISX[k], ISY[k], wkind)
+                W[k] = w
+                WX[k] = wx
+                WY[k] = wy
+                AA[k] = -dx * ir
+                BB[k] = -dy * ir
+            if use_mask:
+                for k in range(n):
+                    if not mask[c, k, q]:
+                        W[k] = 0.0
+                        WX[k] = 0.0
+                        WY[k] = 0.0
+            cnt = 0
+            for k in range(n):
+                w = W[k]
+                wx = WX[k]
+                wy = WY[k]
+                a = AA[k]
+                b = BB[k]
+                cnt += w > 0.0
+                wa = w * a
+                wb = w * b
+                s0 += w
+                sa += wa
+                sb += wb
+                saa += wa * a
+                sab += wa * b
+                sbb += wb * b
+                wa = wx * a
+                wb = wx * b
+                x0 += wx
+                xa += wa
+                xb += wb
+                xaa += wa * a
+                xab += wa * b
+                xbb += wb * b
+                wa = wy * a
+                wb = wy * b
+                y0 += wy
+                ya += wa
+                yb += wb
+                yaa += wa * a
+                yab += wa * b
+                ybb += wb * b
+            seen[c, q] = cnt
+            c00 = saa * sbb - sab * sab
+            c01 = sb * sab - sa * sbb
+            c02 = sa * sab - sb * saa
+            c11 = s0 * sbb - sb * sb
+            c12 = sa * sb - s0 * sab
+            c22 = s0 * saa - sa * sa
+            det = s0 * c00 + sa * c01 + sb * c02
+            anorm = max(abs(s0) + abs(sa) + abs(sb), abs(sa) + abs(saa) + abs(sab),
+                        abs(sb) + abs(sab) + abs(sbb))
+            # Cholesky pivots: cofactors of a (nearly) rank-deficient matrix
+            # are round-off noise, so judge singularity on the pivots.
+            ratio = 0.0
+            if cnt >= 3 and s0 > 0.0:
+                d1 = saa - sa * sa / s0
+                if d1 > 0.0:
+                    e12 = sab - sa * sb / s0
+                    d2 = sbb - sb * sb / s0 - e12 * e12 / d1
+                    ratio = min(s0, d1, d2) / max(s0, saa, sbb)
+            if not (ratio > PIVOT_TOL) or not np.isfinite(det):
+                cond[c, q] = np.inf if ratio <= 0.0 or not np.isfinite(ratio) else 1.0 / ratio
+                for k in range(n):
+                    phi[c, k, q] = 0.0
+                    dphx[c, k, q] = 0.0
+                    dphy[c, k, q] = 0.0
+                continue
+            idet = 1.0 / det
+            i00 = c00 * idet
+            i01 = c01 * idet
+            i02 = c02 * idet
+            i11 = c11 * idet
+            i12 = c12 * idet
+            i22 = c22 * idet
+            inorm = max(abs(i00) + abs(i01) + abs(i02), abs(i01) + abs(i11) + abs(i12),
+                        abs(i02) + abs(i12) + abs(i22))
+            cond[c, q] = anorm * inorm
+            # gamma = A^-1 e0; gamma_,k = A^-1 (p_,k - A_,k gamma)
+            g0 = i00
+            g1 = i01
+            g2 = i02
+            rx0 = -(x0 * g0 + xa * g1 + xb * g2)
+            rx1 = ir - (xa * g0 + xaa * g1 + xab * g2)
+            rx2 = -(xb * g0 + xab * g1 + xbb * g2)
+            ry0 = -(y0 * g0 + ya * g1 + yb * g2)
+            ry1 = -(ya * g0 + yaa * g1 + yab * g2)
+            ry2 = ir - (yb * g0 + yab * g1 + ybb * g2)
+            gx0 = i00 * rx0 + i01 * rx1 + i02 * rx2
+            gx1 = i01 * rx0 + i11 * rx1 + i12 * rx2
+            gx2 = i02 * rx0 + i12 * rx1 + i22 * rx2
+            gy0 = i00 * ry0 + i01 * ry1 + i02 * ry2
+            gy1 = i01 * ry0 + i11 * ry1 + i12 * ry2
+            gy2 = i02 * ry0 + i12 * ry1 + i22 * ry2
+            for k in range(n):
+                w = W[k]
+                a = AA[k]
+                b = BB[k]
+                gp = g0 + g1 * a + g2 * b
+                phi[c, k, q] = gp * w
+                dphx[c, k, q] = (gx0 + gx1 * a + gx2 * b) * w + gp * WX[k]
+                dphy[c, k, q] = (gy0 + gy1 * a + gy2 * b) * w + gp * WY[k]
 
 
 @njit(cache=True)
@@ -399,7 +493,7 @@ def _general_point(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip,
             Ax[a_, b_] = Ax[b_, a_]
             Ay[a_, b_] = Ay[b_, a_]
     cond = _invert(A, Ainv, m)
-    if not np.isfinite(cond):
+    if not np.isfinite(cond) or seen < m:
         return np.inf, seen, SINGULAR
     if not _basis_gradient(px, py, rho, bkind, tip, gx, gy):
         return cond, seen, AT_TIP
@@ -441,26 +535,10 @@ def _general_point(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip,
 
 
 @njit(cache=True, parallel=True)
-def shape_functions(xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask,
-                    use_mask, cond_max):
-    """MLS shape functions and gradients for groups of points.
-
-    xq : (ng, nq, 2) points; nodes : (nn, 2); supp : (nn, 2) support
-    half-widths; nbr : (ng, nmax) candidate nodes (-1 padded, first nnb[g]
-    valid); rho : (ng,) basis scale; tips : (ng, nq, 3) (x_t, y_t, α) for
-    the enriched kinds; mask : (ng, nmax, nq) visibility (used when
-    use_mask). Returns phi (ng, nmax, nq), dphi (2, ng, nmax, nq),
-    cond (ng, nq), seen (ng, nq), status (ng, nq).
-    """
+def _shape_general(xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask, use_mask,
+                   phi, dphx, dphy, cond, seen, status):
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    phi = np.zeros((ng, nmax, nq))
-    dphi = np.zeros((2, ng, nmax, nq))
-    cond = np.zeros((ng, nq))
-    seen = np.zeros((ng, nq), dtype=np.int32)
-    status = np.zeros((ng, nq), dtype=np.int8)
-    dphx = dphi[0]
-    dphy = dphi[1]
     for c in prange(ng):
         P = np.empty((nmax, m))
         A = np.empty((m, m))
@@ -475,19 +553,14 @@ def shape_functions(xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask,
         gamy = np.empty(m)
         row = nbr[c]
         for q in range(nq):
-            px = xq[c, q, 0]
-            py = xq[c, q, 1]
-            if bkind == 0:
-                cn, sn = _linear_point(px, py, rho[c], nodes, supp, row, nnb[c], wkind,
-                                       mask, use_mask, phi, dphx, dphy, c, q)
-                st = OK if np.isfinite(cn) else SINGULAR
-            else:
-                cn, sn, st = _general_point(px, py, rho[c], nodes, supp, row, nnb[c], wkind,
-                                            bkind, m, tips[c, q], mask, use_mask, phi, dphx,
-                                            dphy, c, q, P, A, Ax, Ay, Ainv, p0, gx, gy,
-                                            gam, gamx, gamy)
-            if st == OK and cn > cond_max:
-                st = ILL_CONDITIONED
+            for k in range(nmax):
+                phi[c, k, q] = 0.0
+                dphx[c, k, q] = 0.0
+                dphy[c, k, q] = 0.0
+            cn, sn, st = _general_point(xq[c, q, 0], xq[c, q, 1], rho[c], nodes, supp, row,
+                                        nnb[c], wkind, bkind, m, tips[c, q], mask, use_mask,
+                                        phi, dphx, dphy, c, q, P, A, Ax, Ay, Ainv, p0, gx, gy,
+                                        gam, gamx, gamy)
             if st != OK:
                 for k in range(nmax):
                     phi[c, k, q] = 0.0
@@ -496,6 +569,42 @@ def shape_functions(xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask,
             cond[c, q] = cn
             seen[c, q] = sn
             status[c, q] = st
+
+
+def shape_functions(xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask, use_mask,
+                    cond_max):
+    """MLS shape functions and gradients for groups of points.
+
+    xq : (ng, nq, 2) points; nodes : (nn, 2); supp : (nn, 2) support
+    half-widths; nbr : (ng, nmax) candidate nodes (-1 padded, first nnb[g]
+    valid); rho : (ng,) basis scale; tips : (ng, nq, 3) (x_t, y_t, α) for
+    the enriched kinds; mask : (ng, nmax, nq) visibility (used when
+    use_mask). Returns phi (ng, nmax, nq), dphi (2, ng, nmax, nq),
+    cond (ng, nq), seen (ng, nq), status (ng, nq); points that fail have
+    all-zero functions and a nonzero status.
+    """
+    ng, nq = xq.shape[0], xq.shape[1]
+    nmax = nbr.shape[1]
+    phi = np.empty((ng, nmax, nq))
+    dphi = np.empty((2, ng, nmax, nq))
+    cond = np.zeros((ng, nq))
+    seen = np.zeros((ng, nq), dtype=np.int32)
+    if bkind == 0:
+        _shape_linear(xq, nodes, supp, nbr, nnb, rho, wkind, mask, use_mask, phi, dphi[0],
+                      dphi[1], cond, seen)
+        status = np.where(np.isfinite(cond) & (seen >= 3), OK, SINGULAR).astype(np.int8)
+    else:
+        status = np.zeros((ng, nq), dtype=np.int8)
+        _shape_general(xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask, use_mask,
+                       phi, dphi[0], dphi[1], cond, seen, status)
+    bad = (status == OK) & (cond > cond_max)
+    if bad.any():
+        status[bad] = ILL_CONDITIONED
+    failed = status != OK
+    if failed.any():
+        g, q = np.nonzero(failed)
+        phi[g, :, q] = 0.0
+        dphi[:, g, :, q] = 0.0
     return phi, dphi, cond, seen, status
 
 

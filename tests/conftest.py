@@ -1,0 +1,26 @@
+import numpy as np
+import pytest
+import skfem
+
+
+def grid(nx=8, ny=4, L=2.0, H=1.0, perturb=0.0, seed=0):
+    """nx × ny quad cells on [0, L] × [0, H]; interior nodes moved by up to
+    ``perturb`` of the spacing."""
+    m = skfem.MeshQuad.init_tensor(np.linspace(0, L, nx + 1), np.linspace(0, H, ny + 1))
+    if perturb:
+        p = m.p.copy()
+        inner = np.setdiff1d(np.arange(m.nvertices), m.boundary_nodes())
+        h = np.array([[L / nx], [H / ny]])
+        p[:, inner] += perturb * h * np.random.default_rng(seed).uniform(-1, 1, (2, inner.size))
+        m = skfem.MeshQuad(p, m.t)
+    return m
+
+
+@pytest.fixture
+def mesh():
+    return grid()
+
+
+@pytest.fixture
+def perturbed_mesh():
+    return grid(perturb=0.3)

@@ -1,0 +1,157 @@
+"""MLS kernels: consistency, gradients, weights, enriched bases, errors."""
+
+import numpy as np
+import pytest
+from conftest import grid
+
+from skfem_efg import EFGBasis, mls
+from skfem_efg.bases.nodes import NodeCloud
+
+WEIGHTS = sorted(mls.WEIGHTS)
+
+
+def nodal(basis, values):
+    """Per-group neighbour values (ng, nmax) of a nodal array, 0 on padding."""
+    return np.where(basis.nbr >= 0, values[np.maximum(basis.nbr, 0)], 0.0)
+
+
+@pytest.mark.parametrize("weight", WEIGHTS)
+@pytest.mark.parametrize("perturb", [0.0, 0.3])
+def test_consistency(weight, perturb):
+    m = grid(8, 5, perturb=perturb, seed=3)
+    b = EFGBasis(m, weight=weight)
+    X = nodal(b, m.p[0])
+    Y = nodal(b, m.p[1])
+    x, y = b.xq[..., 0], b.xq[..., 1]
+    tol = 1e-12
+    assert abs(b.phi.sum(axis=1) - 1).max() < tol
+    assert abs(np.einsum("gk,gkq->gq", X, b.phi) - x).max() < tol
+    assert abs(np.einsum("gk,gkq->gq", Y, b.phi) - y).max() < tol
+    for k, (ex, ey) in enumerate([(1.0, 0.0), (0.0, 1.0)]):
+        assert abs(b.dphi[k].sum(axis=1)).max() < tol
+        assert abs(np.einsum("gk,gkq->gq", X, b.dphi[k]) - ex).max() < tol
+        assert abs(np.einsum("gk,gkq->gq", Y, b.dphi[k]) - ey).max() < tol
+    # padding is exactly zero
+    pad = b.nbr < 0
+    assert np.all(b.phi[pad] == 0) and np.all(b.dphi[:, pad] == 0)
+
+
+@pytest.mark.parametrize("weight", WEIGHTS)
+@pytest.mark.parametrize("perturb", [0.0, 0.3])
+def test_gradients_against_finite_differences(weight, perturb):
+    m = grid(8, 5, perturb=perturb, seed=4)
+    b = EFGBasis(m, weight=weight)
+    rng = np.random.default_rng(7)
+    x = np.array([rng.uniform(0.1, 1.9, 40), rng.uniform(0.1, 0.9, 40)])
+    h = 1e-5
+    Px, Py = b.gradient_probes(x)
+    for P, e in ((Px, np.array([[h], [0.0]])), (Py, np.array([[0.0], [h]]))):
+        fd = (b.probes(x + e) - b.probes(x - e)) / (2 * h)
+        err = abs(fd - P).max()
+        assert err < 1e-7 * abs(P).max(), err
+
+
+def test_probes_match_cell_values():
+    m = grid(6, 3, perturb=0.2)
+    b = EFGBasis(m)
+    u = np.random.default_rng(0).normal(size=b.N)
+    xq = b.xq.reshape(-1, 2).T
+    at_points = b.probes(xq) @ u
+    field = b.interpolate(u)
+    np.testing.assert_allclose(at_points.reshape(2, -1), np.asarray(field).reshape(2, -1),
+                               rtol=0, atol=1e-13 * abs(at_points).max())
+    g = b.gradient(u, xq)
+    np.testing.assert_allclose(g, field.grad.reshape(2, 2, -1), atol=1e-12 * abs(g).max())
+
+
+@pytest.mark.parametrize("quartic", [False, True])
+def test_spline_weights(quartic):
+    r = np.linspace(0, 1.2, 2401)
+    w = np.array([mls._spline(t, quartic)[0] for t in r])
+    dw = np.array([mls._spline(t, quartic)[1] for t in r])
+    assert w[0] == pytest.approx(1.0 if quartic else 2 / 3)
+    assert np.all(w[r >= 1] == 0) and np.all(dw[r >= 1] == 0)
+    assert np.all(np.diff(w[r <= 1]) < 0)  # monotone decreasing
+    fd = np.gradient(w, r)
+    inner = (r > 0.01) & (r < 0.99)
+    assert abs(fd[inner] - dw[inner]).max() < 1e-5
+    # C1 (cubic: C2) at the joint r = 1/2 and at r = 1
+    for t in (0.5, 1.0):
+        lo, hi = mls._spline(t - 1e-9, quartic), mls._spline(min(t + 1e-9, 1.5), quartic)
+        assert abs(lo[0] - hi[0]) < 1e-8 and abs(lo[1] - hi[1]) < 1e-7
+    # the branch-free version used in the linear kernel agrees
+    for t in r[r <= 1]:
+        assert np.allclose(mls._spline_branchless(t, quartic), mls._spline(t, quartic),
+                           rtol=0, atol=1e-14)  # round-off: other operation order
+
+
+def test_tensor_support_follows_spacing():
+    m = grid(8, 4, L=2.0, H=2.0)  # spacings 0.25 × 0.5
+    b = EFGBasis(m, dmax=2.5)
+    np.testing.assert_allclose(b.cloud.supp[:, 0], 2.5 * 0.25)
+    np.testing.assert_allclose(b.cloud.supp[:, 1], 2.5 * 0.5)
+
+
+@pytest.mark.parametrize("basis", ["sqrt-r", "fleming"])
+def test_enriched_bases_reproduce_their_terms(basis):
+    m = grid(10, 6, perturb=0.2, seed=1)
+    cloud = NodeCloud(m, np.arange(m.nvertices), dmax=3.0)
+    rng = np.random.default_rng(2)
+    pts = np.stack([rng.uniform(0.05, 1.95, 60), rng.uniform(0.05, 0.95, 60)], axis=1)
+    tip = np.array([1.013, 0.507, 0.3])  # tip and crack angle (rad)
+    d = cloud.evaluate(pts[:, None, :], basis=basis, tips=tip)
+
+    def terms(x, y):
+        ex, ey = x - tip[0], y - tip[1]
+        r = np.hypot(ex, ey)
+        th = np.arctan2(-np.sin(tip[2]) * ex + np.cos(tip[2]) * ey,
+                        np.cos(tip[2]) * ex + np.sin(tip[2]) * ey)
+        out = [np.ones_like(x), x, y]
+        if basis == "sqrt-r":
+            return out + [np.sqrt(r)]
+        s = np.sqrt(r)
+        return out + [s * np.cos(th / 2), s * np.sin(th / 2), s * np.sin(th / 2) * np.sin(th),
+                      s * np.cos(th / 2) * np.sin(th)]
+
+    nb = np.maximum(d.nbr, 0)
+    h = 1e-6
+    for T, Tx in zip(terms(*m.p[:, nb]), terms(pts[:, 0], pts[:, 1])):
+        T = np.where(d.nbr >= 0, T, 0.0)
+        assert abs(np.einsum("gk,gk->g", T, d.phi[..., 0]) - Tx).max() < 1e-10
+    for k, e in enumerate([(h, 0.0), (0.0, h)]):
+        plus = terms(pts[:, 0] + e[0], pts[:, 1] + e[1])
+        minus = terms(pts[:, 0] - e[0], pts[:, 1] - e[1])
+        for T, tp, tm in zip(terms(*m.p[:, nb]), plus, minus):
+            T = np.where(d.nbr >= 0, T, 0.0)
+            fd = (tp - tm) / (2 * h)
+            assert abs(np.einsum("gk,gk->g", T, d.dphi[k, ..., 0]) - fd).max() < 1e-6
+
+
+def test_enriched_basis_refuses_the_tip_point():
+    m = grid(6, 4)
+    cloud = NodeCloud(m, np.arange(m.nvertices), dmax=3.0)
+    tip = np.array([1.0, 0.5, 0.0])
+    with pytest.raises(ValueError, match="crack tip"):
+        cloud.evaluate(np.array([[[1.0, 0.5]]]), basis="sqrt-r", tips=tip)
+    with pytest.raises(ValueError, match="tip data"):
+        cloud.evaluate(np.array([[[1.0, 0.5]]]), basis="sqrt-r")
+
+
+def test_singular_moment_matrix_is_reported():
+    m = grid(6, 4)
+    with pytest.raises(ValueError) as info:
+        EFGBasis(m, dmax=0.6)
+    msg = str(info.value)
+    assert ("singular" in msg or "ill-conditioned" in msg) and "node(s)" in msg and "dmax" in msg and "cell" in msg
+
+
+def test_ill_conditioned_moment_matrix_is_reported():
+    with pytest.raises(ValueError, match="ill-conditioned.*condition estimate"):
+        EFGBasis(grid(6, 4), cond_max=2.0)
+
+
+@pytest.mark.parametrize("bad", [dict(weight="gauss"), dict(basis="quadratic"),
+                                 dict(dmax=-1.0), dict(dmax=float("nan"))])
+def test_bad_options(bad):
+    with pytest.raises(ValueError):
+        EFGBasis(grid(4, 2), **bad)
