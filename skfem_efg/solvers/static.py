@@ -82,9 +82,16 @@ def solve(K, f: ndarray, bcs: Iterable = (), D: Optional[ndarray] = None,
                 sol = np.atleast_1d(spsolve(Kff.tocsc(), rhs[free]))
         except MatrixRankWarning:
             sol = np.array([np.nan])
-    if not np.all(np.isfinite(sol)):
-        raise ValueError("the linear system is singular: some rigid-body motion is not "
-                         "constrained (check the boundary conditions)")
+    if np.all(np.isfinite(sol)):
+        b = np.concatenate([rhs[free], q])
+        r = (A @ sol if G.shape[0] else Kff @ sol) - b
+        bad = np.linalg.norm(r) > 1e-6 * max(np.linalg.norm(b), 1e-300)
+    else:
+        bad = True
+    if bad:
+        raise ValueError("the linear system is singular or too ill-conditioned to solve: "
+                         "some rigid-body motion is not constrained (check the boundary "
+                         "conditions)")
     u[free] = sol[: free.size]
     out = u.view(SolveResult)
     out.multipliers = sol[free.size:] if G.shape[0] else None

@@ -1,0 +1,121 @@
+"""Essential conditions on pure-EFG models: patch tests and the solver."""
+
+import numpy as np
+import pytest
+from conftest import grid
+
+from skfem_efg import Dirichlet, EFGBasis, Elastic, solve, stiffness
+
+MAT = Elastic(1.0, 0.3)
+
+
+def linear_field(x):
+    return np.array([1e-3 + 2e-3 * x[0] - 1e-3 * x[1], -2e-3 + 0.5e-3 * x[0] + 3e-3 * x[1]])
+
+
+def patch_error(method, intorder, perturb, factor=None):
+    """Max displacement and strain error of the displacement patch test
+    (exact linear field on the whole boundary), relative to 3e-3."""
+    m = grid(8, 4, perturb=perturb, seed=11)
+    b = EFGBasis(m, intorder=intorder)
+    bc = Dirichlet(b.boundary(), linear_field, method=method, material=MAT, factor=factor)
+    u = solve(stiffness(b, MAT), np.zeros(b.N), bcs=[bc])
+    uh = b.interpolate(u)
+    eu = abs(np.asarray(uh) - linear_field(np.asarray(b.global_coordinates()))).max()
+    g = uh.grad
+    ee = max(abs(g[0, 0] - 2e-3).max(), abs(g[1, 1] - 3e-3).max(),
+             abs(g[0, 1] + g[1, 0] + 0.5e-3).max())
+    return eu / 3e-3, ee / 3e-3
+
+
+# EFG passes the patch test only to quadrature accuracy (REFERENCES §2):
+# measured displacement errors (relative) at 2×2, 4×4, 6×6 Gauss points
+# regular grid:   lagrange 3.0e-4, 3.5e-5, 1.4e-5; nitsche 3.1e-4, 4.5e-5, 1.1e-5
+# 30 % perturbed: lagrange 9.9e-3, 1.2e-3, 5.0e-4; nitsche 1.3e-2, 1.0e-3, 4.5e-4
+BOUND = {0.0: {3: 5e-4, 7: 1e-4, 11: 3e-5}, 0.3: {3: 2e-2, 7: 3e-3, 11: 1e-3}}
+
+
+@pytest.mark.parametrize("perturb", [0.0, 0.3])
+@pytest.mark.parametrize("method", ["lagrange", "nitsche"])
+def test_patch_test_to_quadrature_accuracy(method, perturb):
+    errors = [patch_error(method, order, perturb)[0] for order in (3, 7, 11)]
+    for order, err in zip((3, 7, 11), errors):
+        assert err < BOUND[perturb][order], (order, err)
+    assert errors[2] < errors[0] / 5  # it is quadrature error: it falls with the order
+
+
+def test_patch_test_penalty():
+    # the penalty error is O(1/factor) on top of the quadrature error
+    e3 = patch_error("penalty", 7, 0.0, factor=1e3)[0]
+    e6 = patch_error("penalty", 7, 0.0, factor=1e6)[0]
+    assert e3 < 1e-3 and e6 < 1e-4 and e6 < e3
+
+
+def test_lagrange_multipliers_are_reactions():
+    """Uniaxial tension σ_xx = p: on x = 0 the exact u (u_x = 0,
+    u_y = −νpy/E) by Lagrange multipliers, traction p on x = 2. The
+    multipliers are the reaction traction: λ = p along the edge (to
+    quadrature accuracy) and K u + Gᵀλ = f."""
+    from skfem import LinearForm, asm
+
+    m = grid(8, 4).with_boundaries({"left": lambda x: np.isclose(x[0], 0),
+                                    "right": lambda x: np.isclose(x[0], 2)})
+    b = EFGBasis(m)
+    p = 3.0
+
+    @LinearForm
+    def pull(v, w):
+        return p * v[0]
+
+    f = asm(pull, b.boundary("right"))
+    bcx = Dirichlet(b.boundary("left"), 0.0, components="x")
+    bcy = Dirichlet(b.boundary("left"), lambda x: np.array([0 * x[0], -MAT.nu * p * x[1] / MAT.E]),
+                    components="y")
+    K = stiffness(b, MAT)
+    u = solve(K, f, bcs=[bcx, bcy])
+    lam_x = u.multipliers[: bcx.multiplier_nodes().size]
+    np.testing.assert_allclose(lam_x, p, rtol=1e-3)  # measured 3.6e-4 (quadrature)
+    Gx, _ = bcx.constraint()
+    Gy, _ = bcy.constraint()
+    lam_y = u.multipliers[lam_x.size:]
+    residual = K @ u + Gx.T @ lam_x + Gy.T @ lam_y - f
+    assert abs(residual).max() < 1e-10 * abs(f).max()
+    # and the solution is the uniform one
+    x = np.array([[0.5, 1.0, 1.5], [0.2, 0.5, 0.8]])
+    np.testing.assert_allclose(b.strain(u, x)[0], p / MAT.E, rtol=1e-3)  # measured 2.6e-4
+
+
+def test_unconstrained_body_is_reported():
+    b = EFGBasis(grid(4, 2))
+    f = np.zeros(b.N)
+    f[0] = 1.0
+    with pytest.raises(ValueError, match="singular"):
+        solve(stiffness(b, MAT), f)
+
+
+@pytest.mark.parametrize("kwargs, word", [
+    (dict(method="hard"), "method"),
+    (dict(components="z"), "components"),
+    (dict(method="nitsche"), "material"),
+    (dict(value=(1.0, 2.0, 3.0)), "value"),
+    (dict(value=lambda x: np.nan * x), "non-finite"),
+    (dict(factor=-1.0, method="penalty"), "factor"),
+])
+def test_bad_dirichlet(kwargs, word):
+    b = EFGBasis(grid(4, 2))
+    with pytest.raises(ValueError, match=word):
+        bc = Dirichlet(b.boundary(), **kwargs)
+        solve(stiffness(b, MAT), np.zeros(b.N), bcs=[bc])
+
+
+def test_solve_checks_shapes_and_values():
+    b = EFGBasis(grid(4, 2))
+    K = stiffness(b, MAT)
+    with pytest.raises(ValueError, match="expected"):
+        solve(K, np.zeros(3))
+    f = np.zeros(b.N)
+    f[0] = np.inf
+    with pytest.raises(ValueError, match="non-finite"):
+        solve(K, f)
+    with pytest.raises(ValueError, match="out of range"):
+        solve(K, np.zeros(b.N), D=[b.N + 4])
