@@ -1,0 +1,85 @@
+"""Timoshenko cantilever (REFERENCES §7, §8): FE and EFG on the same nodes."""
+
+import numpy as np
+import pytest
+
+from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_fe
+
+GRIDS = [(12, 3), (24, 6), (48, 12), (96, 24)]
+# REFERENCES §8 anchors: relative energy errors on these grids
+EFG_ANCHOR = [1.16e-2, 6.05e-3, 3.20e-3, 1.65e-3]
+Q4_ANCHOR = [0.231, 0.118, 0.059, 0.0297]
+
+
+def rate(errors):
+    return np.log(errors[0] / errors[-1]) / np.log(2 ** (len(errors) - 1))
+
+
+def test_exact_solution_is_consistent():
+    c = Cantilever()
+    assert c.tip_deflection == pytest.approx(8.9e-3, rel=1e-12)
+    # equilibrium and traction-free top/bottom by finite differences
+    x = np.array([[10.0, 30.0], [2.0, -3.0]])
+    h = 1e-4
+    s = c.stress
+    dsx = (s(x + [[h], [0]]) - s(x - [[h], [0]])) / (2 * h)
+    dsy = (s(x + [[0], [h]]) - s(x - [[0], [h]])) / (2 * h)
+    assert abs(dsx[0] + dsy[2]).max() < 1e-6 * abs(s(x)).max()
+    assert abs(dsx[2] + dsy[1]).max() < 1e-6 * abs(s(x)).max()
+    assert abs(s(np.array([[5.0], [6.0]]))[2]).max() < 1e-12
+    # strain from the displacement equals D^-1 sigma
+    u = c.displacement
+    exx = (u(x + [[h], [0]]) - u(x - [[h], [0]]))[0] / (2 * h)
+    np.testing.assert_allclose(exx, c.strain(x)[0], rtol=1e-6)
+
+
+def test_fe_q4_matches_anchors():
+    errors = [solve_fe(nx, ny).energy_error for nx, ny in GRIDS]
+    np.testing.assert_allclose(errors, Q4_ANCHOR, rtol=0.01)
+    assert rate(errors) > 0.98
+
+
+def test_efg_lagrange_at_least_as_good_as_anchors():
+    errors = [solve_efg(nx, ny, bc="lagrange").energy_error for nx, ny in GRIDS]
+    for e, a in zip(errors, EFG_ANCHOR):
+        assert e <= a * 1.005, (e, a)
+    assert rate(errors) >= 0.9
+
+
+@pytest.mark.parametrize("bc", ["nitsche", "penalty"])
+def test_efg_other_bcs_converge(bc):
+    errors = [solve_efg(nx, ny, bc=bc).energy_error for nx, ny in GRIDS[:3]]
+    assert rate(errors) >= 0.9
+    lagrange = solve_efg(*GRIDS[2], bc="lagrange").energy_error
+    assert errors[-1] < 1.05 * lagrange
+
+
+def test_fe_and_efg_agree_on_tip_deflection():
+    """Richardson estimates of each method's error, without the exact
+    answer: the two tip deflections differ by no more than the sum of the
+    estimates, and the extrapolated values agree far more closely."""
+    tips = {}
+    for kind, run in (("FE", solve_fe), ("EFG", solve_efg)):
+        coarse, fine = run(24, 6), run(48, 12)
+        tips[kind] = [float((r.basis.probes(np.array([[48.0 - 1e-9], [0.0]])) @ r.u)[1])
+                      for r in (coarse, fine)]
+    est, extrap = {}, {}
+    for kind, (c, f) in tips.items():
+        est[kind] = abs(f - c) / 3.0  # both converge at O(h²) in the tip deflection
+        extrap[kind] = f + (f - c) / 3.0
+    fe, efg = tips["FE"][1], tips["EFG"][1]
+    assert abs(fe - efg) <= 1.5 * (est["FE"] + est["EFG"])
+    assert abs(extrap["FE"] - extrap["EFG"]) <= 0.05 * abs(fe - efg)
+    assert extrap["EFG"] == pytest.approx(Cantilever().tip_deflection, rel=2e-5)
+
+
+def test_efg_on_perturbed_nodes_needs_finer_quadrature():
+    """On 30 %-perturbed nodes the support edges cut the background cells
+    anywhere, and 4×4 Gauss points stall at ~1e-2 (measured 2.2e-2, 1.1e-2,
+    1.0e-2, 1.0e-2); 11×11 points restore first-order convergence."""
+    c = Cantilever()
+    fine_q = [solve_efg(nx, ny, intorder=21,
+                        mesh=c.mesh(nx, ny, perturb=0.3, seed=1)).energy_error
+              for nx, ny in GRIDS[:3]]
+    assert rate(fine_q) >= 0.85
+    assert fine_q[-1] < 2 * EFG_ANCHOR[2]
