@@ -21,6 +21,7 @@ from scipy.sparse import csr_matrix
 
 from .materials import Elastic
 
+
 def _is_efg(basis) -> bool:
     return hasattr(basis, "mls") and hasattr(basis, "nbr")
 

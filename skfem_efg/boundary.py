@@ -20,7 +20,8 @@ P selects the constrained components. Matrices are per unit thickness.
 
 from __future__ import annotations
 
-from typing import Callable, Sequence, Union
+from collections.abc import Callable, Sequence
+from typing import Union
 
 import numpy as np
 from numpy import ndarray
@@ -91,7 +92,8 @@ class Dirichlet:
             if a.ndim == 0:
                 a = np.array([a, a])
             if a.shape != (2,):
-                raise ValueError(f"value must be a number, a pair or a callable, got shape {a.shape}")
+                raise ValueError(f"value must be a number, a pair or a callable, "
+                                 f"got shape {a.shape}")
             g = np.broadcast_to(a[:, None, None], shape)
         if not np.all(np.isfinite(g)):
             raise ValueError("prescribed displacement has non-finite values")

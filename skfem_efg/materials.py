@@ -59,7 +59,8 @@ class Elastic:
             try:
                 value = float(value)
             except (TypeError, ValueError):
-                raise ValueError(f"Elastic: {key} must be a real number, got {value!r}")
+                raise ValueError(
+                    f"Elastic: {key} must be a real number, got {value!r}") from None
             if not np.isfinite(value):
                 raise ValueError(f"Elastic: {key} must be finite, got {value}")
             object.__setattr__(self, key, value)

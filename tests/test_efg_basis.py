@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 import skfem
 from conftest import grid
-from scipy.sparse.linalg import eigsh
 from skfem import BilinearForm, LinearForm, asm
 from skfem.helpers import dot
 from skfem.models.elasticity import linear_elasticity

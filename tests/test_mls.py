@@ -142,7 +142,8 @@ def test_singular_moment_matrix_is_reported():
     with pytest.raises(ValueError) as info:
         EFGBasis(m, dmax=0.6)
     msg = str(info.value)
-    assert ("singular" in msg or "ill-conditioned" in msg) and "node(s)" in msg and "dmax" in msg and "cell" in msg
+    assert "singular" in msg or "ill-conditioned" in msg
+    assert "node(s)" in msg and "dmax" in msg and "cell" in msg
 
 
 def test_ill_conditioned_moment_matrix_is_reported():

@@ -16,8 +16,9 @@ DOF of the cell and are exactly zero, so they add no sparsity.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from functools import lru_cache
-from typing import Any, Callable, Optional, Sequence
+from typing import Any
 
 import numpy as np
 from numpy import ndarray
@@ -191,12 +192,12 @@ class EFGBasis(_EFGCommon):
     """
 
     def __init__(self, mesh, elements: Any = None, dmax: float = 3.5,
-                 intorder: Optional[int] = None,
-                 quadrature: Optional[tuple[ndarray, ndarray]] = None,
+                 intorder: int | None = None,
+                 quadrature: tuple[ndarray, ndarray] | None = None,
                  weight: str = "cubic-tensor", basis: str = "linear",
-                 nodes: Optional[ndarray] = None, support: Optional[ndarray] = None,
-                 cond_max: float = 1e12, tips: Optional[ndarray] = None,
-                 mask_fn: Optional[Callable] = None):
+                 nodes: ndarray | None = None, support: ndarray | None = None,
+                 cond_max: float = 1e12, tips: ndarray | None = None,
+                 mask_fn: Callable | None = None):
         check_mesh(mesh)
         elem = ElementVector(ElementQuad1())
         super().__init__(mesh, elem, intorder=DEFAULT_INTORDER if intorder is None else intorder,
@@ -328,7 +329,7 @@ class EFGBasis(_EFGCommon):
         output, not the nodal parameters u_I."""
         return self.displacement(u, self.mesh.p[:, self.cloud.index])
 
-    def boundary(self, facets: Any = None, intorder: Optional[int] = None) -> "EFGFacetBasis":
+    def boundary(self, facets: Any = None, intorder: int | None = None) -> EFGFacetBasis:
         """The :class:`EFGFacetBasis` on ``facets`` of this basis."""
         return EFGFacetBasis(self, facets=facets, intorder=intorder)
 
@@ -349,7 +350,7 @@ class EFGFacetBasis(_EFGCommon):
     [0, 1] from vertex ``mesh.facets[0, f]`` to ``mesh.facets[1, f]``.
     """
 
-    def __init__(self, efg: EFGBasis, facets: Any = None, intorder: Optional[int] = None):
+    def __init__(self, efg: EFGBasis, facets: Any = None, intorder: int | None = None):
         mesh = efg.mesh
         self.efg = efg
         self.cloud = efg.cloud

@@ -8,9 +8,8 @@ that no basis touches (empty rows and columns) are left at zero.
 
 from __future__ import annotations
 
-from typing import Iterable, Optional
-
 import warnings
+from collections.abc import Iterable
 
 import numpy as np
 from numpy import ndarray
@@ -21,11 +20,11 @@ from scipy.sparse.linalg import MatrixRankWarning, spsolve
 class SolveResult(ndarray):
     """The displacement vector, with ``.multipliers`` (Lagrange) attached."""
 
-    multipliers: Optional[ndarray] = None
+    multipliers: ndarray | None = None
 
 
-def solve(K, f: ndarray, bcs: Iterable = (), D: Optional[ndarray] = None,
-          x: Optional[ndarray] = None) -> SolveResult:
+def solve(K, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
+          x: ndarray | None = None) -> SolveResult:
     """Solve K u = f subject to the conditions.
 
     K : (N, N) sparse stiffness; f : (N,) load; bcs : :class:`Dirichlet`

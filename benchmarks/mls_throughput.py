@@ -1,0 +1,119 @@
+"""Benchmark (a): MLS shape functions + gradients per second, linear basis.
+
+Regular 100×100-node grid, d_max = 3.5, tensor cubic weights: every
+Gauss point sees 7 × 7 = 49 nodes. Measured in one run, best of 3, warm:
+
+- per-point neighbour lists (49 candidates each), the production kernel;
+- per-cell lists (64 candidates, 49 nonzero), as ``EFGBasis`` uses them;
+- a straightforward numba kernel (generic m×m Gauss–Jordan per point);
+- naive NumPy (a Python loop over points, vectorised over neighbours).
+
+Target (issue 2): ≥ 2,000,000 points/s on 2 cores.
+
+    python benchmarks/mls_throughput.py [--n 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import skfem
+from numba import get_num_threads
+
+from skfem_efg import EFGBasis, mls
+
+
+def best(fn, repeat=3):
+    out, ts = None, []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        ts.append(time.perf_counter() - t0)
+    return min(ts), out
+
+
+def naive_numpy(points, nodes, supp, lists):
+    """Textbook MLS: per point, weights, A, A_x, A_y and solves in NumPy."""
+    out = []
+    for x, nb in zip(points, lists):
+        d = x - nodes[nb]
+        r = np.abs(d) / supp[nb]
+        w1 = np.where(r <= 0.5, 2 / 3 - 4 * r**2 + 4 * r**3, 4 / 3 * (1 - r) ** 3)
+        dw1 = np.where(r <= 0.5, -8 * r + 12 * r**2, -4 * (1 - r) ** 2) * np.sign(d) / supp[nb]
+        w = w1[:, 0] * w1[:, 1]
+        wx, wy = dw1[:, 0] * w1[:, 1], w1[:, 0] * dw1[:, 1]
+        P = np.c_[np.ones(len(nb)), nodes[nb]]
+        A = (P.T * w) @ P
+        Ax = (P.T * wx) @ P
+        Ay = (P.T * wy) @ P
+        p = np.array([1.0, *x])
+        g = np.linalg.solve(A, p)
+        gx = np.linalg.solve(A, np.array([0, 1.0, 0]) - Ax @ g)
+        gy = np.linalg.solve(A, np.array([0, 0, 1.0]) - Ay @ g)
+        out.append((P @ g * w, P @ gx * w + P @ g * wx, P @ gy * w + P @ g * wy))
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=100, help="nodes per side")
+    args = ap.parse_args(argv)
+    n = args.n
+    m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, n), np.linspace(0, 1, n))
+    b = EFGBasis(m)  # compiles the kernels
+    c = b.cloud
+    xq = b.xq
+    npts = xq.shape[0] * xq.shape[1]
+    pts = np.ascontiguousarray(xq.reshape(-1, 1, 2))
+    nbr_p, nnb_p = c.neighbours(pts)
+    nbr_c, nnb_c = c.neighbours(xq)
+    rho_p = np.full(nbr_p.shape[0], 3.5 / (n - 1))
+    rho_c = np.full(nbr_c.shape[0], 3.5 / (n - 1))
+    tips = np.zeros((1, 1, 3))
+    mask = np.ones((1, 1, 1), dtype=bool)
+
+    def linear(points, nbr, nnb, rho):
+        return mls.shape_functions(points, c.x, c.supp, nbr, nnb, rho, 0, 0, 3, tips, mask,
+                                   False, 1e12)
+
+    def generic(points, nbr, nnb, rho):
+        ng, nq = points.shape[:2]
+        nmax = nbr.shape[1]
+        phi = np.empty((ng, nmax, nq))
+        dphi = np.empty((2, ng, nmax, nq))
+        cond = np.zeros((ng, nq))
+        seen = np.zeros((ng, nq), np.int32)
+        status = np.zeros((ng, nq), np.int8)
+        mls._shape_general(points, c.x, c.supp, nbr, nnb, rho, 0, 0, 3,
+                           np.zeros(points.shape[:2] + (3,)), mask, False, phi, dphi[0],
+                           dphi[1], cond, seen, status)
+        return phi
+
+    linear(pts, nbr_p, nnb_p, rho_p)
+    generic(pts[:100], nbr_p[:100], nnb_p[:100], rho_p[:100])
+    t_pp, out = best(lambda: linear(pts, nbr_p, nnb_p, rho_p))
+    t_pc, _ = best(lambda: linear(xq, nbr_c, nnb_c, rho_c))
+    t_gen, phi_gen = best(lambda: generic(pts, nbr_p, nnb_p, rho_p))
+    assert abs(phi_gen - out[0]).max() < 1e-12
+    k = 2000
+    lists = [nbr_p[i, : nnb_p[i]] for i in range(k)]
+    t_np, _ = best(lambda: naive_numpy(pts[:k, 0], c.x, c.supp, lists), repeat=1)
+    t_np *= npts / k
+    t_search, _ = best(lambda: c.neighbours(pts), repeat=1)
+    print(f"MLS throughput, linear basis, {n}×{n} nodes, {npts} points, "
+          f"{int(np.median(nnb_p))} candidates per point, {get_num_threads()} threads")
+    print(f"{'kernel':44} {'time [s]':>9} {'points/s':>12} {'vs naive':>9}")
+    for name, t in [("production, per-point lists (49)", t_pp),
+                    ("production, per-cell lists (64, as EFGBasis)", t_pc),
+                    ("straightforward numba (generic m×m)", t_gen),
+                    ("naive NumPy (extrapolated from 2000 pts)", t_np)]:
+        print(f"{name:44} {t:9.3f} {npts / t:12,.0f} {t_np / t:9.0f}×")
+    print(f"neighbour search (KD-tree + filter, per point): {t_search:.3f} s")
+    print(f"target >= 2,000,000 points/s: {'met' if npts / t_pp >= 2e6 else 'NOT met'} "
+          f"({npts / t_pp:,.0f})")
+
+
+if __name__ == "__main__":
+    main()

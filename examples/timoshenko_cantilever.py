@@ -1,0 +1,130 @@
+"""Timoshenko cantilever: pure FE (scikit-fem Q4) against pure EFG on the same nodes.
+
+Prints the error-against-run-time table, and writes to --out:
+
+- ``errors.csv``: grid, DOFs, energy and tip errors, run times;
+- ``error_vs_time.png``: relative energy error against run time;
+- ``cantilever_efg.vtu``: the finest EFG solution for ParaView (u evaluated
+  from the approximation at the nodes, σ at the nodes, exact u beside it).
+
+    python examples/timoshenko_cantilever.py [--quick] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_fe
+
+
+def run(grids, bc="lagrange"):
+    rows = []
+    for nx, ny in grids:
+        for result in (solve_fe(nx, ny), solve_efg(nx, ny, bc=bc)):
+            rows.append(result)
+    return rows
+
+
+def write_atomically(path: Path, write) -> None:
+    """Write through a temporary file in the same folder, then rename."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def save_table(rows, path: Path) -> None:
+    def write(tmp):
+        with open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["method", "nx", "ny", "dofs", "energy_error", "tip_error", "time_s"])
+            for r in rows:
+                w.writerow([r.kind, r.nx, r.ny, r.ndofs, f"{r.energy_error:.6e}",
+                            f"{r.tip_error:.6e}", f"{r.time:.6f}"])
+
+    write_atomically(path, write)
+
+
+def save_plot(rows, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for kind, style in (("FE", "s-"), ("EFG", "o-")):
+        rs = [r for r in rows if r.kind == kind]
+        ax.loglog([r.time for r in rs], [r.energy_error for r in rs], style,
+                  label=f"{kind} ({'scikit-fem Q4' if kind == 'FE' else 'linear MLS, dmax 3.5'})")
+        for r in rs:
+            ax.annotate(f"{r.nx}×{r.ny}", (r.time, r.energy_error), fontsize=7,
+                        textcoords="offset points", xytext=(4, 4))
+    ax.set_xlabel("run time [s] (assembly + solve)")
+    ax.set_ylabel("relative energy-norm error")
+    ax.set_title("Timoshenko cantilever: error against run time")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    plt.close(fig)
+
+
+def save_vtu(result, problem: Cantilever, path: Path) -> None:
+    import meshio
+
+    basis = result.basis
+    mesh = basis.mesh
+    x = mesh.p
+    u = basis.displacement(result.u, x)
+    sigma = basis.stress(result.u, x, problem.material)
+    points = np.c_[x.T, np.zeros(mesh.nvertices)]
+    out = meshio.Mesh(
+        points, [("quad", mesh.t.T)],
+        point_data={"u": np.c_[u.T, np.zeros(mesh.nvertices)],
+                    "u_exact": np.c_[problem.displacement(x).T, np.zeros(mesh.nvertices)],
+                    "sigma_xx": sigma[0], "sigma_yy": sigma[1], "sigma_xy": sigma[2]},
+        cell_data={"region": [np.full(mesh.nelements, 1, dtype=np.int32)]},
+    )
+    write_atomically(path, lambda tmp: meshio.write(tmp, out, file_format="vtu"))
+
+
+def main(argv=None) -> list:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="coarse grids only (a few seconds)")
+    ap.add_argument("--out", default="out/timoshenko", help="output folder")
+    ap.add_argument("--bc", default="lagrange", choices=["lagrange", "nitsche", "penalty"])
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SystemExit(f"cannot create the output folder {out}: {err}") from None
+    grids = [(12, 3), (24, 6)] if args.quick else [(12, 3), (24, 6), (48, 12), (96, 24)]
+    solve_efg(*grids[0])  # compile the numba kernels before timing
+    rows = run(grids, bc=args.bc)
+    print(f"{'method':6} {'grid':>7} {'DOFs':>6} {'energy err':>11} {'tip err':>10} "
+          f"{'time [s]':>9}")
+    for r in rows:
+        print(f"{r.kind:6} {r.nx:>3}×{r.ny:<3} {r.ndofs:>6} {r.energy_error:>11.3e} "
+              f"{r.tip_error:>10.2e} {r.time:>9.3f}")
+    save_table(rows, out / "errors.csv")
+    save_plot(rows, out / "error_vs_time.png")
+    finest = [r for r in rows if r.kind == "EFG"][-1]
+    save_vtu(finest, Cantilever(), out / "cantilever_efg.vtu")
+    print(f"wrote {out / 'errors.csv'}, {out / 'error_vs_time.png'}, "
+          f"{out / 'cantilever_efg.vtu'}")
+    return rows
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,53 @@
+"""Examples are tests: the README script and the example scripts run."""
+
+import csv
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_readme_first_script(tmp_path):
+    text = (ROOT / "README.md").read_text()
+    block = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    out = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True,
+                         cwd=tmp_path, check=True)
+    ux, uy = (float(v) for v in re.findall(r"[-+]?\d\.\d+e[-+]\d+", out.stdout))
+    assert abs(ux) < 1e-9 and uy == pytest.approx(-8.9e-3, rel=0.01)
+
+
+def test_timoshenko_example(tmp_path):
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        import timoshenko_cantilever as ex
+    finally:
+        sys.path.pop(0)
+    rows = ex.main(["--quick", "--out", str(tmp_path)])
+    assert {r.kind for r in rows} == {"FE", "EFG"}
+    with open(tmp_path / "errors.csv") as fh:
+        table = list(csv.DictReader(fh))
+    assert len(table) == 4 and all(np.isfinite(float(r["energy_error"])) for r in table)
+    assert (tmp_path / "error_vs_time.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    import meshio
+
+    m = meshio.read(tmp_path / "cantilever_efg.vtu")
+    u, ue = m.point_data["u"], m.point_data["u_exact"]
+    assert np.all(np.isfinite(u)) and abs(u - ue).max() < 2e-2 * abs(ue).max()
+    assert not list(tmp_path.glob(".*"))  # no temporary files left behind
+
+
+def test_pure_fe_and_import_do_not_load_numba():
+    code = ("import sys, skfem_efg\n"
+            "from skfem_efg.scenes.timoshenko import solve_fe\n"
+            "r = solve_fe(12, 3)\n"
+            "assert 'numba' not in sys.modules, 'numba imported'\n"
+            "assert 'skfem_efg.mls' not in sys.modules\n"
+            "print(r.energy_error)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert float(out.stdout) == pytest.approx(0.2311, rel=1e-3)
