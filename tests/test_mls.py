@@ -156,3 +156,25 @@ def test_ill_conditioned_moment_matrix_is_reported():
 def test_bad_options(bad):
     with pytest.raises(ValueError):
         EFGBasis(grid(4, 2), **bad)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e3])
+def test_units_scale_invariance(scale):
+    """mm against m: the shifted, scaled basis makes φ scale-free and ∇φ
+    scale as 1/length, to round-off."""
+    m = grid(6, 4, perturb=0.2, seed=9)
+    import skfem
+
+    ms = skfem.MeshQuad(m.p * scale, m.t)
+    b, bs = EFGBasis(m), EFGBasis(ms)
+    np.testing.assert_array_equal(b.nbr, bs.nbr)
+    assert abs(bs.phi - b.phi).max() < 1e-13
+    assert abs(bs.dphi * scale - b.dphi).max() < 1e-12 * abs(b.dphi).max()
+
+
+@pytest.mark.parametrize("dmax", [1.5, 2.0, 4.5, 6.0])
+def test_support_range_keeps_consistency(dmax):
+    b = EFGBasis(grid(10, 5, perturb=0.3, seed=2), dmax=dmax)
+    X = nodal(b, b.mesh.p[0])
+    assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
+    assert abs(np.einsum("gk,gkq->gq", X, b.dphi[0]) - 1).max() < 1e-11
