@@ -14,6 +14,9 @@ __version__ = "0.1.0"
 _LAZY = {
     "EFGBasis": "skfem_efg.bases.efg",
     "EFGFacetBasis": "skfem_efg.bases.efg",
+    "InterfaceBasis": "skfem_efg.bases.interface",
+    "Model": "skfem_efg.model",
+    "consistent_mass": "skfem_efg.assembly",
     "stiffness": "skfem_efg.assembly",
     "mass": "skfem_efg.assembly",
     "lumped_mass": "skfem_efg.assembly",

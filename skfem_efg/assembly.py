@@ -168,6 +168,64 @@ def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
                                      + d[2, 2] * gxx[j])
 
 
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
+def _mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
+    """Add ∫ρ φ_I φ_J dΩ into both diagonal component blocks of CSR ``data``
+    (``dxr`` = ρ·dx per point); rows owned per thread as in the stiffness."""
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = dxr.shape[1]
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        B = np.empty((nq, nmax))
+        g = np.empty(nmax)
+        for c in range(ng):
+            n = nnb[c]
+            mine = False
+            for i in range(n):
+                if nbr[c, i] % nthreads == th:
+                    mine = True
+                    break
+            if not mine:
+                continue
+            for q in range(nq):
+                for j in range(n):
+                    B[q, j] = phi[c, j, q]
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for j in range(n):
+                    g[j] = 0.0
+                for q in range(nq):
+                    a = B[q, i] * dxr[c, q]
+                    for j in range(n):
+                        g[j] += a * B[q, j]
+                r0 = nptr[I]
+                L = nptr[I + 1] - r0
+                for s in range(r0, r0 + L):
+                    mypos[nidx[s]] = s - r0
+                base = 4 * r0
+                for j in range(n):
+                    k = mypos[nbr[c, j]]
+                    data[base + 2 * k] += g[j]
+                    data[base + 2 * L + 2 * k + 1] += g[j]
+
+
+def consistent_mass(basis, rho) -> csr_matrix:
+    """Consistent mass ∫ρ u·v of an EFG or interface basis (N, N) CSR, by
+    the numba kernel (equal to scikit-fem's vector mass form to round-off).
+    rho: scalar or one value per cell."""
+    rho_c = np.broadcast_to(np.asarray(rho, dtype=float), (basis.nelems,))
+    nptr, nidx, dptr, dcols = csr_pattern(basis)
+    data = np.zeros(dcols.size)
+    from numba import get_num_threads
+
+    _mass_kernel(np.ascontiguousarray(basis.phi), np.ascontiguousarray(basis.dx * rho_c[:, None]),
+                 basis.nbr, basis.nnb, nptr, nidx, basis.mesh.nvertices, get_num_threads(), data)
+    return csr_matrix((data, dcols, dptr), shape=(basis.N, basis.N))
+
+
 def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None) -> csr_matrix:
     """Elasticity stiffness ∫ B_Iᵀ D B_J dΩ (per unit thickness), (N, N) CSR.
 
@@ -212,13 +270,14 @@ def voigt_elasticity(material, ncells=None):
     return form
 
 
-def lumped_mass(basis, rho: Union[float, ndarray]) -> ndarray:
+def lumped_mass(basis, rho: Union[float, ndarray], check: bool = True) -> ndarray:
     """Row-sum lumped mass (S2.35) as an (N,) vector, per unit thickness.
 
     For EFG bases the row sum Σ_J ∫ρ φ_I φ_J = ∫ρ φ_I exactly, since the
     shape functions sum to one. rho: scalar or one value per cell.
-    Raises ValueError if any diagonal entry of a DOF that has a shape
-    function is not positive.
+    With ``check``, raises ValueError if any diagonal entry of a DOF that has
+    a shape function is not positive (a part of a model may have negative
+    entries that the other parts make up: the model checks the sum).
     """
     if _is_efg(basis):
         rho_c = np.broadcast_to(np.asarray(rho, dtype=float), (basis.nelems,))
@@ -240,16 +299,19 @@ def lumped_mass(basis, rho: Union[float, ndarray]) -> ndarray:
         m = np.asarray(M.sum(axis=1)).ravel()
         used = np.diff(M.tocsr().indptr) > 0
     bad = np.nonzero(used & ~(m > 0))[0]
-    if bad.size:
+    if check and bad.size:
         raise ValueError(f"lumped mass is not positive at DOFs {bad[:10].tolist()} "
                          f"(values {m[bad[:5]].tolist()})")
     return m
 
 
-def mass(basis, rho: Union[float, ndarray] = 1.0, lumped: bool = False):
-    """Mass matrix ∫ρ u·v: lumped (N,) vector or consistent (N, N) CSR."""
+def mass(basis, rho: Union[float, ndarray] = 1.0, lumped: bool = False, fast: bool | None = None):
+    """Mass matrix ∫ρ u·v: lumped (N,) vector or consistent (N, N) CSR
+    (numba kernel for EFG bases unless ``fast=False``)."""
     if lumped:
         return lumped_mass(basis, rho)
+    if _is_efg(basis) and fast is not False:
+        return consistent_mass(basis, rho)
     from skfem import BilinearForm, asm
     from skfem.helpers import dot
 

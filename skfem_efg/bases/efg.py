@@ -23,26 +23,16 @@ from typing import Any
 import numpy as np
 from numpy import ndarray
 from scipy.sparse import coo_matrix
-from skfem import ElementQuad1, ElementVector, MeshQuad1, MeshQuad2
+from skfem import ElementQuad1, ElementVector
 from skfem.assembly.basis import AbstractBasis
 from skfem.element import DiscreteField
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
+from ..partition import check_mesh
 from .nodes import MLSData, NodeCloud
 
 DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
-
-
-def check_mesh(mesh) -> None:
-    """Raise ValueError unless ``mesh`` is a bilinear quad mesh with finite
-    coordinates."""
-    if not isinstance(mesh, MeshQuad1) or isinstance(mesh, MeshQuad2):
-        raise ValueError(f"EFG bases need a skfem.MeshQuad (bilinear quads), got "
-                         f"{type(mesh).__name__}")
-    bad = np.nonzero(~np.isfinite(mesh.p).all(axis=0))[0]
-    if bad.size:
-        raise ValueError(f"mesh has non-finite coordinates at nodes {bad[:10].tolist()}")
 
 
 def _normalize_elements(mesh, elements) -> ndarray:
@@ -197,22 +187,24 @@ class EFGBasis(_EFGCommon):
                  weight: str = "cubic-tensor", basis: str = "linear",
                  nodes: ndarray | None = None, support: ndarray | None = None,
                  cond_max: float = 1e12, tips: ndarray | None = None,
-                 mask_fn: Callable | None = None):
+                 mask_fn: Callable | None = None, cloud: NodeCloud | None = None):
         check_mesh(mesh)
         elem = ElementVector(ElementQuad1())
         super().__init__(mesh, elem, intorder=DEFAULT_INTORDER if intorder is None else intorder,
                          quadrature=quadrature, refdom=mesh.refdom)
         self.tind = _normalize_elements(mesh, elements)
         self.nelems = len(self.tind)
-        if nodes is None:
-            nodes = np.unique(mesh.t[:, self.tind])
-        else:
-            nodes = np.unique(np.asarray(nodes, dtype=np.int64))
-            if nodes.size == 0 or nodes.min() < 0 or nodes.max() >= mesh.nvertices:
-                raise ValueError(f"EFG node indices must lie in [0, {mesh.nvertices})")
-        self.cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
-        self.dmax = float(dmax)
-        self.weight = weight
+        if cloud is None:
+            if nodes is None:
+                nodes = np.unique(mesh.t[:, self.tind])
+            else:
+                nodes = np.unique(np.asarray(nodes, dtype=np.int64))
+                if nodes.size == 0 or nodes.min() < 0 or nodes.max() >= mesh.nvertices:
+                    raise ValueError(f"EFG node indices must lie in [0, {mesh.nvertices})")
+            cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
+        self.cloud = cloud
+        self.dmax = cloud.dmax
+        self.weight = cloud.weight
         self.mls_basis = basis
         self.cond_max = cond_max
         detDF = self.mapping.detDF(self.X, tind=self.tind)
@@ -224,11 +216,18 @@ class EFGBasis(_EFGCommon):
         self.dx = np.abs(detDF) * np.broadcast_to(self.W, (self.nelems, self.W.shape[-1]))
         self.xq = np.ascontiguousarray(self.mapping.F(self.X, tind=self.tind).transpose(1, 2, 0))
         self._h = np.sqrt(self.dx.sum(axis=1))
-        self.mls = self.cloud.evaluate(self.xq, basis=basis, tips=tips, mask_fn=mask_fn,
-                                       cond_max=cond_max, where="cell")
-        self._setup_dofs()
         self._tips = tips
         self._mask_fn = mask_fn
+        self.mls = self._shape(self.xq, self.tind, self.X, where="cell")
+        self._setup_dofs()
+
+    def _shape(self, xq: ndarray, cells: ndarray, X: ndarray, where: str) -> MLSData:
+        """Shape functions at points xq (ng, nq, 2) of ``cells`` (reference
+        coordinates X, (2, nq) or (2, ng, nq)); the interface basis blends
+        FE functions in here."""
+        tips = None if self._tips is None else np.asarray(self._tips).reshape(-1, 3)[:1]
+        return self.cloud.evaluate(xq, basis=self.mls_basis, tips=tips, mask_fn=self._mask_fn,
+                                   cond_max=self.cond_max, where=where)
 
     def default_parameters(self):
         return {"x": self.global_coordinates(), "h": self.mesh_parameters()}
@@ -257,7 +256,7 @@ class EFGBasis(_EFGCommon):
             raise ValueError(
                 f"{j.size} probe point(s) lie outside the EFG cells, e.g. "
                 f"({x[0, j[0]]:.6g}, {x[1, j[0]]:.6g}) at column {j[0]}")
-        return x
+        return x, cells
 
     def find_cells(self, x: ndarray) -> ndarray:
         """Mesh cell containing each point (2, n); -1 outside the mesh."""
@@ -273,12 +272,12 @@ class EFGBasis(_EFGCommon):
         except ValueError:
             return -1
 
-    def _mls_at(self, x: ndarray) -> MLSData:
+    def _mls_at(self, x: ndarray, cells: ndarray | None = None) -> MLSData:
         pts = np.ascontiguousarray(x.T[:, None, :])
-        tips = None if self._tips is None else np.asarray(self._tips).reshape(-1, 3)[:1]
-        return self.cloud.evaluate(pts, basis=self.mls_basis, tips=tips,
-                                   mask_fn=self._mask_fn, cond_max=self.cond_max,
-                                   where="probe point")
+        if cells is None:
+            cells = self.find_cells(x)
+        X = self.mapping.invF(x[:, :, None], tind=cells)
+        return self._shape(pts, cells, X, where="probe point")
 
     def _probe_matrix(self, d: MLSData, vals: ndarray, n: int):
         nbr = d.nbr
@@ -293,20 +292,19 @@ class EFGBasis(_EFGCommon):
     def probes(self, x: ndarray):
         """Sparse (2n, N) matrix P with (P @ u)[c·n + i] = u_c(x[:, i]),
         ordered like scikit-fem's ``CellBasis.probes`` for vector elements."""
-        x = self._points(x)
-        d = self._mls_at(x)
+        x, cells = self._points(x)
+        d = self._mls_at(x, cells)
         return self._probe_matrix(d, d.phi, x.shape[1])
 
     def gradient_probes(self, x: ndarray):
         """(Px, Py): sparse (2n, N) matrices giving ∂u_c/∂x and ∂u_c/∂y at x."""
-        x = self._points(x)
-        d = self._mls_at(x)
+        x, cells = self._points(x)
+        d = self._mls_at(x, cells)
         n = x.shape[1]
         return self._probe_matrix(d, d.dphi[0], n), self._probe_matrix(d, d.dphi[1], n)
 
     def displacement(self, u: ndarray, x: ndarray) -> ndarray:
         """u^h at points x (2, n) → (2, n)."""
-        x = self._points(x)
         return (self.probes(x) @ u).reshape(2, -1)
 
     def gradient(self, u: ndarray, x: ndarray) -> ndarray:
@@ -404,11 +402,8 @@ class EFGFacetBasis(_EFGCommon):
         n[:, flip] *= -1
         self.normals = DiscreteField(np.ascontiguousarray(
             np.broadcast_to(n[:, :, None], (2, self.nelems, s.shape[1]))))
-        self.mls = self.cloud.evaluate(self.xq, basis=efg.mls_basis,
-                                       tips=None if efg._tips is None else
-                                       np.asarray(efg._tips).reshape(-1, 3)[:1],
-                                       mask_fn=efg._mask_fn, cond_max=efg.cond_max,
-                                       where="facet")
+        Xref = self.mapping.invF(self.xq.transpose(2, 0, 1), tind=self.tind)
+        self.mls = efg._shape(self.xq, self.tind, Xref, where="facet")
         self._setup_dofs()
 
     @staticmethod

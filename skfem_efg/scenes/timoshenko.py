@@ -206,3 +206,59 @@ def solve_efg(nx: int, ny: int, problem: Cantilever = Cantilever(), bc: str = "l
     tip = float(efg.displacement(u, np.array([[problem.L], [0.0]]))[1, 0])
     return Result("EFG", nx, ny, np.asarray(u), efg, energy_error(efg, u, problem),
                   abs(tip / problem.tip_deflection - 1), times)
+
+
+def model_energy_error(model, u: ndarray, problem: Cantilever, fe_intorder: int = 7) -> float:
+    """Relative energy-norm error of a :class:`~skfem_efg.Model` solution,
+    summed over its FE (re-integrated at ``fe_intorder``), EFG and interface
+    cells."""
+    import skfem
+
+    D = problem.material.D
+    num = den = 0.0
+    bases = [b for b in (model.efg, model.interface) if b is not None]
+    if model.fe is not None:
+        bases.append(skfem.Basis(model.mesh, model.fe.elem, elements=model.fe.tind,
+                                 intorder=fe_intorder))
+    for basis in bases:
+        g = basis.interpolate(u).grad
+        eh = np.array([g[0, 0], g[1, 1], g[0, 1] + g[1, 0]])
+        e = problem.strain(np.asarray(basis.global_coordinates()))
+        de = e - eh
+        num += np.einsum("igq,ij,jgq,gq->", de, D, de, basis.dx)
+        den += np.einsum("igq,ij,jgq,gq->", e, D, e, basis.dx)
+    return float(np.sqrt(num / den))
+
+
+def solve_model(nx: int, ny: int, efg, problem: Cantilever = Cantilever(), ramp: str = "linear",
+                dmax: float = 3.5, mesh=None, **model_kw) -> Result:
+    """A :class:`~skfem_efg.Model` run (any partition): exact u on x = 0 (at
+    the nodes where they are FE nodes, else by Lagrange multipliers on the
+    EFG edge), exact traction on x = L through :meth:`Model.traction`."""
+    from ..model import Model
+
+    m = problem.mesh(nx, ny) if mesh is None else mesh
+    times = {}
+    t0 = time.perf_counter()
+    model = Model(m, problem.material, efg=efg, ramp=ramp, dmax=dmax, **model_kw)
+    times["shape functions"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    K = model.stiffness()
+    f = model.traction("right", problem.traction_right)
+    times["assemble"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    left = np.unique(m.facets[:, m.boundaries["left"]])
+    if model.partition.fe_node[left].all():
+        u = model.solve(K, f, D=model.dofs(facets="left"),
+                        x=problem.displacement(m.p).T.ravel())
+    else:  # EFG reaches x = 0: Lagrange multipliers there
+        from ..boundary import Dirichlet
+
+        bc = Dirichlet(model.efg_boundary("left"), problem.displacement)
+        u = model.solve(K, f, bcs=[bc])
+    times["solve"] = time.perf_counter() - t0
+    tip = float(model.displacement(u, np.array([[problem.L], [0.0]]))[1, 0])
+    kind = "FE" if efg is None else "hybrid"
+    r = Result(kind, nx, ny, np.asarray(u), model, model_energy_error(model, u, problem),
+               abs(tip / problem.tip_deflection - 1), times)
+    return r

@@ -1,0 +1,492 @@
+"""One model for every FE / EFG / interface partition of a quad mesh.
+
+``Model(mesh, material, efg=region)`` splits the cells (see
+:mod:`skfem_efg.partition`), builds a scikit-fem vector Q4 basis on the FE
+cells, an :class:`~skfem_efg.EFGBasis` on the EFG cells and an
+:class:`~skfem_efg.InterfaceBasis` on the interface cells, all on the
+global DOF numbering of ``Basis(mesh, ElementVector(ElementQuad1()))``, and
+assembles over all of them. A pure-FE model builds no MLS data and never
+imports the numba kernels.
+
+Matrices and loads include each cell's thickness (``Elastic.thickness``,
+1 by default): K = Σ t ∫BᵀDB, M = Σ t ∫ρ NᵀN, tractions t ∫ N·t̄ ds.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from numpy import ndarray
+from scipy.sparse import coo_matrix, csr_matrix
+
+from .materials import Elastic
+from .partition import (
+    EFG,
+    FE,
+    INTERFACE,
+    KIND_NAMES,
+    check_mesh,
+    facets_of,
+    gauss_quadrature,
+    partition,
+    region_mask,
+)
+
+Field = float | Sequence[float] | ndarray | Callable
+
+
+def _field_at(value, x: ndarray, name: str) -> ndarray:
+    """A vector field (2, ...) at points x (2, ...): constant or callable."""
+    if callable(value):
+        v = np.asarray(value(x), dtype=float)
+        v = np.broadcast_to(v, x.shape) if v.shape != x.shape else v
+    else:
+        a = np.asarray(value, dtype=float)
+        if a.shape != (2,):
+            raise ValueError(f"{name} must be a pair (x, y) or a callable, got shape {a.shape}")
+        v = np.broadcast_to(a.reshape((2,) + (1,) * (x.ndim - 1)), x.shape)
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} has non-finite values")
+    return v
+
+
+class Model:
+    """FE, EFG and interface cells of a ``skfem.MeshQuad`` as one model.
+
+    Parameters
+    ----------
+    mesh : ``skfem.MeshQuad``.
+    material : an :class:`Elastic`, or a list of ``(Elastic, region)`` pairs
+        that must cover every cell exactly once (regions as in
+        :func:`skfem_efg.partition.region_mask`).
+    efg : region of EFG cells; None for a pure-FE model.
+    interface : "auto" (one layer of cells around the EFG region), None or a
+        region.
+    fe_edges : boundary facets of the EFG region (names, indices, callable)
+        along which a row of interface cells makes the boundary vertices FE
+        nodes, for nodal conditions and prescribed motion (seed §4.2.2).
+    ramp : "linear" or "cubic" interface ramp.
+    dmax, weight, support : EFG supports (see :class:`EFGBasis`).
+    fe_gauss, efg_gauss : Gauss points per direction in FE cells (2; 1 warns:
+        one point needs hourglass control) and in EFG/interface cells (4).
+    """
+
+    def __init__(self, mesh, material: Elastic | list, efg: Any = None,
+                 interface: Any = "auto", fe_edges: Any = None, ramp: str = "linear",
+                 dmax: float = 3.5, weight: str = "cubic-tensor",
+                 support: ndarray | None = None, fe_gauss: int = 2, efg_gauss: int = 4,
+                 cond_max: float = 1e12):
+        check_mesh(mesh)
+        self.mesh = mesh
+        self.partition = partition(mesh, efg, interface, fe_edges)
+        self._set_materials(material)
+        if fe_gauss == 1:
+            warnings.warn("1×1 Gauss points in FE cells give zero-energy hourglass modes; "
+                          "the model has no hourglass control", stacklevel=2)
+        self.fe_quadrature = gauss_quadrature(fe_gauss)
+        self.efg_quadrature = gauss_quadrature(efg_gauss)
+        self.N = 2 * mesh.nvertices
+        kind = self.partition.kind
+        self.fe = self.efg = self.interface = self.cloud = None
+        if np.any(kind == FE):
+            import skfem
+
+            cells = self.partition.cells(FE)
+            self.fe = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementQuad1()),
+                                  elements=None if cells.size == mesh.nelements else cells,
+                                  quadrature=self.fe_quadrature)
+        if np.any(kind != FE):
+            from .bases.efg import EFGBasis
+            from .bases.nodes import NodeCloud
+
+            self.cloud = NodeCloud(mesh, np.nonzero(self.partition.efg_node)[0], dmax=dmax,
+                                   weight=weight, support=support)
+            if np.any(kind == EFG):
+                self.efg = EFGBasis(mesh, elements=self.partition.cells(EFG), cloud=self.cloud,
+                                    quadrature=self.efg_quadrature, cond_max=cond_max)
+            if np.any(kind == INTERFACE):
+                from .bases.interface import InterfaceBasis
+
+                self.interface = InterfaceBasis(mesh, self.partition.cells(INTERFACE),
+                                                self.partition.fe_node, self.cloud, ramp=ramp,
+                                                quadrature=self.efg_quadrature,
+                                                cond_max=cond_max)
+        self.ramp = ramp
+        self._fe_sub = {}
+        self._v2c = None
+
+    # ------------------------------------------------------------------
+    # materials
+    # ------------------------------------------------------------------
+    def _set_materials(self, material) -> None:
+        n = self.mesh.nelements
+        if isinstance(material, Elastic):
+            self.materials = [material]
+            self.cell_material = np.zeros(n, dtype=np.int64)
+            return
+        if not isinstance(material, (list, tuple)) or not material:
+            raise ValueError("material must be an Elastic or a list of (Elastic, region) pairs")
+        self.materials = []
+        cm = np.full(n, -1, dtype=np.int64)
+        for k, pair in enumerate(material):
+            if not (isinstance(pair, (list, tuple)) and len(pair) == 2
+                    and isinstance(pair[0], Elastic)):
+                raise ValueError(f"material[{k}] must be an (Elastic, region) pair")
+            mask = region_mask(self.mesh, pair[1], f"material[{k}] region")
+            twice = np.nonzero(mask & (cm >= 0))[0]
+            if twice.size:
+                raise ValueError(f"material[{k}] overlaps material[{cm[twice[0]]}] at cells "
+                                 f"{twice[:10].tolist()}")
+            cm[mask] = k
+            self.materials.append(pair[0])
+        missing = np.nonzero(cm < 0)[0]
+        if missing.size:
+            raise ValueError(f"no material covers cells {missing[:10].tolist()} "
+                             f"({missing.size} in all)")
+        self.cell_material = cm
+
+    def _cell_D(self, cells: ndarray) -> ndarray:
+        """Thickness-weighted Voigt D of cells, (n, 3, 3)."""
+        Ds = np.array([m.D * m.thickness for m in self.materials])
+        return np.ascontiguousarray(Ds[self.cell_material[cells]])
+
+    def _cell_factor(self, cells: ndarray, attr: str) -> ndarray:
+        vals = np.array([getattr(m, attr) * (m.thickness if attr != "thickness" else 1.0)
+                         for m in self.materials])
+        return vals[self.cell_material[cells]]
+
+    # ------------------------------------------------------------------
+    @property
+    def bases(self) -> list:
+        """The bases of the non-empty parts, FE first."""
+        return [b for b in (self.fe, self.efg, self.interface) if b is not None]
+
+    def __repr__(self) -> str:
+        return (f"<skfem_efg Model: {self.partition.summary()}, {self.N} DOFs, "
+                f"{len(self.materials)} material(s)>")
+
+    def _fe_subbases(self):
+        """(material, FE basis on that material's FE cells) pairs."""
+        if self.fe is None:
+            return []
+        cells = self.partition.cells(FE)
+        mats = np.unique(self.cell_material[cells])
+        if mats.size == 1:
+            return [(self.materials[mats[0]], self.fe)]
+        import skfem
+
+        out = []
+        for k in mats:
+            if k not in self._fe_sub:
+                sel = cells[self.cell_material[cells] == k]
+                self._fe_sub[k] = skfem.Basis(self.mesh, self.fe.elem, elements=sel,
+                                              quadrature=self.fe_quadrature)
+            out.append((self.materials[k], self._fe_sub[k]))
+        return out
+
+    # ------------------------------------------------------------------
+    # assembly
+    # ------------------------------------------------------------------
+    def stiffness(self) -> csr_matrix:
+        """Global stiffness (N, N): scikit-fem's ``linear_elasticity`` on the
+        FE cells, the numba kernel on EFG and interface cells."""
+        import skfem
+        from skfem.models.elasticity import linear_elasticity
+
+        K = csr_matrix((self.N, self.N))
+        for mat, basis in self._fe_subbases():
+            K = K + mat.thickness * skfem.asm(linear_elasticity(mat.lam, mat.mu), basis)
+        for basis in (self.efg, self.interface):
+            if basis is not None:
+                from .assembly import stiffness
+
+                K = K + stiffness(basis, self._cell_D(basis.tind))
+        return K.tocsr()
+
+    def mass(self, lumped: bool = True):
+        """Mass: row-sum lumped (N,) vector, or the consistent (N, N) matrix."""
+        import skfem
+        from skfem.helpers import dot
+
+        if lumped:
+            m = np.zeros(self.N)
+            for mat, basis in self._fe_subbases():
+                rho = mat.rho * mat.thickness
+                m += skfem.asm(skfem.LinearForm(lambda v, w, r=rho: r * (v[0] + v[1])), basis)
+            for basis in (self.efg, self.interface):
+                if basis is not None:
+                    from .assembly import lumped_mass
+
+                    m += lumped_mass(basis, self._cell_factor(basis.tind, "rho"), check=False)
+            used = np.zeros(self.N, dtype=bool)
+            for basis in self.bases:
+                used[np.unique(basis.element_dofs)] = True
+            bad = np.nonzero(used & ~(m > 0))[0]
+            if bad.size:
+                raise ValueError(f"lumped mass is not positive at DOFs {bad[:10].tolist()}")
+            return m
+        M = csr_matrix((self.N, self.N))
+        for mat, basis in self._fe_subbases():
+            rho = mat.rho * mat.thickness
+            M = M + skfem.asm(skfem.BilinearForm(lambda u, v, w, r=rho: r * dot(u, v)), basis)
+        for basis in (self.efg, self.interface):
+            if basis is not None:
+                from .assembly import consistent_mass
+
+                M = M + consistent_mass(basis, self._cell_factor(basis.tind, "rho"))
+        return M.tocsr()
+
+    def body_force(self, b: Field) -> ndarray:
+        """Load vector of a body force b (force per volume), constant (2,) or
+        callable x (2, ...) -> (2, ...)."""
+        import skfem
+        from skfem.helpers import dot
+
+        f = np.zeros(self.N)
+        for basis in self.bases:
+            x = np.asarray(basis.global_coordinates())
+            bx = _field_at(b, x, "body force")
+            t = self._cell_factor(basis.tind if basis.tind is not None
+                                  else np.arange(self.mesh.nelements), "thickness")
+            bt = bx * t[None, :, None]
+            f += skfem.asm(skfem.LinearForm(lambda v, w: dot(w.bt, v)), basis,
+                           bt=skfem.element.DiscreteField(bt))
+        return f
+
+    def traction(self, facets: Any, t: Field, intorder: int = 7) -> ndarray:
+        """Load vector of a line traction t (force per area) on mesh facets of
+        any part (boundary or interior lines): constant (2,) or callable."""
+        fac = facets_of(self.mesh, facets, "traction facets")
+        x, w, cells = self._facet_points(fac, intorder)
+        tx = _field_at(t, x, "traction")  # (2, nf, nq)
+        thick = self._cell_factor(cells, "thickness")[:, None]
+        P = self.probes_at(x.reshape(2, -1), np.repeat(cells, x.shape[2]))
+        load = (tx * (w * thick)[None]).reshape(2, -1)
+        return P.T @ load.ravel()
+
+    def pressure(self, facets: Any, p: float | Callable, intorder: int = 7) -> ndarray:
+        """Load vector of a pressure p on boundary facets (t = −p n)."""
+        fac = facets_of(self.mesh, facets, "pressure facets")
+        if np.any(self.mesh.f2t[1, fac] >= 0):
+            raise ValueError("pressure acts on boundary facets only")
+        n = self._facet_normals(fac)
+
+        def traction(x):
+            pv = p(x) if callable(p) else p
+            return -np.asarray(pv, dtype=float) * n[:, :, None]
+
+        return self.traction(fac, traction, intorder)
+
+    def point_load(self, x: ndarray, F: ndarray) -> ndarray:
+        """Load vector of forces F (2, n) at points x (2, n) of any part (at an
+        FE node it is the nodal force)."""
+        x = np.atleast_2d(np.asarray(x, dtype=float).T).T.reshape(2, -1)
+        F = np.asarray(F, dtype=float).reshape(2, -1)
+        if F.shape != x.shape:
+            raise ValueError(f"forces {F.shape} and points {x.shape} differ in shape")
+        return self.probes(x).T @ F.ravel()
+
+    # ------------------------------------------------------------------
+    # boundary conditions
+    # ------------------------------------------------------------------
+    def dofs(self, facets: Any = None, nodes: Any = None, components: str = "xy") -> ndarray:
+        """DOFs for nodal essential conditions (scikit-fem ``condense`` /
+        ``enforce``) on facets or vertices. They must be FE nodes (where the
+        approximation interpolates); EFG edges need ``fe_edges`` rows or an
+        EFG :class:`Dirichlet`."""
+        if (facets is None) == (nodes is None):
+            raise ValueError("give facets or nodes")
+        if facets is not None:
+            verts = np.unique(self.mesh.facets[:, facets_of(self.mesh, facets)])
+        elif callable(nodes):
+            verts = np.nonzero(nodes(self.mesh.p))[0]
+        else:
+            verts = np.unique(np.asarray(nodes, dtype=np.int64))
+        if verts.size == 0:
+            raise ValueError("no nodes selected")
+        if verts.min() < 0 or verts.max() >= self.mesh.nvertices:
+            raise ValueError(f"node indices out of range [0, {self.mesh.nvertices})")
+        bad = verts[~self.partition.fe_node[verts]]
+        if bad.size:
+            raise ValueError(
+                f"nodes {bad[:10].tolist()} are EFG nodes, where a nodal condition is wrong (EFG "
+                f"shape functions do not interpolate): add a row of interface cells there with "
+                f"fe_edges=..., or use a Dirichlet condition on model.efg_boundary(...)")
+        comps = {"x": (0,), "y": (1,), "xy": (0, 1)}.get(components)
+        if comps is None:
+            raise ValueError(f"components must be 'x', 'y' or 'xy', got {components!r}")
+        return np.sort(np.concatenate([2 * verts + c for c in comps]))
+
+    def efg_boundary(self, facets: Any):
+        """:class:`EFGFacetBasis` on facets of EFG cells (for Dirichlet)."""
+        if self.efg is None:
+            raise ValueError("the model has no EFG cells")
+        from .bases.efg import EFGFacetBasis
+
+        return EFGFacetBasis(self.efg, facets=facets_of(self.mesh, facets))
+
+    def solve(self, K, f: ndarray, D: ndarray | None = None, x: ndarray | None = None,
+              bcs=()) -> ndarray:
+        """Static solve (see :func:`skfem_efg.solve`)."""
+        from .solvers.static import solve
+
+        return solve(K, f, bcs=bcs, D=D, x=x)
+
+    # ------------------------------------------------------------------
+    # evaluation at points
+    # ------------------------------------------------------------------
+    def find_cells(self, x: ndarray) -> ndarray:
+        """Cell of each point (2, n); ValueError naming points outside."""
+        x = self._check_points(x)
+        finder = self.mesh.element_finder(mapping=self.mesh._mapping())
+        try:
+            cells = np.asarray(finder(x[0], x[1]))
+        except ValueError:
+            cells = np.array([self._find_one(finder, x[:, i]) for i in range(x.shape[1])])
+        out = np.nonzero(cells < 0)[0]
+        if out.size:
+            raise ValueError(f"{out.size} point(s) lie outside the mesh, e.g. "
+                             f"({x[0, out[0]]:.6g}, {x[1, out[0]]:.6g}) at column {out[0]}")
+        return cells
+
+    @staticmethod
+    def _find_one(finder, xi):
+        try:
+            return int(finder(xi[:1], xi[1:])[0])
+        except ValueError:
+            return -1
+
+    @staticmethod
+    def _check_points(x) -> ndarray:
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1 and x.shape[0] == 2:
+            x = x[:, None]
+        if x.ndim != 2 or x.shape[0] != 2:
+            raise ValueError(f"points must have shape (2, n), got {x.shape}")
+        bad = np.nonzero(~np.isfinite(x).all(axis=0))[0]
+        if bad.size:
+            raise ValueError(f"non-finite points at columns {bad[:10].tolist()}")
+        return x
+
+    def _values(self, x: ndarray, cells: ndarray, grad: bool):
+        """Per point: (point index, node, value or (dx, dy)) triplets."""
+        import skfem
+
+        kinds = self.partition.kind[cells]
+        pts, nodes, vals = [], [], []
+        sel = np.nonzero(kinds == FE)[0]
+        if sel.size:
+            mapping = self.mesh._mapping()
+            X = mapping.invF(x[:, sel, None], tind=cells[sel])
+            e = skfem.ElementQuad1()
+            for i in range(4):
+                (fld,) = e.gbasis(mapping, X, i, tind=cells[sel])
+                pts.append(sel)
+                nodes.append(self.mesh.t[i, cells[sel]])
+                vals.append(np.asarray(fld.grad)[:, :, 0] if grad else np.asarray(fld)[None, :, 0])
+        for kind, basis in ((EFG, self.efg), (INTERFACE, self.interface)):
+            sel = np.nonzero(kinds == kind)[0]
+            if sel.size:
+                d = basis._mls_at(x[:, sel], cells[sel])
+                valid = d.nbr >= 0
+                p, k = np.nonzero(valid)
+                pts.append(sel[p])
+                nodes.append(d.nbr[p, k])
+                vals.append(d.dphi[:, p, k, 0] if grad else d.phi[None, p, k, 0])
+        return (np.concatenate(pts), np.concatenate(nodes), np.concatenate(vals, axis=1))
+
+    def _matrix(self, p, node, v, n):
+        rows = np.concatenate([p, n + p])
+        cols = np.concatenate([2 * node, 2 * node + 1])
+        return coo_matrix((np.concatenate([v, v]), (rows, cols)), shape=(2 * n, self.N)).tocsr()
+
+    def probes_at(self, x: ndarray, cells: ndarray):
+        """:meth:`probes` with known cells (e.g. points on facets)."""
+        p, node, v = self._values(x, np.asarray(cells), grad=False)
+        return self._matrix(p, node, v[0], x.shape[1])
+
+    def probes(self, x: ndarray):
+        """Sparse (2n, N) P with (P @ u)[c·n + i] = u_c(x_i), any part;
+        ordered like scikit-fem's ``CellBasis.probes``."""
+        x = self._check_points(x)
+        return self.probes_at(x, self.find_cells(x))
+
+    def gradient_probes(self, x: ndarray, cells: ndarray | None = None):
+        """(Px, Py): (2n, N) matrices of ∂u_c/∂x and ∂u_c/∂y at x."""
+        x = self._check_points(x)
+        cells = self.find_cells(x) if cells is None else np.asarray(cells)
+        p, node, v = self._values(x, cells, grad=True)
+        n = x.shape[1]
+        return self._matrix(p, node, v[0], n), self._matrix(p, node, v[1], n)
+
+    def displacement(self, u: ndarray, x: ndarray) -> ndarray:
+        """u^h at points (2, n) → (2, n)."""
+        return (self.probes(x) @ u).reshape(2, -1)
+
+    def strain(self, u: ndarray, x: ndarray, cells: ndarray | None = None) -> ndarray:
+        """Voigt strain [ε_xx, ε_yy, γ_xy] at points (2, n) → (3, n)."""
+        Px, Py = self.gradient_probes(x, cells)
+        n = Px.shape[0] // 2
+        gx, gy = (Px @ u).reshape(2, n), (Py @ u).reshape(2, n)
+        return np.array([gx[0], gy[1], gy[0] + gx[1]])
+
+    def stress(self, u: ndarray, x: ndarray, cells: ndarray | None = None) -> ndarray:
+        """Voigt stress at points (2, n) → (3, n), with each point's material."""
+        x = self._check_points(x)
+        cells = self.find_cells(x) if cells is None else np.asarray(cells)
+        eps = self.strain(u, x, cells)
+        D = np.array([m.D for m in self.materials])[self.cell_material[cells]]
+        return np.einsum("nij,jn->in", D, eps)
+
+    def nodal_values(self, u: ndarray) -> ndarray:
+        """u^h at every mesh vertex (2, nvertices): the DOFs at FE nodes, the
+        evaluated approximation elsewhere (EFG DOFs are parameters)."""
+        out = np.asarray(u, dtype=float).reshape(-1, 2).T.copy()
+        other = np.nonzero(~self.partition.fe_node)[0]
+        if other.size:
+            cells = self._vertex_cells()[other]
+            out[:, other] = (self.probes_at(self.mesh.p[:, other], cells) @ u).reshape(2, -1)
+        return out
+
+    def _vertex_cells(self) -> ndarray:
+        """One cell for each vertex (a non-FE one where there is one)."""
+        if self._v2c is None:
+            t = self.mesh.t
+            v2c = np.full(self.mesh.nvertices, -1, dtype=np.int64)
+            order = np.argsort(self.partition.kind == FE, kind="stable")[::-1]
+            for i in range(4):
+                v2c[t[i, order]] = order
+            self._v2c = v2c
+        return self._v2c
+
+    # ------------------------------------------------------------------
+    def _facet_points(self, fac: ndarray, intorder: int):
+        from skfem.quadrature import get_quadrature
+        from skfem.refdom import RefLine
+
+        X, W = get_quadrature(RefLine, intorder)
+        p0 = self.mesh.p[:, self.mesh.facets[0, fac]]
+        p1 = self.mesh.p[:, self.mesh.facets[1, fac]]
+        s = X[0]
+        x = p0[:, :, None] + (p1 - p0)[:, :, None] * s[None, None, :]
+        length = np.hypot(*(p1 - p0))
+        w = length[:, None] * W[None, :]
+        cells = self.mesh.f2t[0, fac]
+        return x, w, cells
+
+    def _facet_normals(self, fac: ndarray) -> ndarray:
+        p0 = self.mesh.p[:, self.mesh.facets[0, fac]]
+        p1 = self.mesh.p[:, self.mesh.facets[1, fac]]
+        t = p1 - p0
+        n = np.array([t[1], -t[0]]) / np.hypot(*t)
+        c = self.mesh.p[:, self.mesh.t[:, self.mesh.f2t[0, fac]]].mean(axis=1)
+        flip = ((0.5 * (p0 + p1) - c) * n).sum(axis=0) < 0
+        n[:, flip] *= -1
+        return n
+
+    def kind_of_cells(self) -> ndarray:
+        """(ncells,) names "FE", "EFG", "interface"."""
+        return np.array([KIND_NAMES[k] for k in self.partition.kind])

@@ -1,0 +1,208 @@
+"""Partition of a quad mesh into FE, EFG and interface cells.
+
+Pure index bookkeeping (no shape functions): which cells are FE, EFG or
+interface (hybrid), which vertices are FE nodes (the ramp R is 0 there)
+and which carry EFG shape functions. Regions are given as
+
+- a boolean mask over the cells, (ncells,);
+- a callable on cell centroids, ``f(x) -> bool`` with x of shape (2, ncells);
+- a box ``(x0, x1, y0, y1)`` (a cell belongs if its centroid is inside;
+  ``None`` for an open side);
+- a list of any of these (their union).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy import ndarray
+
+FE, EFG, INTERFACE = 0, 1, 2
+KIND_NAMES = {FE: "FE", EFG: "EFG", INTERFACE: "interface"}
+
+
+def check_mesh(mesh) -> None:
+    """Raise ValueError unless ``mesh`` is a bilinear quad mesh with finite
+    coordinates."""
+    from skfem import MeshQuad1, MeshQuad2
+
+    if not isinstance(mesh, MeshQuad1) or isinstance(mesh, MeshQuad2):
+        raise ValueError(f"EFG bases and models need a skfem.MeshQuad (bilinear quads), got "
+                         f"{type(mesh).__name__}")
+    bad = np.nonzero(~np.isfinite(mesh.p).all(axis=0))[0]
+    if bad.size:
+        raise ValueError(f"mesh has non-finite coordinates at nodes {bad[:10].tolist()}")
+
+
+def gauss_quadrature(n: int) -> tuple[ndarray, ndarray]:
+    """n×n Gauss–Legendre points (2, n²) and weights (n²,) on [0, 1]²."""
+    if int(n) != n or n < 1:
+        raise ValueError(f"the number of Gauss points per direction must be a positive "
+                         f"integer, got {n}")
+    g, w = np.polynomial.legendre.leggauss(int(n))
+    g = 0.5 * (g + 1.0)
+    w = 0.5 * w
+    X = np.array([np.tile(g, n), np.repeat(g, n)])
+    return X, np.outer(w, w).ravel()
+
+
+def region_mask(mesh, spec, name: str = "region") -> ndarray:
+    """Boolean (ncells,) mask of the cells a region spec selects."""
+    n = mesh.nelements
+    if spec is None:
+        return np.zeros(n, dtype=bool)
+    if isinstance(spec, ndarray) and spec.dtype == bool:
+        if spec.shape != (n,):
+            raise ValueError(f"{name}: mask must have shape ({n},), got {spec.shape}")
+        return spec.copy()
+    if callable(spec):
+        c = mesh.p[:, mesh.t].mean(axis=1)
+        out = np.asarray(spec(c))
+        if out.shape != (n,) or out.dtype != bool:
+            raise ValueError(f"{name}: the callable must return a boolean array of shape ({n},) "
+                             f"for centroids of shape (2, {n}), got {out.dtype} {out.shape}")
+        return out
+    if isinstance(spec, (tuple, list)) and len(spec) == 4 and all(
+            v is None or np.isscalar(v) for v in spec):
+        x0, x1, y0, y1 = (-np.inf if v is None and i % 2 == 0 else np.inf if v is None else
+                          float(v) for i, v in enumerate(spec))
+        if not (x0 < x1 and y0 < y1):
+            raise ValueError(f"{name}: box {spec} is empty (need x0 < x1 and y0 < y1)")
+        c = mesh.p[:, mesh.t].mean(axis=1)
+        return (c[0] > x0) & (c[0] < x1) & (c[1] > y0) & (c[1] < y1)
+    if isinstance(spec, (list, tuple)):
+        out = np.zeros(n, dtype=bool)
+        for k, s in enumerate(spec):
+            out |= region_mask(mesh, s, f"{name}[{k}]")
+        return out
+    if isinstance(spec, ndarray) and np.issubdtype(spec.dtype, np.integer):
+        bad = spec[(spec < 0) | (spec >= n)]
+        if bad.size:
+            raise ValueError(f"{name}: cell indices out of range [0, {n}): {bad[:10].tolist()}")
+        out = np.zeros(n, dtype=bool)
+        out[spec] = True
+        return out
+    raise ValueError(f"{name}: cannot read a region from {type(spec).__name__}; give a boolean "
+                     f"mask, cell indices, a callable on centroids or a box (x0, x1, y0, y1)")
+
+
+def facets_of(mesh, spec, name: str = "facets", boundary_only: bool = False) -> ndarray:
+    """Facet indices from a boundary name, a callable on facet midpoints
+    (restricted to boundary facets with ``boundary_only``), an index array
+    or a list of those."""
+    if isinstance(spec, str):
+        if mesh.boundaries is None or spec not in mesh.boundaries:
+            raise ValueError(f"{name}: the mesh has no boundary named {spec!r}")
+        return np.asarray(mesh.boundaries[spec], dtype=np.int64)
+    if callable(spec):
+        return np.asarray(mesh.facets_satisfying(spec, boundaries_only=boundary_only),
+                          dtype=np.int64)
+    if isinstance(spec, (list, tuple)) and spec and all(isinstance(s, str) or callable(s)
+                                                        for s in spec):
+        return np.unique(np.concatenate([facets_of(mesh, s, name, boundary_only)
+                                         for s in spec]))
+    idx = np.asarray(spec, dtype=np.int64).ravel()
+    bad = idx[(idx < 0) | (idx >= mesh.nfacets)]
+    if bad.size:
+        raise ValueError(f"{name}: facet indices out of range [0, {mesh.nfacets}): "
+                         f"{bad[:10].tolist()}")
+    return idx
+
+
+@dataclass
+class Partition:
+    """Cell kinds and node roles.
+
+    kind : (ncells,) FE = 0, EFG = 1, INTERFACE = 2.
+    fe_node : (nvertices,) True where the ramp R is 0 (nodes of FE cells and
+        of the FE edges of interface rows).
+    efg_node : (nvertices,) True for vertices that carry EFG functions (the
+        vertices of EFG and interface cells).
+    """
+
+    kind: ndarray
+    fe_node: ndarray
+    efg_node: ndarray
+
+    def cells(self, kind: int) -> ndarray:
+        return np.nonzero(self.kind == kind)[0]
+
+    @property
+    def is_pure_fe(self) -> bool:
+        return not np.any(self.kind != FE)
+
+    def summary(self) -> str:
+        counts = [f"{np.sum(self.kind == k)} {KIND_NAMES[k]}" for k in (FE, EFG, INTERFACE)]
+        return ", ".join(counts) + " cells"
+
+
+def partition(mesh, efg=None, interface="auto", fe_edges=None) -> Partition:
+    """Classify the cells of ``mesh``.
+
+    efg : region of EFG cells (None: pure FE).
+    interface : "auto" (one layer of non-EFG cells around the EFG region),
+        None (no interface: only valid for pure FE or pure EFG) or a region.
+    fe_edges : boundary facets of the EFG region whose vertices become FE
+        nodes; the EFG cells along them become interface cells, so nodal
+        conditions and prescribed motions act there (seed §4.2.2). Names,
+        indices, a callable on facet midpoints (boundary facets only) or
+        "boundary" for the whole mesh boundary of the EFG region.
+    """
+    t = mesh.t
+    ncell = mesh.nelements
+    efg_mask = region_mask(mesh, efg, "efg")
+    kind = np.full(ncell, FE, dtype=np.int8)
+    kind[efg_mask] = EFG
+    vert_efg = np.zeros(mesh.nvertices, dtype=bool)
+    vert_efg[t[:, efg_mask].ravel()] = True
+    if isinstance(interface, str):
+        if interface != "auto":
+            raise ValueError(f"interface must be 'auto', None or a region, got {interface!r}")
+        int_mask = ~efg_mask & vert_efg[t].any(axis=0)
+    elif interface is None:
+        int_mask = np.zeros(ncell, dtype=bool)
+    else:
+        int_mask = region_mask(mesh, interface, "interface")
+        both = np.nonzero(int_mask & efg_mask)[0]
+        if both.size:
+            raise ValueError(f"cells {both[:10].tolist()} are both EFG and interface cells")
+    kind[int_mask] = INTERFACE
+    # an FE cell must not share a vertex with an EFG cell (no interface between)
+    clash = np.nonzero((kind == FE) & vert_efg[t].any(axis=0))[0]
+    if clash.size:
+        raise ValueError(f"FE cells {clash[:10].tolist()} touch EFG cells with no interface "
+                         f"layer between them (use interface='auto' or widen the interface)")
+    fe_node = np.zeros(mesh.nvertices, dtype=bool)
+    fe_node[t[:, kind == FE].ravel()] = True
+    if isinstance(fe_edges, str) and fe_edges == "boundary":
+        bf = mesh.boundary_facets()
+        fe_edges = bf[kind[mesh.f2t[0, bf]] == EFG]
+        if fe_edges.size == 0:
+            fe_edges = None
+    if fe_edges is not None:
+        fac = facets_of(mesh, fe_edges, "fe_edges", boundary_only=True)
+        f2t = mesh.f2t[:, fac]
+        if np.any(f2t[1] >= 0):
+            inner = fac[f2t[1] >= 0]
+            raise ValueError(f"fe_edges: facets {inner[:10].tolist()} are not on the boundary")
+        cells = f2t[0]
+        not_efg = fac[kind[cells] == FE]
+        if not_efg.size:
+            raise ValueError(f"fe_edges: facets {not_efg[:10].tolist()} border FE cells, not the "
+                             f"EFG region")
+        fe_node[mesh.facets[:, fac].ravel()] = True
+        # every EFG cell that now has an FE node (the row along the edge, and
+        # the cells at its ends) becomes an interface cell
+        kind[(kind == EFG) & fe_node[t].any(axis=0)] = INTERFACE
+    icells = np.nonzero(kind == INTERFACE)[0]
+    if icells.size:
+        nfe = fe_node[t[:, icells]].sum(axis=0)
+        lonely = icells[nfe == 0]
+        if lonely.size:
+            raise ValueError(f"interface cells {lonely[:10].tolist()} have no FE node (the ramp "
+                             f"would be 1 everywhere): make them EFG cells or add FE cells "
+                             f"beside them")
+    efg_node = np.zeros(mesh.nvertices, dtype=bool)
+    efg_node[t[:, kind != FE].ravel()] = True
+    return Partition(kind, fe_node, efg_node)
