@@ -1,6 +1,7 @@
-"""Benchmark (c): Timoshenko cantilever, error against run time, FE and EFG.
+"""Benchmark (c): Timoshenko cantilever, error against run time: FE, FE|EFG|FE, EFG.
 
-Same nodes for every method (12×3 … 96×24 cells, REFERENCES §7–8);
+Same nodes for every method (12×3 … 96×24 cells, REFERENCES §7–8); the
+hybrid has EFG in the middle third, interface cells and FE at both ends;
 relative energy-norm error; run time split into shape functions,
 assembly and solve; best of 3 warm runs. Writes
 ``out/benchmarks/timoshenko.csv`` and ``timoshenko.png``.
@@ -14,7 +15,7 @@ import argparse
 import csv
 from pathlib import Path
 
-from skfem_efg.scenes.timoshenko import solve_efg, solve_fe
+from skfem_efg.scenes.timoshenko import solve_efg, solve_fe, solve_model
 
 
 def best(run, repeat=3):
@@ -29,8 +30,10 @@ def main(argv=None):
     ap.add_argument("--out", default="out/benchmarks")
     args = ap.parse_args(argv)
     solve_efg(12, 3)  # compile
+    solve_model(12, 3, (16.0, 32.0, None, None))
     methods = {
         "FE Q4": lambda nx, ny: solve_fe(nx, ny),
+        "FE|EFG|FE": lambda nx, ny: solve_model(nx, ny, (16.0, 32.0, None, None)),
         "EFG lagrange": lambda nx, ny: solve_efg(nx, ny, bc="lagrange"),
         "EFG nitsche": lambda nx, ny: solve_efg(nx, ny, bc="nitsche"),
     }
@@ -54,9 +57,11 @@ def main(argv=None):
     cheap = min((r for r in efg if r.energy_error <= target), key=lambda r: r.time)
     print(f"\nEFG {cheap.nx}×{cheap.ny} ({cheap.energy_error:.2e}) beats FE {fe[-1].nx}×"
           f"{fe[-1].ny} ({target:.2e}) in {cheap.time / fe[-1].time:.2f}× the FE time")
-    for f_, e_ in zip(fe, efg):
-        print(f"{f_.nx}×{f_.ny}: EFG/FE error {e_.energy_error / f_.energy_error:.3f}, "
-              f"time {e_.time / f_.time:.1f}×")
+    hy = [r for n, r in rows if n == "FE|EFG|FE"]
+    for f_, h_, e_ in zip(fe, hy, efg):
+        print(f"{f_.nx}×{f_.ny}: error EFG/FE {e_.energy_error / f_.energy_error:.3f}, "
+              f"hybrid/FE {h_.energy_error / f_.energy_error:.3f}; time EFG/FE "
+              f"{e_.time / f_.time:.1f}×, hybrid/FE {h_.time / f_.time:.1f}×")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "timoshenko.csv", "w", newline="") as fh:

@@ -1,11 +1,12 @@
-"""Timoshenko cantilever: pure FE (scikit-fem Q4) against pure EFG on the same nodes.
+"""Timoshenko cantilever: FE (scikit-fem Q4), hybrid FE|EFG|FE and pure EFG on the same nodes.
 
 Prints the error-against-run-time table, and writes to --out:
 
-- ``errors.csv``: grid, DOFs, energy and tip errors, run times;
+- ``errors.csv``: method, grid, DOFs, energy and tip errors, run times;
 - ``error_vs_time.png``: relative energy error against run time;
-- ``cantilever_efg.vtu``: the finest EFG solution for ParaView (u evaluated
-  from the approximation at the nodes, σ at the nodes, exact u beside it).
+- ``cantilever_hybrid.vtu``: the finest hybrid solution for ParaView (u^h
+  and σ evaluated at the nodes, the exact u beside it, cell data "region"
+  0 = FE, 1 = EFG, 2 = interface).
 
     python examples/timoshenko_cantilever.py [--quick] [--out DIR]
 """
@@ -20,14 +21,15 @@ from pathlib import Path
 
 import numpy as np
 
-from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_fe
+from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_fe, solve_model
+
+HYBRID = (16.0, 32.0, None, None)  # EFG in the middle third, FE at both ends
 
 
 def run(grids, bc="lagrange"):
     rows = []
     for nx, ny in grids:
-        for result in (solve_fe(nx, ny), solve_efg(nx, ny, bc=bc)):
-            rows.append(result)
+        rows += [solve_fe(nx, ny), solve_model(nx, ny, HYBRID), solve_efg(nx, ny, bc=bc)]
     return rows
 
 
@@ -62,10 +64,11 @@ def save_plot(rows, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
-    for kind, style in (("FE", "s-"), ("EFG", "o-")):
+    labels = {"FE": "FE (scikit-fem Q4)", "hybrid": "FE|EFG|FE (interface cells)",
+              "EFG": "EFG (linear MLS, dmax 3.5)"}
+    for kind, style in (("FE", "s-"), ("hybrid", "^-"), ("EFG", "o-")):
         rs = [r for r in rows if r.kind == kind]
-        ax.loglog([r.time for r in rs], [r.energy_error for r in rs], style,
-                  label=f"{kind} ({'scikit-fem Q4' if kind == 'FE' else 'linear MLS, dmax 3.5'})")
+        ax.loglog([r.time for r in rs], [r.energy_error for r in rs], style, label=labels[kind])
         for r in rs:
             ax.annotate(f"{r.nx}×{r.ny}", (r.time, r.energy_error), fontsize=7,
                         textcoords="offset points", xytext=(4, 4))
@@ -82,18 +85,18 @@ def save_plot(rows, path: Path) -> None:
 def save_vtu(result, problem: Cantilever, path: Path) -> None:
     import meshio
 
-    basis = result.basis
-    mesh = basis.mesh
+    model = result.basis
+    mesh = model.mesh
     x = mesh.p
-    u = basis.displacement(result.u, x)
-    sigma = basis.stress(result.u, x, problem.material)
+    u = model.nodal_values(result.u)
+    sigma = model.stress(result.u, x, cells=model._vertex_cells())
     points = np.c_[x.T, np.zeros(mesh.nvertices)]
     out = meshio.Mesh(
         points, [("quad", mesh.t.T)],
         point_data={"u": np.c_[u.T, np.zeros(mesh.nvertices)],
                     "u_exact": np.c_[problem.displacement(x).T, np.zeros(mesh.nvertices)],
                     "sigma_xx": sigma[0], "sigma_yy": sigma[1], "sigma_xy": sigma[2]},
-        cell_data={"region": [np.full(mesh.nelements, 1, dtype=np.int32)]},
+        cell_data={"region": [model.partition.kind.astype(np.int32)]},
     )
     write_atomically(path, lambda tmp: meshio.write(tmp, out, file_format="vtu"))
 
@@ -110,19 +113,20 @@ def main(argv=None) -> list:
     except OSError as err:
         raise SystemExit(f"cannot create the output folder {out}: {err}") from None
     grids = [(12, 3), (24, 6)] if args.quick else [(12, 3), (24, 6), (48, 12), (96, 24)]
-    solve_efg(*grids[0])  # compile the numba kernels before timing
+    solve_model(*grids[0], HYBRID)  # compile the numba kernels before timing
+    solve_efg(*grids[0])
     rows = run(grids, bc=args.bc)
-    print(f"{'method':6} {'grid':>7} {'DOFs':>6} {'energy err':>11} {'tip err':>10} "
+    print(f"{'method':7} {'grid':>7} {'DOFs':>6} {'energy err':>11} {'tip err':>10} "
           f"{'time [s]':>9}")
     for r in rows:
-        print(f"{r.kind:6} {r.nx:>3}×{r.ny:<3} {r.ndofs:>6} {r.energy_error:>11.3e} "
+        print(f"{r.kind:7} {r.nx:>3}×{r.ny:<3} {r.ndofs:>6} {r.energy_error:>11.3e} "
               f"{r.tip_error:>10.2e} {r.time:>9.3f}")
     save_table(rows, out / "errors.csv")
     save_plot(rows, out / "error_vs_time.png")
-    finest = [r for r in rows if r.kind == "EFG"][-1]
-    save_vtu(finest, Cantilever(), out / "cantilever_efg.vtu")
+    finest = [r for r in rows if r.kind == "hybrid"][-1]
+    save_vtu(finest, Cantilever(), out / "cantilever_hybrid.vtu")
     print(f"wrote {out / 'errors.csv'}, {out / 'error_vs_time.png'}, "
-          f"{out / 'cantilever_efg.vtu'}")
+          f"{out / 'cantilever_hybrid.vtu'}")
     return rows
 
 

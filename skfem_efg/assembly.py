@@ -15,7 +15,7 @@ from __future__ import annotations
 from typing import Union
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit, prange
 from numpy import ndarray
 from scipy.sparse import csr_matrix
 
@@ -43,12 +43,52 @@ def _D_per_cell(material, ncells: int) -> ndarray:
 def node_pattern(nbr: ndarray, nvertices: int) -> tuple[ndarray, ndarray]:
     """CSR pattern (indptr, indices) of the node graph: I ~ J when they
     share a group (cell). nbr : (ng, nmax) -1 padded."""
+    nbr = np.ascontiguousarray(nbr, dtype=np.int64)
     g, k = np.nonzero(nbr >= 0)
-    C = csr_matrix((np.ones(g.size, dtype=np.int8), (g, nbr[g, k])),
-                   shape=(nbr.shape[0], nvertices))
-    G = (C.T @ C).tocsr()
-    G.sort_indices()
-    return G.indptr.astype(np.int64), G.indices.astype(np.int64)
+    nodes = nbr[g, k]
+    order = np.argsort(nodes, kind="stable")
+    cptr = np.zeros(nvertices + 1, dtype=np.int64)
+    np.cumsum(np.bincount(nodes, minlength=nvertices), out=cptr[1:])
+    return _node_graph(nbr, cptr, g[order].astype(np.int64), nvertices, get_num_threads())
+
+
+@njit(cache=True, parallel=True)
+def _node_graph(nbr, cptr, cells, nvert, nthreads):
+    """Rows of the node graph from node → cell lists (cptr, cells)."""
+    counts = np.zeros(nvert, dtype=np.int64)
+    chunk = (nvert + nthreads - 1) // nthreads
+    for th in prange(nthreads):
+        mark = np.full(nvert, -1, dtype=np.int64)
+        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
+            c = 0
+            for t in range(cptr[i], cptr[i + 1]):
+                row = nbr[cells[t]]
+                for j in row:
+                    if j < 0:
+                        break
+                    if mark[j] != i:
+                        mark[j] = i
+                        c += 1
+            counts[i] = c
+    ptr = np.zeros(nvert + 1, dtype=np.int64)
+    for i in range(nvert):
+        ptr[i + 1] = ptr[i] + counts[i]
+    idx = np.empty(ptr[nvert], dtype=np.int64)
+    for th in prange(nthreads):
+        mark = np.full(nvert, -1, dtype=np.int64)
+        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
+            o = ptr[i]
+            for t in range(cptr[i], cptr[i + 1]):
+                row = nbr[cells[t]]
+                for j in row:
+                    if j < 0:
+                        break
+                    if mark[j] != i:
+                        mark[j] = i
+                        idx[o] = j
+                        o += 1
+            idx[ptr[i]:ptr[i + 1]] = np.sort(idx[ptr[i]:ptr[i + 1]])
+    return ptr, idx
 
 
 def csr_pattern(basis) -> tuple[ndarray, ndarray, ndarray, ndarray]:
@@ -71,11 +111,13 @@ def dof_pattern(nptr: ndarray, nidx: ndarray) -> tuple[ndarray, ndarray]:
     lens = np.diff(nptr)
     dptr = np.zeros(2 * nn + 1, dtype=np.int64)
     dptr[1:] = np.cumsum(np.repeat(2 * lens, 2))
-    cols = np.empty(2 * nidx.size, dtype=np.int64)
+    cols = np.empty(2 * nidx.size, dtype=np.int32 if 4 * nidx.size < 2**31 else np.int64)
     cols[0::2] = 2 * nidx
     cols[1::2] = 2 * nidx + 1
-    out = np.empty(4 * nidx.size, dtype=np.int64)
+    out = np.empty(4 * nidx.size, dtype=np.int32 if 4 * nidx.size < 2**31 else np.int64)
     _fill_dof_cols(nptr, cols, out)  # each node row's columns, twice
+    if out.dtype == np.int32:
+        dptr = dptr.astype(np.int32)
     return dptr, out
 
 
@@ -219,8 +261,6 @@ def consistent_mass(basis, rho) -> csr_matrix:
     rho_c = np.broadcast_to(np.asarray(rho, dtype=float), (basis.nelems,))
     nptr, nidx, dptr, dcols = csr_pattern(basis)
     data = np.zeros(dcols.size)
-    from numba import get_num_threads
-
     _mass_kernel(np.ascontiguousarray(basis.phi), np.ascontiguousarray(basis.dx * rho_c[:, None]),
                  basis.nbr, basis.nnb, nptr, nidx, basis.mesh.nvertices, get_num_threads(), data)
     return csr_matrix((data, dcols, dptr), shape=(basis.N, basis.N))
@@ -238,8 +278,6 @@ def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None
         D = _D_per_cell(material, basis.nelems)
         nptr, nidx, dptr, dcols = csr_pattern(basis)
         data = np.zeros(dcols.size)
-        from numba import get_num_threads
-
         _stiffness_kernel(np.ascontiguousarray(basis.dphi), np.ascontiguousarray(basis.dx),
                           basis.nbr, basis.nnb, D, nptr, nidx, basis.mesh.nvertices,
                           get_num_threads(), data)
@@ -247,6 +285,44 @@ def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None
     from skfem import asm
 
     return asm(voigt_elasticity(material, getattr(basis, "nelems", None)), basis)
+
+
+class Pattern:
+    """One CSR pattern for several parts (groups of cells with node lists),
+    so that each part's kernel adds into the same data array.
+
+    nbrs : the parts' (ng, nmax) -1 padded node lists.
+    """
+
+    def __init__(self, nbrs: list, nvertices: int):
+        width = max(n.shape[1] for n in nbrs)
+        allnbr = np.concatenate([np.pad(n, ((0, 0), (0, width - n.shape[1])),
+                                        constant_values=-1) for n in nbrs])
+        self.nvertices = nvertices
+        self.nptr, self.nidx = node_pattern(allnbr, nvertices)
+        self.dptr, self.dcols = dof_pattern(self.nptr, self.nidx)
+
+    @property
+    def N(self) -> int:
+        return 2 * self.nvertices
+
+    def matrix(self, data: ndarray) -> csr_matrix:
+        return csr_matrix((data, self.dcols, self.dptr), shape=(self.N, self.N))
+
+    def add_stiffness(self, data, dphi, dx, nbr, nnb, D) -> None:
+        """Add ∫BᵀDB of one part: dphi (2, ng, nmax, nq), dx (ng, nq),
+        nbr (ng, nmax), nnb (ng,), D (ng, 3, 3)."""
+        _stiffness_kernel(np.ascontiguousarray(dphi), np.ascontiguousarray(dx),
+                          np.ascontiguousarray(nbr, dtype=np.int64),
+                          np.ascontiguousarray(nnb, dtype=np.int64), np.ascontiguousarray(D),
+                          self.nptr, self.nidx, self.nvertices, get_num_threads(), data)
+
+    def add_mass(self, data, phi, dx, nbr, nnb, rho) -> None:
+        """Add ∫ρ u·v of one part (rho per cell)."""
+        _mass_kernel(np.ascontiguousarray(phi), np.ascontiguousarray(dx * rho[:, None]),
+                     np.ascontiguousarray(nbr, dtype=np.int64),
+                     np.ascontiguousarray(nnb, dtype=np.int64), self.nptr, self.nidx,
+                     self.nvertices, get_num_threads(), data)
 
 
 def voigt_elasticity(material, ncells=None):

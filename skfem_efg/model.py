@@ -53,6 +53,16 @@ def _field_at(value, x: ndarray, name: str) -> ndarray:
     return v
 
 
+def _sum(parts: list, N: int) -> csr_matrix:
+    """Sum of sparse (N, N) matrices without adding to an empty one."""
+    if not parts:
+        return csr_matrix((N, N))
+    out = parts[0].tocsr()
+    for p in parts[1:]:
+        out = out + p
+    return out
+
+
 class Model:
     """FE, EFG and interface cells of a ``skfem.MeshQuad`` as one model.
 
@@ -117,6 +127,8 @@ class Model:
         self.ramp = ramp
         self._fe_sub = {}
         self._v2c = None
+        self._pattern = None
+        self._fe_arrays = None
 
     # ------------------------------------------------------------------
     # materials
@@ -196,15 +208,47 @@ class Model:
         import skfem
         from skfem.models.elasticity import linear_elasticity
 
-        K = csr_matrix((self.N, self.N))
-        for mat, basis in self._fe_subbases():
-            K = K + mat.thickness * skfem.asm(linear_elasticity(mat.lam, mat.mu), basis)
-        for basis in (self.efg, self.interface):
-            if basis is not None:
-                from .assembly import stiffness
+        if self.cloud is None:  # pure FE: scikit-fem's own assembly
+            parts = [mat.thickness * skfem.asm(linear_elasticity(mat.lam, mat.mu), basis)
+                     for mat, basis in self._fe_subbases()]
+            return _sum(parts, self.N)
+        pattern = self.pattern
+        data = np.zeros(pattern.dcols.size)
+        for nbr, nnb, _, dphi, dx, cells in self._parts():
+            pattern.add_stiffness(data, dphi, dx, nbr, nnb, self._cell_D(cells))
+        return pattern.matrix(data)
 
-                K = K + stiffness(basis, self._cell_D(basis.tind))
-        return K.tocsr()
+    @property
+    def pattern(self):
+        """The CSR pattern shared by all parts (built once, on first use)."""
+        if self._pattern is None:
+            from .assembly import Pattern
+
+            self._pattern = Pattern([p[0] for p in self._parts()], self.mesh.nvertices)
+        return self._pattern
+
+    def _parts(self):
+        """(nbr, nnb, phi, dphi, dx, cells) of the FE, EFG and interface parts;
+        the FE part from scalar Q1 functions at the FE quadrature points."""
+        out = []
+        if self.fe is not None:
+            if self._fe_arrays is None:
+                import skfem
+
+                cells = self.partition.cells(FE)
+                e = skfem.ElementQuad1()
+                X = self.fe.X
+                vals = [e.gbasis(self.fe.mapping, X, i, tind=cells)[0] for i in range(4)]
+                phi = np.stack([np.asarray(v) for v in vals], axis=1)
+                dphi = np.stack([np.asarray(v.grad) for v in vals], axis=2)
+                nbr = np.ascontiguousarray(self.mesh.t[:, cells].T, dtype=np.int64)
+                self._fe_arrays = (nbr, np.full(cells.size, 4, dtype=np.int64), phi, dphi,
+                                   self.fe.dx, cells)
+            out.append(self._fe_arrays)
+        for b in (self.efg, self.interface):
+            if b is not None:
+                out.append((b.nbr, b.nnb, b.phi, b.dphi, b.dx, b.tind))
+        return out
 
     def mass(self, lumped: bool = True):
         """Mass: row-sum lumped (N,) vector, or the consistent (N, N) matrix."""
@@ -223,21 +267,23 @@ class Model:
                     m += lumped_mass(basis, self._cell_factor(basis.tind, "rho"), check=False)
             used = np.zeros(self.N, dtype=bool)
             for basis in self.bases:
-                used[np.unique(basis.element_dofs)] = True
+                used[basis.element_dofs.ravel()] = True
             bad = np.nonzero(used & ~(m > 0))[0]
             if bad.size:
                 raise ValueError(f"lumped mass is not positive at DOFs {bad[:10].tolist()}")
             return m
-        M = csr_matrix((self.N, self.N))
-        for mat, basis in self._fe_subbases():
-            rho = mat.rho * mat.thickness
-            M = M + skfem.asm(skfem.BilinearForm(lambda u, v, w, r=rho: r * dot(u, v)), basis)
-        for basis in (self.efg, self.interface):
-            if basis is not None:
-                from .assembly import consistent_mass
-
-                M = M + consistent_mass(basis, self._cell_factor(basis.tind, "rho"))
-        return M.tocsr()
+        if self.cloud is None:
+            parts = []
+            for mat, basis in self._fe_subbases():
+                rho = mat.rho * mat.thickness
+                parts.append(skfem.asm(skfem.BilinearForm(
+                    lambda u, v, w, r=rho: r * dot(u, v)), basis))
+            return _sum(parts, self.N)
+        pattern = self.pattern
+        data = np.zeros(pattern.dcols.size)
+        for nbr, nnb, phi, _, dx, cells in self._parts():
+            pattern.add_mass(data, phi, dx, nbr, nnb, self._cell_factor(cells, "rho"))
+        return pattern.matrix(data)
 
     def body_force(self, b: Field) -> ndarray:
         """Load vector of a body force b (force per volume), constant (2,) or

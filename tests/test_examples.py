@@ -28,16 +28,17 @@ def test_timoshenko_example(tmp_path):
     finally:
         sys.path.pop(0)
     rows = ex.main(["--quick", "--out", str(tmp_path)])
-    assert {r.kind for r in rows} == {"FE", "EFG"}
+    assert {r.kind for r in rows} == {"FE", "hybrid", "EFG"}
     with open(tmp_path / "errors.csv") as fh:
         table = list(csv.DictReader(fh))
-    assert len(table) == 4 and all(np.isfinite(float(r["energy_error"])) for r in table)
+    assert len(table) == 6 and all(np.isfinite(float(r["energy_error"])) for r in table)
     assert (tmp_path / "error_vs_time.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     import meshio
 
-    m = meshio.read(tmp_path / "cantilever_efg.vtu")
+    m = meshio.read(tmp_path / "cantilever_hybrid.vtu")
     u, ue = m.point_data["u"], m.point_data["u_exact"]
-    assert np.all(np.isfinite(u)) and abs(u - ue).max() < 2e-2 * abs(ue).max()
+    assert np.all(np.isfinite(u)) and abs(u - ue).max() < 2e-1 * abs(ue).max()
+    assert set(np.unique(m.cell_data["region"][0])) == {0, 1, 2}
     assert not list(tmp_path.glob(".*"))  # no temporary files left behind
 
 

@@ -159,6 +159,10 @@ def test_fast_assembly_equals_asm_on_every_basis_kind():
         asm(linear_elasticity(MAT.lam, MAT.mu), b) for b in (model.efg, model.interface))
     assert abs(K - ref).max() <= 1e-12 * abs(ref).max()
     assert abs(K - K.T).max() <= 1e-13 * abs(K).max()
+    mform = skfem.BilinearForm(lambda u, v, w: MAT.rho * (u[0] * v[0] + u[1] * v[1]))
+    Mref = sum(asm(mform, b) for b in (model.fe, model.efg, model.interface))
+    Mc = model.mass(lumped=False)
+    assert abs(Mc - Mref).max() <= 1e-12 * abs(Mref).max()
     ev = np.linalg.eigvalsh(K.toarray())
     assert np.sum(np.abs(ev / ev[-1]) < 1e-12) == 3  # rigid-body modes of the hybrid
 
@@ -298,3 +302,37 @@ def test_essential_condition_on_efg_edge_is_refused():
         model.probes(np.array([[4.0], [1.0]]))
     with pytest.raises(ValueError, match="boundary facets"):
         model.pressure(m.facets_satisfying(lambda x: np.isclose(x[0], 1.5)), 1.0)
+
+
+def test_materials_by_region_add_up():
+    """A stiff bar in a soft matrix across FE, interface and EFG cells: K is
+    the sum of each material on its own cells (the other material made
+    vanishingly soft)."""
+    m = grid(12, 8, L=3.0, H=2.0)
+    concrete = Elastic(30e9, 0.2, 2400.0)
+    steel = Elastic(210e9, 0.3, 7850.0)
+    void = Elastic(1e-280, 0.2, 1e-280)
+    bar = (None, None, 1.7, 1.9)
+    rest = lambda c: ~((c[1] > 1.7) & (c[1] < 1.9))  # noqa: E731
+    efg = (1.0, 2.0, None, None)
+    K = Model(m, [(steel, bar), (concrete, rest)], efg=efg).stiffness()
+    Ks = Model(m, [(steel, bar), (void, rest)], efg=efg).stiffness()
+    Kc = Model(m, [(void, bar), (concrete, rest)], efg=efg).stiffness()
+    assert abs(K - Ks - Kc).max() <= 1e-12 * abs(K).max()
+    M = Model(m, [(steel, bar), (concrete, rest)], efg=efg).mass()
+    # the bar is the cell row with centroids at y = 1.875 (height 0.25)
+    assert M.sum() / 2 == pytest.approx(7850 * 3 * 0.25 + 2400 * 3 * 1.75, rel=1e-12)
+
+
+def test_scikit_fem_condense_and_enforce_on_model_dofs():
+    m = grid(8, 4, L=2.0)
+    model = Model(m, MAT, efg=(0.5, 1.5, None, None), fe_edges="boundary")
+    K = model.stiffness()
+    D = model.dofs(facets=m.boundary_facets())
+    x = linear(m.p).T.ravel()
+    u = skfem.solve(*skfem.condense(K, np.zeros(model.N), D=D, x=x))
+    A, b = skfem.enforce(K, np.zeros(model.N), D=D, x=x)
+    u2 = skfem.solve(A, b)
+    assert abs(u - u2).max() < 1e-12
+    pts = np.array([[0.3, 1.0, 1.7], [0.5, 0.5, 0.5]])
+    assert abs(model.displacement(u, pts) - linear(pts)).max() < 1e-4 * 3e-3

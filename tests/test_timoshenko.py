@@ -83,3 +83,23 @@ def test_efg_on_perturbed_nodes_needs_finer_quadrature():
               for nx, ny in GRIDS[:3]]
     assert rate(fine_q) >= 0.85
     assert fine_q[-1] < 2 * EFG_ANCHOR[2]
+
+
+def test_fe_hybrid_efg_on_the_same_nodes():
+    """FE, FE|EFG|FE (EFG in the middle third, interface cells between) and
+    pure EFG through the same Model: the hybrid's error lies between."""
+    from skfem_efg.scenes.timoshenko import solve_model
+
+    rows = []
+    for nx, ny in GRIDS[1:]:
+        fe = solve_model(nx, ny, None)
+        hy = solve_model(nx, ny, (16.0, 32.0, None, None))
+        efg = solve_model(nx, ny, (None, None, None, None))
+        assert efg.energy_error < hy.energy_error < fe.energy_error
+        assert hy.basis.partition.summary().count("interface") == 1
+        rows.append((fe.energy_error, hy.energy_error, efg.energy_error))
+    errors = np.array(rows)
+    assert all(rate(errors[:, k]) > 0.85 for k in range(3))
+    # the pure-EFG Model is the pure-EFG basis run
+    # (to the round-off of two solves of an ill-conditioned system)
+    assert rows[-1][2] == pytest.approx(solve_efg(*GRIDS[-1]).energy_error, rel=1e-5)
