@@ -22,6 +22,20 @@ _LAZY = {
     "lumped_mass": "skfem_efg.assembly",
     "Dirichlet": "skfem_efg.boundary",
     "solve": "skfem_efg.solvers.static",
+    "Explicit": "skfem_efg.solvers.explicit",
+    "Load": "skfem_efg.solvers.explicit",
+    "Motion": "skfem_efg.solvers.explicit",
+    "Support": "skfem_efg.solvers.explicit",
+    "BlowUpError": "skfem_efg.solvers.explicit",
+    "courant_dt": "skfem_efg.solvers.explicit",
+    "PointHistory": "skfem_efg.solvers.recorders",
+    "ReactionHistory": "skfem_efg.solvers.recorders",
+    "EnergyHistory": "skfem_efg.solvers.recorders",
+    "Constant": "skfem_efg.solvers.timefunctions",
+    "Step": "skfem_efg.solvers.timefunctions",
+    "RampHold": "skfem_efg.solvers.timefunctions",
+    "Triangle": "skfem_efg.solvers.timefunctions",
+    "Tabulated": "skfem_efg.solvers.timefunctions",
 }
 
 __all__ = ["Elastic", *_LAZY]

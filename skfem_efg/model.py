@@ -375,11 +375,12 @@ class Model:
         return EFGFacetBasis(self.efg, facets=facets_of(self.mesh, facets))
 
     def solve(self, K, f: ndarray, D: ndarray | None = None, x: ndarray | None = None,
-              bcs=()) -> ndarray:
-        """Static solve (see :func:`skfem_efg.solve`)."""
+              bcs=(), **kw) -> ndarray:
+        """Static solve (see :func:`skfem_efg.solve`; ``method="cg"`` for
+        the iterative solver)."""
         from .solvers.static import solve
 
-        return solve(K, f, bcs=bcs, D=D, x=x)
+        return solve(K, f, bcs=bcs, D=D, x=x, **kw)
 
     # ------------------------------------------------------------------
     # evaluation at points

@@ -119,3 +119,24 @@ def test_solve_checks_shapes_and_values():
         solve(K, f)
     with pytest.raises(ValueError, match="out of range"):
         solve(K, np.zeros(b.N), D=[b.N + 4])
+
+
+def test_cg_matches_direct_on_a_hybrid_model():
+    from skfem_efg import Model
+    from skfem_efg.scenes.timoshenko import Cantilever
+
+    c = Cantilever()
+    m = c.mesh(24, 6)
+    model = Model(m, c.material, efg=(16.0, 32.0, None, None))
+    K = model.stiffness()
+    f = model.traction("right", c.traction_right)
+    D = model.dofs(facets="left")
+    x = c.displacement(m.p).T.ravel()
+    direct = model.solve(K, f, D=D, x=x)
+    it = solve(K, f, D=D, x=x, method="cg", tol=1e-12)
+    assert abs(it - direct).max() < 1e-8 * abs(direct).max()
+    assert it.iterations > 0
+    with pytest.raises(ValueError, match="saddle"):
+        b = EFGBasis(grid(4, 2))
+        solve(stiffness(b, MAT), np.zeros(b.N), bcs=[Dirichlet(b.boundary(), 0.0)],
+              method="cg")

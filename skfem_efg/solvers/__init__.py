@@ -1,4 +1,7 @@
-"""Solvers: static (and, later, explicit dynamics)."""
+"""Solvers: static solve and explicit Newmark dynamics.
+
+Submodules load on use (the explicit integrator imports numba).
+"""
 
 from .static import solve
 

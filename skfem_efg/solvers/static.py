@@ -13,7 +13,7 @@ from collections.abc import Iterable
 
 import numpy as np
 from numpy import ndarray
-from scipy.sparse import bmat, csr_matrix
+from scipy.sparse import bmat, csr_matrix, diags
 from scipy.sparse.linalg import MatrixRankWarning, spsolve
 
 
@@ -24,15 +24,22 @@ class SolveResult(ndarray):
 
 
 def solve(K, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
-          x: ndarray | None = None) -> SolveResult:
+          x: ndarray | None = None, method: str = "direct", tol: float = 1e-10,
+          maxiter: int | None = None) -> SolveResult:
     """Solve K u = f subject to the conditions.
 
     K : (N, N) sparse stiffness; f : (N,) load; bcs : :class:`Dirichlet`
     conditions on EFG facets; D : DOFs with prescribed values (FE nodes),
     x : (N,) array holding those values (zero by default).
+    method : "direct" (SuperLU) or "cg" (Jacobi-preconditioned conjugate
+    gradients to relative residual ``tol``; symmetric positive definite
+    systems only, so no Lagrange conditions; EFG stiffnesses are badly
+    conditioned and converge slowly).
     Returns u (N,); for Lagrange conditions ``u.multipliers`` holds λ
     (the reaction tractions at the multiplier vertices).
     """
+    if method not in ("direct", "cg"):
+        raise ValueError(f"method must be 'direct' or 'cg', got {method!r}")
     K = csr_matrix(K, dtype=float)
     f = np.asarray(f, dtype=float).copy()
     N = K.shape[0]
@@ -70,6 +77,31 @@ def solve(K, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
     rhs = f - K @ u
     q = q - G @ u
     Kff = K[free][:, free]
+    if method == "cg":
+        if G.shape[0]:
+            raise ValueError("CG needs a symmetric positive definite system: Lagrange "
+                             "conditions make a saddle point; use method='direct' or Nitsche")
+        from scipy.sparse.linalg import cg
+
+        b = rhs[free]
+        d = Kff.diagonal()
+        if np.any(d <= 0):
+            raise ValueError("CG needs a positive diagonal")
+        it = [0]
+
+        def count(_):
+            it[0] += 1
+
+        sol, info = cg(Kff, b, rtol=tol, atol=0.0, maxiter=maxiter or 10 * free.size,
+                       M=diags(1.0 / d), callback=count)
+        if info != 0 or not np.all(np.isfinite(sol)):
+            raise ValueError(f"CG did not converge to {tol:g} in {it[0]} iterations "
+                             f"(info {info}); use method='direct'")
+        u[free] = sol
+        out = u.view(SolveResult)
+        out.multipliers = None
+        out.iterations = it[0]
+        return out
     with warnings.catch_warnings():
         warnings.simplefilter("error", MatrixRankWarning)
         try:

@@ -1,0 +1,120 @@
+"""Recorders of time histories for :class:`~skfem_efg.solvers.explicit.Explicit`.
+
+A recorder has ``name`` and ``every`` (steps), ``start(solver)``,
+``record(solver, state)``, ``data()`` (dict of arrays, first axis = time)
+and ``get_state``/``set_state`` for checkpoints.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy import ndarray
+
+QUANTITIES = ("u", "v", "a", "sigma")
+
+
+class _Recorder:
+    name = "recorder"
+
+    def __init__(self, every: int = 1, name: str | None = None):
+        if int(every) != every or every < 1:
+            raise ValueError(f"every must be a positive integer, got {every}")
+        self.every = int(every)
+        if name is not None:
+            self.name = name
+        self._t: list = []
+        self._rows: dict = {}
+
+    def start(self, solver) -> None:
+        self._t, self._rows = [], {}
+
+    def _append(self, t: float, **values) -> None:
+        self._t.append(t)
+        for key, val in values.items():
+            self._rows.setdefault(key, []).append(np.asarray(val, dtype=float))
+
+    def data(self) -> dict:
+        out = {"t": np.array(self._t)}
+        for key, rows in self._rows.items():
+            out[key] = np.array(rows)
+        return out
+
+    def get_state(self) -> dict:
+        return self.data()
+
+    def set_state(self, state: dict) -> None:
+        self._t = list(np.asarray(state.get("t", [])))
+        self._rows = {k: list(v) for k, v in state.items() if k != "t"}
+
+
+class PointHistory(_Recorder):
+    """u, v, a (2, n) and σ (3, n, Voigt) at points of a :class:`Model`."""
+
+    name = "points"
+
+    def __init__(self, model, points: ndarray, quantities=("u",), every: int = 1,
+                 name: str | None = None):
+        super().__init__(every, name)
+        bad = [q for q in quantities if q not in QUANTITIES]
+        if bad:
+            raise ValueError(f"unknown quantities {bad}; choose from {QUANTITIES}")
+        x = model._check_points(points)
+        cells = model.find_cells(x)
+        self.points = x
+        self.quantities = tuple(quantities)
+        self.P = model.probes_at(x, cells)
+        if "sigma" in quantities:
+            Px, Py = model.gradient_probes(x, cells)
+            n = x.shape[1]
+            D = np.array([m.D for m in model.materials])[model.cell_material[cells]]
+            # σ = D [∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x]
+            self._S = (Px, Py, D, n)
+
+    def record(self, solver, st) -> None:
+        vals = {}
+        for q in self.quantities:
+            if q == "sigma":
+                Px, Py, D, n = self._S
+                gx, gy = (Px @ st.u).reshape(2, n), (Py @ st.u).reshape(2, n)
+                eps = np.array([gx[0], gy[1], gy[0] + gx[1]])
+                vals[q] = np.einsum("nij,jn->in", D, eps)
+            else:
+                vals[q] = (self.P @ getattr(st, q)).reshape(2, -1)
+        self._append(st.t, **vals)
+
+
+class ReactionHistory(_Recorder):
+    """Sum of the reaction forces (x, y) of one motion or support."""
+
+    name = "reactions"
+
+    def __init__(self, motion: str, every: int = 1, name: str | None = None):
+        super().__init__(every, name or f"reaction {motion}")
+        self.motion = motion
+
+    def start(self, solver) -> None:
+        super().start(solver)
+        o = 0
+        for mo in solver.motions:
+            if mo.name == self.motion:
+                self._slice = slice(o, o + mo.dofs.size)
+                self._comp = mo.dofs % 2
+                return
+            o += mo.dofs.size
+        raise ValueError(f"no motion or support named {self.motion!r}; there are "
+                         f"{[mo.name for mo in solver.motions]}")
+
+    def record(self, solver, st) -> None:
+        r = st.reactions[self._slice]
+        self._append(st.t, force=np.array([r[self._comp == 0].sum(), r[self._comp == 1].sum()]))
+
+
+class EnergyHistory(_Recorder):
+    """Kinetic and strain energy, external work and the balance
+    T + W − W_ext."""
+
+    name = "energy"
+
+    def record(self, solver, st) -> None:
+        e = solver.energies(st)
+        self._append(st.t, **e)
