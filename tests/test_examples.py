@@ -63,3 +63,27 @@ def test_pure_fe_and_import_do_not_load_numba():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert float(out.stdout) == pytest.approx(0.2311, rel=1e-3)
+
+
+def test_wave_example(tmp_path):
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        import wave_in_a_bar as ex
+    finally:
+        sys.path.pop(0)
+    results = ex.main(["--quick", "--out", str(tmp_path)])
+    assert set(results) == {"FE", "FE|EFG|FE", "EFG"}
+    for png in ("wave_profiles.png", "wave_energy.png"):
+        assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG"
+    import xml.etree.ElementTree as ET
+
+    import meshio
+
+    pvd = ET.parse(tmp_path / "hybrid" / "wave.pvd").getroot()
+    sets = pvd.find("Collection").findall("DataSet")
+    times = [float(d.get("timestep")) for d in sets]
+    assert len(sets) >= 10 and np.all(np.diff(times) > 0)
+    last = meshio.read(tmp_path / "hybrid" / sets[-1].get("file"))
+    assert np.all(np.isfinite(last.point_data["sigma_xx"]))
+    assert set(np.unique(last.cell_data["region"][0])) == {0, 1, 2}
+    assert not list((tmp_path / "hybrid").glob(".*"))
