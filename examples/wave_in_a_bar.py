@@ -27,8 +27,17 @@ from pathlib import Path
 import numpy as np
 import skfem
 
-from skfem_efg import (Elastic, EnergyHistory, Explicit, Model, Motion, PointHistory,
-                       ReactionHistory, Step, Support)
+from skfem_efg import (
+    Elastic,
+    EnergyHistory,
+    Explicit,
+    Model,
+    Motion,
+    PointHistory,
+    ReactionHistory,
+    Step,
+    Support,
+)
 
 STEEL = Elastic(200e9, 0.3, 8000.0, plane="strain")
 
@@ -141,7 +150,7 @@ def main(argv=None):
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    for name, (xs, s, res) in results.items():
+    for name, (xs, s, _) in results.items():
         ax.plot(1e3 * xs, s, label=name, lw=1.2)
     front = STEEL.c_d * results["FE"][2].state.t
     ax.plot(1e3 * np.array([0, front, front, L]), [1, 1, 0, 0], "k--", lw=0.8, label="exact")
