@@ -15,12 +15,11 @@ from __future__ import annotations
 
 import argparse
 import csv
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from skfem_efg.files import write_atomically
 from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_fe, solve_model
 
 HYBRID = (16.0, 32.0, None, None)  # EFG in the middle third, FE at both ends
@@ -32,17 +31,6 @@ def run(grids, bc="lagrange"):
         rows += [solve_fe(nx, ny), solve_model(nx, ny, HYBRID), solve_efg(nx, ny, bc=bc)]
     return rows
 
-
-def write_atomically(path: Path, write) -> None:
-    """Write through a temporary file in the same folder, then rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def save_table(rows, path: Path) -> None:

@@ -19,8 +19,6 @@ plateau and piston reaction against the exact values, and writes to --out:
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 import time
 from pathlib import Path
 
@@ -38,19 +36,10 @@ from skfem_efg import (
     Step,
     Support,
 )
+from skfem_efg.files import write_atomically
 
 STEEL = Elastic(200e9, 0.3, 8000.0, plane="strain")
 
-
-def atomic(path: Path, write) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 class VTUSeries:
@@ -81,12 +70,13 @@ class VTUSeries:
                                        "sigma_xx": s[0], "sigma_yy": s[1], "sigma_xy": s[2]},
                            cell_data={"region": [md.partition.kind.astype(np.int32)]})
         name = f"wave_{len(self.entries):04d}.vtu"
-        atomic(self.folder / name, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))
+        write_atomically(self.folder / name,
+                         lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))
         self.entries.append((st.t, name))
         rows = "\n".join(f'    <DataSet timestep="{t:.9e}" file="{f}"/>' for t, f in self.entries)
         xml = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
                f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n")
-        atomic(self.folder / "wave.pvd", lambda tmp: Path(tmp).write_text(xml))
+        write_atomically(self.folder / "wave.pvd", lambda tmp: Path(tmp).write_text(xml))
 
     def data(self):
         return {"t": np.array([t for t, _ in self.entries])}
@@ -160,7 +150,8 @@ def main(argv=None):
     ax.set_title(f"P-wave after {1e6 * results['FE'][2].state.t:.1f} µs, β₁ = 0.99")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    atomic(out / "wave_profiles.png", lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    write_atomically(out / "wave_profiles.png",
+                     lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     plt.close(fig)
     e = results["FE|EFG|FE"][2].histories["energy"]
     fig, ax = plt.subplots(figsize=(6, 3.6))
@@ -171,7 +162,8 @@ def main(argv=None):
     ax.set_title("hybrid bar: energy balance")
     ax.legend()
     fig.tight_layout()
-    atomic(out / "wave_energy.png", lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
+    write_atomically(out / "wave_energy.png",
+                     lambda tmp: fig.savefig(tmp, dpi=120, format="png"))
     plt.close(fig)
     print(f"wrote {out / 'wave_profiles.png'}, {out / 'wave_energy.png'}, "
           f"{out / 'hybrid' / 'wave.pvd'}")

@@ -133,6 +133,25 @@ def _fill_dof_cols(nptr, cols, out):
                 out[base + 2 * a * L + t] = cols[2 * a0 + t]
 
 
+@njit(cache=True, inline="always")
+def _owns_a_row(nbr, c, n, th, nthreads):
+    """True if thread th owns one of cell c's node rows (I % nthreads)."""
+    for i in range(n):
+        if nbr[c, i] % nthreads == th:
+            return True
+    return False
+
+
+@njit(cache=True, inline="always")
+def _mark_row(mypos, nptr, nidx, I):
+    """mypos[J] = position of J in node row I; returns (row start, length)."""
+    r0 = nptr[I]
+    L = nptr[I + 1] - r0
+    for s in range(r0, r0 + L):
+        mypos[nidx[s]] = s - r0
+    return r0, L
+
+
 @njit(cache=True, parallel=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
 def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
     """Add ∫ B_Iᵀ D B_J dΩ of every cell into CSR ``data``.
@@ -157,12 +176,7 @@ def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
         gyy = np.empty(nmax)
         for c in range(ng):
             n = nnb[c]
-            mine = False
-            for i in range(n):
-                if nbr[c, i] % nthreads == th:
-                    mine = True
-                    break
-            if not mine:
+            if not _owns_a_row(nbr, c, n, th, nthreads):
                 continue
             for q in range(nq):
                 w = dx[c, q]
@@ -191,10 +205,7 @@ def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
                         gxy[j] += ax * BY[q, j]
                         gyx[j] += ay * BX[q, j]
                         gyy[j] += ay * BY[q, j]
-                r0 = nptr[I]
-                L = nptr[I + 1] - r0
-                for s in range(r0, r0 + L):
-                    mypos[nidx[s]] = s - r0
+                r0, L = _mark_row(mypos, nptr, nidx, I)
                 base = 4 * r0
                 for j in range(n):
                     k = mypos[nbr[c, j]]
@@ -223,12 +234,7 @@ def _mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
         g = np.empty(nmax)
         for c in range(ng):
             n = nnb[c]
-            mine = False
-            for i in range(n):
-                if nbr[c, i] % nthreads == th:
-                    mine = True
-                    break
-            if not mine:
+            if not _owns_a_row(nbr, c, n, th, nthreads):
                 continue
             for q in range(nq):
                 for j in range(n):
@@ -243,10 +249,7 @@ def _mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
                     a = B[q, i] * dxr[c, q]
                     for j in range(n):
                         g[j] += a * B[q, j]
-                r0 = nptr[I]
-                L = nptr[I + 1] - r0
-                for s in range(r0, r0 + L):
-                    mypos[nidx[s]] = s - r0
+                r0, L = _mark_row(mypos, nptr, nidx, I)
                 base = 4 * r0
                 for j in range(n):
                     k = mypos[nbr[c, j]]

@@ -28,8 +28,10 @@ from .partition import (
     FE,
     INTERFACE,
     KIND_NAMES,
+    as_points,
     check_mesh,
     facets_of,
+    find_cells,
     gauss_quadrature,
     partition,
     region_mask,
@@ -387,12 +389,8 @@ class Model:
     # ------------------------------------------------------------------
     def find_cells(self, x: ndarray) -> ndarray:
         """Cell of each point (2, n); ValueError naming points outside."""
-        x = self._check_points(x)
-        finder = self.mesh.element_finder(mapping=self.mesh._mapping())
-        try:
-            cells = np.asarray(finder(x[0], x[1]))
-        except ValueError:
-            cells = np.array([self._find_one(finder, x[:, i]) for i in range(x.shape[1])])
+        x = as_points(x)
+        cells = find_cells(self.mesh, x)
         out = np.nonzero(cells < 0)[0]
         if out.size:
             raise ValueError(f"{out.size} point(s) lie outside the mesh, e.g. "
@@ -400,23 +398,8 @@ class Model:
         return cells
 
     @staticmethod
-    def _find_one(finder, xi):
-        try:
-            return int(finder(xi[:1], xi[1:])[0])
-        except ValueError:
-            return -1
-
-    @staticmethod
     def _check_points(x) -> ndarray:
-        x = np.asarray(x, dtype=float)
-        if x.ndim == 1 and x.shape[0] == 2:
-            x = x[:, None]
-        if x.ndim != 2 or x.shape[0] != 2:
-            raise ValueError(f"points must have shape (2, n), got {x.shape}")
-        bad = np.nonzero(~np.isfinite(x).all(axis=0))[0]
-        if bad.size:
-            raise ValueError(f"non-finite points at columns {bad[:10].tolist()}")
-        return x
+        return as_points(x)
 
     def _values(self, x: ndarray, cells: ndarray, grad: bool):
         """Per point: (point index, node, value or (dx, dy)) triplets."""

@@ -47,6 +47,35 @@ def gauss_quadrature(n: int) -> tuple[ndarray, ndarray]:
     return X, np.outer(w, w).ravel()
 
 
+def as_points(x, what: str = "points") -> ndarray:
+    """Points as a float (2, n) array; ValueError for other shapes or
+    non-finite coordinates (naming the columns)."""
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1 and x.shape[0] == 2:
+        x = x[:, None]
+    if x.ndim != 2 or x.shape[0] != 2:
+        raise ValueError(f"{what} must have shape (2, n), got {x.shape}")
+    bad = np.nonzero(~np.isfinite(x).all(axis=0))[0]
+    if bad.size:
+        raise ValueError(f"non-finite {what} at columns {bad[:10].tolist()}")
+    return x
+
+
+def find_cells(mesh, x: ndarray) -> ndarray:
+    """Cell of ``mesh`` containing each point (2, n); -1 outside."""
+    finder = mesh.element_finder(mapping=mesh._mapping())
+    try:
+        return np.asarray(finder(x[0], x[1]))
+    except ValueError:  # some point is outside: locate one by one
+        out = np.full(x.shape[1], -1, dtype=np.int64)
+        for i in range(x.shape[1]):
+            try:
+                out[i] = int(finder(x[0, i:i + 1], x[1, i:i + 1])[0])
+            except ValueError:
+                pass
+        return out
+
+
 def region_mask(mesh, spec, name: str = "region") -> ndarray:
     """Boolean (ncells,) mask of the cells a region spec selects."""
     n = mesh.nelements

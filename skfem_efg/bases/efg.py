@@ -29,7 +29,7 @@ from skfem.element import DiscreteField
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
-from ..partition import check_mesh
+from ..partition import as_points, check_mesh, find_cells
 from .nodes import MLSData, NodeCloud
 
 DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
@@ -241,14 +241,7 @@ class EFGBasis(_EFGCommon):
     # evaluation at arbitrary points
     # ------------------------------------------------------------------
     def _points(self, x: ndarray) -> ndarray:
-        x = np.asarray(x, dtype=float)
-        if x.ndim == 1 and x.shape[0] == 2:
-            x = x[:, None]
-        if x.ndim != 2 or x.shape[0] != 2:
-            raise ValueError(f"points must have shape (2, n), got {x.shape}")
-        bad = np.nonzero(~np.isfinite(x).all(axis=0))[0]
-        if bad.size:
-            raise ValueError(f"non-finite probe points at columns {bad[:10].tolist()}")
+        x = as_points(x, "probe points")
         cells = self.find_cells(x)
         inside = np.isin(cells, self.tind)
         if not inside.all():
@@ -260,17 +253,7 @@ class EFGBasis(_EFGCommon):
 
     def find_cells(self, x: ndarray) -> ndarray:
         """Mesh cell containing each point (2, n); -1 outside the mesh."""
-        try:
-            cells = self.mesh.element_finder(mapping=self.mapping)(x[0], x[1])
-        except ValueError:
-            cells = np.array([self._find_one(x[:, i]) for i in range(x.shape[1])])
-        return np.asarray(cells)
-
-    def _find_one(self, xi):
-        try:
-            return int(self.mesh.element_finder(mapping=self.mapping)(xi[:1], xi[1:])[0])
-        except ValueError:
-            return -1
+        return find_cells(self.mesh, x)
 
     def _mls_at(self, x: ndarray, cells: ndarray | None = None) -> MLSData:
         pts = np.ascontiguousarray(x.T[:, None, :])

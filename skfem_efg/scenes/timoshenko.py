@@ -110,18 +110,21 @@ class Result:
         return float(sum(self.times.values()))
 
 
+def _energy_terms(basis, u: ndarray, problem: Cantilever) -> tuple[float, float]:
+    """(∫(ε−ε_h)ᵀD(ε−ε_h), ∫εᵀDε) over a basis's cells and quadrature."""
+    g = basis.interpolate(u).grad
+    eh = np.array([g[0, 0], g[1, 1], g[0, 1] + g[1, 0]])
+    e = problem.strain(np.asarray(basis.global_coordinates()))
+    D = problem.material.D
+    de = e - eh
+    return (float(np.einsum("igq,ij,jgq,gq->", de, D, de, basis.dx)),
+            float(np.einsum("igq,ij,jgq,gq->", e, D, e, basis.dx)))
+
+
 def energy_error(basis, u: ndarray, problem: Cantilever) -> float:
     """Relative energy-norm error of u on ``basis`` (FE or EFG) against the
     exact strain, with the basis's own quadrature."""
-    field_ = basis.interpolate(u)
-    g = field_.grad
-    eh = np.array([g[0, 0], g[1, 1], g[0, 1] + g[1, 0]])
-    x = np.asarray(basis.global_coordinates())
-    e = problem.strain(x)
-    D = problem.material.D
-    de = e - eh
-    num = np.einsum("igq,ij,jgq,gq->", de, D, de, basis.dx)
-    den = np.einsum("igq,ij,jgq,gq->", e, D, e, basis.dx)
+    num, den = _energy_terms(basis, u, problem)
     return float(np.sqrt(num / den))
 
 
@@ -214,19 +217,11 @@ def model_energy_error(model, u: ndarray, problem: Cantilever, fe_intorder: int 
     cells."""
     import skfem
 
-    D = problem.material.D
-    num = den = 0.0
     bases = [b for b in (model.efg, model.interface) if b is not None]
     if model.fe is not None:
         bases.append(skfem.Basis(model.mesh, model.fe.elem, elements=model.fe.tind,
                                  intorder=fe_intorder))
-    for basis in bases:
-        g = basis.interpolate(u).grad
-        eh = np.array([g[0, 0], g[1, 1], g[0, 1] + g[1, 0]])
-        e = problem.strain(np.asarray(basis.global_coordinates()))
-        de = e - eh
-        num += np.einsum("igq,ij,jgq,gq->", de, D, de, basis.dx)
-        den += np.einsum("igq,ij,jgq,gq->", e, D, e, basis.dx)
+    num, den = np.sum([_energy_terms(b, u, problem) for b in bases], axis=0)
     return float(np.sqrt(num / den))
 
 

@@ -23,9 +23,7 @@ step costs about one sparse matrix–vector product.
 from __future__ import annotations
 
 import hashlib
-import os
 import sys
-import tempfile
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -490,16 +488,13 @@ class Explicit:
         for k, rec in enumerate(recorders):
             for key, val in rec.get_state().items():
                 arrays[f"rec{k}_{key}"] = val
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-        os.close(fd)
-        try:
-            np.savez(tmp, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        from ..files import write_atomically
+
+        def write(tmp):
+            with open(tmp, "wb") as fh:  # a file object: savez adds no suffix
+                np.savez(fh, **arrays)
+
+        write_atomically(path, write)
 
     def _load(self, path: Path, recorders) -> State:
         try:
