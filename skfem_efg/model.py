@@ -90,7 +90,8 @@ class Model:
                  interface: Any = "auto", fe_edges: Any = None, ramp: str = "linear",
                  dmax: float = 3.5, weight: str = "cubic-tensor",
                  support: ndarray | None = None, fe_gauss: int = 2, efg_gauss: int = 4,
-                 cond_max: float = 1e12):
+                 cond_max: float = 1e12, cracks=(), cavities=(), enrich: str | None = None,
+                 enrich_radius: tuple | None = None, enrich_ramp: str = "quintic"):
         check_mesh(mesh)
         self.mesh = mesh
         self.partition = partition(mesh, efg, interface, fe_edges)
@@ -110,15 +111,29 @@ class Model:
             self.fe = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementQuad1()),
                                   elements=None if cells.size == mesh.nelements else cells,
                                   quadrature=self.fe_quadrature)
+        self.discontinuities = None
+        if cracks or cavities:
+            from .bases.discontinuity import Discontinuities
+
+            self.discontinuities = Discontinuities(cracks, cavities, enrich=enrich,
+                                                   enrich_radius=enrich_radius,
+                                                   ramp=enrich_ramp)
+            self._check_discontinuities()
+        elif enrich is not None:
+            raise ValueError("enrichment needs cracks (their tips)")
         if np.any(kind != FE):
             from .bases.efg import EFGBasis
             from .bases.nodes import NodeCloud
 
-            self.cloud = NodeCloud(mesh, np.nonzero(self.partition.efg_node)[0], dmax=dmax,
-                                   weight=weight, support=support)
+            nodes = np.nonzero(self.partition.efg_node)[0]
+            if self.discontinuities is not None and self.discontinuities.cavities:
+                nodes = nodes[~self.discontinuities.inside_cavity(mesh.p[:, nodes])]
+            self.cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
             if np.any(kind == EFG):
                 self.efg = EFGBasis(mesh, elements=self.partition.cells(EFG), cloud=self.cloud,
-                                    quadrature=self.efg_quadrature, cond_max=cond_max)
+                                    quadrature=self.efg_quadrature, cond_max=cond_max,
+                                    discontinuities=self.discontinuities)
+                self.cloud = self.efg.cloud  # cavities may have removed unseen nodes
             if np.any(kind == INTERFACE):
                 from .bases.interface import InterfaceBasis
 
@@ -131,6 +146,35 @@ class Model:
         self._v2c = None
         self._pattern = None
         self._fe_arrays = None
+
+    def _check_discontinuities(self) -> None:
+        """Cracks and cavities must lie in EFG cells (and inside the body)."""
+        from .partition import find_cells
+
+        disc = self.discontinuities
+        for c in disc.cracks:
+            seg = np.linspace(0.0, 1.0, 33)
+            p = c.points.T
+            pts = (p[:, :-1, None] + (p[:, 1:, None] - p[:, :-1, None]) * seg).reshape(2, -1)
+            cells = find_cells(self.mesh, pts)
+            if np.any(cells < 0):
+                j = np.nonzero(cells < 0)[0][0]
+                # a crack from a free edge may touch the boundary at its mouth
+                inner = find_cells(self.mesh, pts[:, cells < 0] * (1 - 1e-9)
+                                   + 1e-9 * pts.mean(axis=1, keepdims=True))
+                if np.any(inner < 0):
+                    raise ValueError(f"crack {c.name!r} leaves the body near "
+                                     f"({pts[0, j]:.6g}, {pts[1, j]:.6g})")
+            kinds = self.partition.kind[cells[cells >= 0]]
+            if np.any(kinds != EFG):
+                raise ValueError(f"crack {c.name!r} runs through FE or interface cells: "
+                                 f"cracks must lie in the EFG region")
+        for cav in disc.cavities:
+            c = self.mesh.p[:, self.mesh.t].mean(axis=1)
+            inside = cav.contains(c) | cav.contains(self.mesh.p[:, self.mesh.t]).any(axis=0)
+            if np.any(inside & (self.partition.kind != EFG)):
+                raise ValueError("a cavity reaches FE or interface cells: cavities must lie "
+                                 "in the EFG region")
 
     # ------------------------------------------------------------------
     # materials

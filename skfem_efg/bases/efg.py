@@ -16,7 +16,7 @@ DOF of the cell and are exactly zero, so they add no sparsity.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from functools import lru_cache
 from typing import Any
 
@@ -186,14 +186,19 @@ class EFGBasis(_EFGCommon):
                  quadrature: tuple[ndarray, ndarray] | None = None,
                  weight: str = "cubic-tensor", basis: str = "linear",
                  nodes: ndarray | None = None, support: ndarray | None = None,
-                 cond_max: float = 1e12, tips: ndarray | None = None,
-                 mask_fn: Callable | None = None, cloud: NodeCloud | None = None):
+                 cond_max: float = 1e12, discontinuities=None, cracks=(), cavities=(),
+                 enrich: str | None = None, cloud: NodeCloud | None = None):
         check_mesh(mesh)
         elem = ElementVector(ElementQuad1())
         super().__init__(mesh, elem, intorder=DEFAULT_INTORDER if intorder is None else intorder,
                          quadrature=quadrature, refdom=mesh.refdom)
         self.tind = _normalize_elements(mesh, elements)
         self.nelems = len(self.tind)
+        if discontinuities is None and (cracks or cavities or enrich):
+            from .discontinuity import Discontinuities
+
+            discontinuities = Discontinuities(cracks, cavities, enrich=enrich)
+        self.disc = discontinuities
         if cloud is None:
             if nodes is None:
                 nodes = np.unique(mesh.t[:, self.tind])
@@ -201,6 +206,8 @@ class EFGBasis(_EFGCommon):
                 nodes = np.unique(np.asarray(nodes, dtype=np.int64))
                 if nodes.size == 0 or nodes.min() < 0 or nodes.max() >= mesh.nvertices:
                     raise ValueError(f"EFG node indices must lie in [0, {mesh.nvertices})")
+            if self.disc is not None and self.disc.cavities:
+                nodes = nodes[~self.disc.inside_cavity(mesh.p[:, nodes])]
             cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
         self.cloud = cloud
         self.dmax = cloud.dmax
@@ -216,18 +223,66 @@ class EFGBasis(_EFGCommon):
         self.dx = np.abs(detDF) * np.broadcast_to(self.W, (self.nelems, self.W.shape[-1]))
         self.xq = np.ascontiguousarray(self.mapping.F(self.X, tind=self.tind).transpose(1, 2, 0))
         self._h = np.sqrt(self.dx.sum(axis=1))
-        self._tips = tips
-        self._mask_fn = mask_fn
+        if self.disc is not None and self.disc.cavities:
+            self.dx = self.dx * self.disc.active(self.xq)  # points in cavities drop out
         self.mls = self._shape(self.xq, self.tind, self.X, where="cell")
+        if self.disc is not None and self.disc.cavities:
+            self._drop_unseen_nodes()
         self._setup_dofs()
+
+    def _drop_unseen_nodes(self) -> None:
+        """Remove nodes whose functions vanish at every remaining quadrature
+        point (cut off by cavities): they would give empty rows."""
+        valid = self.mls.nbr >= 0
+        seen = np.zeros(self.mesh.nvertices, dtype=bool)
+        alive = (np.abs(self.mls.phi) * (self.dx[:, None, :] > 0)).max(axis=2) > 0
+        seen[self.mls.nbr[valid & alive]] = True
+        keep = seen[self.cloud.index]
+        if not keep.all():
+            c = self.cloud
+            support = np.zeros((2, self.mesh.nvertices))
+            support[:, c.index] = c.supp.T / c.dmax
+            self.cloud = NodeCloud(self.mesh, c.index[keep], dmax=c.dmax, weight=c.weight,
+                                   support=support)
+            self.mls = self._shape(self.xq, self.tind, self.X, where="cell")
 
     def _shape(self, xq: ndarray, cells: ndarray, X: ndarray, where: str) -> MLSData:
         """Shape functions at points xq (ng, nq, 2) of ``cells`` (reference
-        coordinates X, (2, nq) or (2, ng, nq)); the interface basis blends
-        FE functions in here."""
-        tips = None if self._tips is None else np.asarray(self._tips).reshape(-1, 3)[:1]
-        return self.cloud.evaluate(xq, basis=self.mls_basis, tips=tips, mask_fn=self._mask_fn,
-                                   cond_max=self.cond_max, where=where)
+        coordinates X, (2, nq) or (2, ng, nq)): linear MLS, cut by cracks
+        and cavities, blended with the enriched basis near tips; the
+        interface basis blends FE functions in here."""
+        disc = self.disc
+        if disc is None:
+            return self.cloud.evaluate(xq, basis=self.mls_basis, cond_max=self.cond_max,
+                                       where=where)
+        coords = np.ascontiguousarray(self.mesh.p.T)
+        mask_fn = disc.mask_fn(coords, self.cloud.reach)
+        active = disc.active(xq)
+        lin = self.cloud.evaluate(xq, basis=self.mls_basis, mask_fn=mask_fn,
+                                  cond_max=self.cond_max, where=where, active=active)
+        if disc.enrich is None or not disc.tips.size:
+            return lin
+        r1, r2 = disc.radius(float(self.cloud.supp.max()))
+        r, gr, tipd = disc.nearest_tip(xq)
+        near = np.nonzero((r < r2).any(axis=1))[0]
+        if not near.size:
+            return lin
+        e = self.cloud.evaluate(xq[near], basis=disc.enrich, tips=tipd[near], mask_fn=mask_fn,
+                                cond_max=self.cond_max, where=where, active=active[near],
+                                allow_tip=True)
+        R, dR = disc.ramp_of(r[near], r1, r2)
+        at_tip = r[near] <= 1e-10 * r2  # √r has no gradient there: linear basis
+        R = np.where(at_tip, 0.0, R)
+        dR = np.where(at_tip, 0.0, dR)
+        ne = e.nbr.shape[1]
+        assert np.array_equal(e.nbr, lin.nbr[near, :ne])
+        pl = lin.phi[near, :ne]
+        dl = lin.dphi[:, near, :ne]
+        gR = dR[None] * gr[:, near]  # (2, ng, nq)
+        lin.phi[near, :ne] = R[:, None] * e.phi + (1 - R[:, None]) * pl
+        lin.dphi[:, near, :ne] = (R[None, :, None] * e.dphi + (1 - R[None, :, None]) * dl
+                                  + gR[:, :, None, :] * (e.phi - pl)[None])
+        return lin
 
     def default_parameters(self):
         return {"x": self.global_coordinates(), "h": self.mesh_parameters()}

@@ -122,12 +122,16 @@ class NodeCloud:
 
     def evaluate(self, xq: ndarray, basis: str = "linear", tips: ndarray | None = None,
                  mask_fn=None, cond_max: float = 1e12, where: str = "point group",
-                 require: bool = True) -> MLSData:
+                 require: bool = True, active: ndarray | None = None,
+                 allow_tip: bool = False) -> MLSData:
         """MLS shape functions at points xq (ng, nq, 2).
 
         ``mask_fn(nbr_global, xq) -> (ng, nmax, nq) bool`` cuts weights
         (visibility). With ``require`` a point where the moment matrix is
-        singular or ill-conditioned raises ``ValueError``.
+        singular or ill-conditioned raises ``ValueError``; points where
+        ``active`` (ng, nq) is False (inside cavities) get zero functions and
+        are not checked; with ``allow_tip`` enriched points at a crack tip
+        get zero functions instead of an error (the caller blends them out).
         """
         xq = np.ascontiguousarray(xq, dtype=float)
         if xq.ndim != 3 or xq.shape[2] != 2:
@@ -157,6 +161,13 @@ class NodeCloud:
         phi, dphi, cond, seen, status = mls.shape_functions(
             xq, self.x, self.supp, nbr, nnb, rho, self.wkind, bkind, m, tips_arr, mask,
             use_mask, float(cond_max))
+        if active is not None:
+            off = ~np.asarray(active, dtype=bool)
+            phi[off.nonzero()[0], :, off.nonzero()[1]] = 0.0
+            dphi[:, off.nonzero()[0], :, off.nonzero()[1]] = 0.0
+            status = np.where(off, mls.OK, status)
+        if allow_tip:
+            status = np.where(status == mls.AT_TIP, mls.OK, status)
         if require and np.any(status != mls.OK):
             self._raise(xq, status, cond, seen, basis, m, cond_max, where)
         return MLSData(gnbr, nnb, phi, dphi)

@@ -1,0 +1,145 @@
+"""Cracks and cavities inside an EFG basis: visibility (S2.57–S2.58),
+cavity points and nodes, crack-tip enrichment and its blending
+(S2.59–S2.63).
+
+Built only when a model has cracks or cavities: a basis without them never
+imports this module or :mod:`skfem_efg.geometry`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy import ndarray
+
+from ..geometry import Cavity, Crack, crack_segment_table, crack_visibility, cracks_overlap
+
+RAMPS = ("linear", "quintic")
+
+
+def _bbox(cav: Cavity) -> ndarray:
+    """(xmin, ymin, xmax, ymax) of a cavity."""
+    parts = cav.parts()
+    boxes = []
+    for p in parts:
+        if hasattr(p, "r"):
+            boxes.append([p.cx - p.r, p.cy - p.r, p.cx + p.r, p.cy + p.r])
+        else:
+            boxes.append([p.x0, p.y0, p.x1, p.y1])
+    b = np.array(boxes)
+    return np.array([b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()])
+
+
+class Discontinuities:
+    """The cracks, cavities and tip enrichment seen by an EFG basis.
+
+    cracks : :class:`~skfem_efg.geometry.Crack` list; cavities :
+    :class:`~skfem_efg.geometry.Cavity` list; enrich : None, "sqrt-r"
+    (the seed's [1, x, y, √r]) or "fleming" (7 terms) inside r₂ of every
+    tip, blended with the linear basis between r₁ and r₂ by ``ramp``
+    ("linear" or "quintic"); enrich_radius : (r₁, r₂) (default r₁ = r₂/2,
+    r₂ = twice the largest support half-width near the tip, set by the
+    basis).
+    """
+
+    def __init__(self, cracks=(), cavities=(), enrich: str | None = None,
+                 enrich_radius: tuple[float, float] | None = None, ramp: str = "quintic"):
+        self.cracks = list(cracks)
+        self.cavities = list(cavities)
+        for c in self.cracks:
+            if not isinstance(c, Crack):
+                raise ValueError(f"cracks must be Crack objects, got {type(c).__name__}")
+        for c in self.cavities:
+            if not isinstance(c, Cavity):
+                raise ValueError(f"cavities must be Cavity objects, got {type(c).__name__}")
+        for i in range(len(self.cracks)):
+            for j in range(i + 1, len(self.cracks)):
+                if cracks_overlap(self.cracks[i], self.cracks[j]):
+                    raise ValueError(f"cracks {self.cracks[i].name!r} and "
+                                     f"{self.cracks[j].name!r} overlap")
+        if enrich not in (None, "sqrt-r", "fleming"):
+            raise ValueError(f"enrich must be None, 'sqrt-r' or 'fleming', got {enrich!r}")
+        if ramp not in RAMPS:
+            raise ValueError(f"enrichment ramp must be one of {RAMPS}, got {ramp!r}")
+        if enrich_radius is not None:
+            r1, r2 = (float(v) for v in enrich_radius)
+            if not (0 <= r1 < r2):
+                raise ValueError(f"enrich_radius needs 0 <= r1 < r2, got {enrich_radius}")
+        self.enrich = enrich
+        self.enrich_radius = enrich_radius
+        self.ramp = ramp
+        self.table = crack_segment_table(self.cracks) if self.cracks else np.zeros((0, 6))
+        tips = [(p, d) for c in self.cracks for p, d in c.tip_points]
+        self.tips = (np.array([[p[0], p[1], np.arctan2(d[1], d[0])] for p, d in tips])
+                     if tips else np.zeros((0, 3)))
+
+    # --------------------------------------------------------------
+    def inside_cavity(self, x: ndarray) -> ndarray:
+        """(…) True for points x (2, …) inside any cavity."""
+        out = np.zeros(x.shape[1:], dtype=bool)
+        for c in self.cavities:
+            out |= c.contains(x)
+        return out
+
+    def active(self, xq: ndarray) -> ndarray:
+        """(ng, nq) False at quadrature points inside cavities."""
+        return ~self.inside_cavity(np.moveaxis(xq, -1, 0))
+
+    def mask_fn(self, coords: ndarray, reach: float):
+        """Visibility of nodes (global indices into ``coords`` (nvertices, 2))
+        from points, as the ``mask_fn`` of :meth:`NodeCloud.evaluate`."""
+        table = self.table
+        seg_lo = np.minimum(table[:, 0:2], table[:, 2:4]) if table.size else np.zeros((0, 2))
+        seg_hi = np.maximum(table[:, 0:2], table[:, 2:4]) if table.size else np.zeros((0, 2))
+        cav_boxes = [_bbox(c) for c in self.cavities]
+
+        def fn(gnbr: ndarray, xq: ndarray) -> ndarray:
+            lo = xq.min(axis=1) - reach
+            hi = xq.max(axis=1) + reach
+            vis = np.ones((xq.shape[0], gnbr.shape[1], xq.shape[1]), dtype=bool)
+            if table.size:
+                near = ((lo[:, None, :] <= seg_hi[None]) & (hi[:, None, :] >= seg_lo[None])
+                        ).all(axis=2).any(axis=1)
+                if near.any():
+                    vis = crack_visibility(coords, np.ascontiguousarray(xq), gnbr, table, near)
+            for cav, box in zip(self.cavities, cav_boxes):
+                near = ((lo <= box[2:]) & (hi >= box[:2])).all(axis=1)
+                g = np.nonzero(near)[0]
+                if g.size:
+                    nb = gnbr[g]
+                    p = np.moveaxis(coords[np.maximum(nb, 0)], -1, 0)[:, :, :, None]
+                    q = np.moveaxis(xq[g], -1, 0)[:, :, None, :]
+                    b = cav.blocks(np.broadcast_to(p, (2,) + nb.shape + (xq.shape[1],)),
+                                   np.broadcast_to(q, (2,) + nb.shape + (xq.shape[1],)))
+                    vis[g] &= ~b
+            return vis
+
+        return fn
+
+    # --------------------------------------------------------------
+    def radius(self, support: float) -> tuple[float, float]:
+        if self.enrich_radius is not None:
+            return self.enrich_radius
+        r2 = 2.0 * support
+        return 0.5 * r2, r2
+
+    def nearest_tip(self, xq: ndarray):
+        """Distance r (ng, nq), its gradient (2, ng, nq) and the tip data
+        (x_t, y_t, angle) (ng, nq, 3) of the nearest tip."""
+        d = xq[..., None, :] - self.tips[None, None, :, :2]  # (ng, nq, ntips, 2)
+        r_all = np.hypot(d[..., 0], d[..., 1])
+        k = r_all.argmin(axis=-1)
+        r = np.take_along_axis(r_all, k[..., None], -1)[..., 0]
+        e = np.take_along_axis(d, k[..., None, None], -2)[..., 0, :]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            grad = np.where(r[None] > 0, np.moveaxis(e, -1, 0) / r[None], 0.0)
+        return r, grad, self.tips[k]
+
+    def ramp_of(self, r: ndarray, r1: float, r2: float):
+        """R(r) and dR/dr: 1 inside r₁, 0 beyond r₂ (S2.61)."""
+        xi = np.clip((r - r1) / (r2 - r1), 0.0, 1.0)
+        inside = (r > r1) & (r < r2)
+        if self.ramp == "linear":
+            return 1.0 - xi, np.where(inside, -1.0 / (r2 - r1), 0.0)
+        R = 1.0 - 10 * xi**3 + 15 * xi**4 - 6 * xi**5
+        dR = np.where(inside, (-30 * xi**2 + 60 * xi**3 - 30 * xi**4) / (r2 - r1), 0.0)
+        return R, dR

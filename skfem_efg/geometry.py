@@ -1,0 +1,303 @@
+"""Cracks and cavities: plane geometry with no FE or EFG knowledge.
+
+- :class:`Crack`: a polyline with a tip at its start, its end, both or
+  neither (a crack from a free edge has one tip).
+- :class:`Rectangle`, :class:`Circle` and :class:`Union` cavities.
+- :func:`blocked`: vectorised visibility, whether the straight segments
+  p → q cross any crack or cavity (S2.57).
+
+Degenerate cases are decided by fixed rules, so results never depend on
+round-off: a point exactly on a crack line belongs to the side its left
+normal points to; a segment through an interior vertex of a polyline is
+blocked once; a segment through a crack tip, or along the crack line, is
+not blocked.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+from numpy import ndarray
+
+TIPS = ("start", "end", "both", "none")
+
+
+@dataclass(frozen=True)
+class Crack:
+    """A crack polyline.
+
+    points : (k, 2) vertices, k ≥ 2; tips : which ends are crack tips:
+    "both" (an interior crack), "end" (a crack from a free edge at the
+    first vertex), "start", or "none".
+    """
+
+    points: ndarray
+    tips: str = "both"
+    name: str = "crack"
+
+    def __post_init__(self):
+        p = np.asarray(self.points, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 2 or p.shape[0] < 2:
+            raise ValueError(f"crack {self.name!r}: points must have shape (k >= 2, 2), "
+                             f"got {p.shape}")
+        if not np.all(np.isfinite(p)):
+            raise ValueError(f"crack {self.name!r}: non-finite coordinates")
+        if self.tips not in TIPS:
+            raise ValueError(f"crack {self.name!r}: tips must be one of {TIPS}, got {self.tips!r}")
+        seg = np.diff(p, axis=0)
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        scale = max(np.ptp(p, axis=0).max(), 1e-300)
+        short = np.nonzero(length <= 1e-12 * scale)[0]
+        if short.size:
+            raise ValueError(f"crack {self.name!r}: segment {short[0]} has zero length "
+                             f"(vertices {short[0]} and {short[0] + 1} coincide)")
+        object.__setattr__(self, "points", p)
+        k = p.shape[0] - 1
+        for i in range(k):
+            for j in range(i + 2, k):
+                if _segments_cross(p[i], p[i + 1], p[j], p[j + 1]):
+                    raise ValueError(f"crack {self.name!r} intersects itself (segments {i} "
+                                     f"and {j})")
+
+    @property
+    def segments(self) -> ndarray:
+        """(k, 2, 2): segment i from points[i] to points[i + 1]."""
+        return np.stack([self.points[:-1], self.points[1:]], axis=1)
+
+    @property
+    def tip_points(self) -> list:
+        """[(tip position (2,), unit direction of growth (2,)), ...]."""
+        out = []
+        p = self.points
+        if self.tips in ("start", "both"):
+            d = p[0] - p[1]
+            out.append((p[0].copy(), d / np.hypot(*d)))
+        if self.tips in ("end", "both"):
+            d = p[-1] - p[-2]
+            out.append((p[-1].copy(), d / np.hypot(*d)))
+        return out
+
+    @property
+    def length(self) -> float:
+        return float(np.hypot(*np.diff(self.points, axis=0).T).sum())
+
+
+def _segments_cross(a, b, c, d) -> bool:
+    """Closed segments ab and cd share a point (used for validation)."""
+    def orient(p, q, r):
+        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+
+    o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
+    if ((o1 > 0) != (o2 > 0)) and o1 * o2 <= 0 and ((o3 > 0) != (o4 > 0)) and o3 * o4 <= 0:
+        return True
+    return False
+
+
+def cracks_overlap(c1: Crack, c2: Crack) -> bool:
+    """Whether two cracks share a point."""
+    for a, b in c1.segments:
+        for c, d in c2.segments:
+            if _segments_cross(a, b, c, d):
+                return True
+    return False
+
+
+# --------------------------------------------------------------------------
+# cavities
+# --------------------------------------------------------------------------
+
+
+class Cavity:
+    """Base class: ``contains(x)`` for points (2, ...) and ``blocks(p, q)``
+    for segments (both (2, ...)), True where the segment meets the interior."""
+
+    def contains(self, x: ndarray) -> ndarray:
+        raise NotImplementedError
+
+    def blocks(self, p: ndarray, q: ndarray) -> ndarray:
+        raise NotImplementedError
+
+    def parts(self) -> list:
+        return [self]
+
+
+@dataclass(frozen=True)
+class Rectangle(Cavity):
+    """Open rectangle (x0, x1) × (y0, y1)."""
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+
+    def __post_init__(self):
+        if not (self.x0 < self.x1 and self.y0 < self.y1):
+            raise ValueError(f"rectangle cavity needs x0 < x1 and y0 < y1, got {self}")
+
+    def contains(self, x):
+        return (x[0] > self.x0) & (x[0] < self.x1) & (x[1] > self.y0) & (x[1] < self.y1)
+
+    def blocks(self, p, q):
+        # Liang–Barsky clipping of the segment against the open box
+        d = q - p
+        t0 = np.zeros(np.broadcast(p[0], q[0]).shape)
+        t1 = np.ones_like(t0)
+        for k, lo, hi in ((0, self.x0, self.x1), (1, self.y0, self.y1)):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ta = (lo - p[k]) / d[k]
+                tb = (hi - p[k]) / d[k]
+            tmin = np.where(d[k] != 0, np.minimum(ta, tb), -np.inf)
+            tmax = np.where(d[k] != 0, np.maximum(ta, tb), np.inf)
+            inside = (p[k] > lo) & (p[k] < hi)
+            tmin = np.where((d[k] == 0) & ~inside, np.inf, tmin)
+            t0 = np.maximum(t0, tmin)
+            t1 = np.minimum(t1, tmax)
+        return t1 - t0 > 1e-12
+
+
+@dataclass(frozen=True)
+class Circle(Cavity):
+    """Open disc of centre (cx, cy) and radius r."""
+
+    cx: float
+    cy: float
+    r: float
+
+    def __post_init__(self):
+        if not self.r > 0:
+            raise ValueError(f"circle cavity needs a positive radius, got {self.r}")
+
+    def contains(self, x):
+        return (x[0] - self.cx) ** 2 + (x[1] - self.cy) ** 2 < self.r**2
+
+    def blocks(self, p, q):
+        d = q - p
+        dd = d[0] ** 2 + d[1] ** 2
+        fx, fy = p[0] - self.cx, p[1] - self.cy
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip(-(fx * d[0] + fy * d[1]) / dd, 0.0, 1.0)
+        t = np.where(dd > 0, t, 0.0)
+        cx = fx + t * d[0]
+        cy = fy + t * d[1]
+        return cx * cx + cy * cy < self.r**2 * (1 - 1e-12)
+
+
+@dataclass(frozen=True)
+class Union(Cavity):
+    """Union of cavities (the seed's tunnel: a rectangle and a circle)."""
+
+    members: tuple
+
+    def __post_init__(self):
+        if not self.members or not all(isinstance(m, Cavity) for m in self.members):
+            raise ValueError("a cavity union needs one or more cavities")
+
+    def contains(self, x):
+        out = self.members[0].contains(x)
+        for m in self.members[1:]:
+            out = out | m.contains(x)
+        return out
+
+    def blocks(self, p, q):
+        out = self.members[0].blocks(p, q)
+        for m in self.members[1:]:
+            out = out | m.blocks(p, q)
+        return out
+
+    def parts(self):
+        return [q for m in self.members for q in m.parts()]
+
+
+# --------------------------------------------------------------------------
+# visibility across cracks
+# --------------------------------------------------------------------------
+
+
+def crack_segment_table(cracks) -> ndarray:
+    """(ns, 6) rows (ax, ay, bx, by, lo_open, hi_closed) of all crack
+    segments; lo_open / hi_closed flag how the ends count (tips are open,
+    interior joints belong to the next segment)."""
+    rows = []
+    for c in cracks:
+        seg = c.segments
+        k = seg.shape[0]
+        for i in range(k):
+            start_tip = i == 0 and c.tips in ("start", "both")
+            end_tip = i == k - 1 and c.tips in ("end", "both")
+            last = i == k - 1
+            rows.append([*seg[i, 0], *seg[i, 1], 1.0 if start_tip else 0.0,
+                         1.0 if (last and not end_tip) else 0.0])
+    return np.array(rows, dtype=float).reshape(-1, 6)
+
+
+@njit(cache=True, inline="always")
+def _side(ax, ay, bx, by, px, py):
+    """+1 left of a→b or on the line, −1 right."""
+    o = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+    return 1 if o >= 0.0 else -1
+
+
+@njit(cache=True, inline="always")
+def _crosses(px, py, qx, qy, s):
+    """Segment p→q crosses crack segment s (row of the table)."""
+    ax, ay, bx, by, lo_open, hi_closed = s[0], s[1], s[2], s[3], s[4], s[5]
+    if _side(ax, ay, bx, by, px, py) == _side(ax, ay, bx, by, qx, qy):
+        return False
+    # parameter along a→b where the line p→q crosses
+    ex = bx - ax
+    ey = by - ay
+    dx = qx - px
+    dy = qy - py
+    den = ex * dy - ey * dx
+    if den == 0.0:
+        return False
+    u = ((px - ax) * dy - (py - ay) * dx) / den
+    lo_ok = u > 0.0 if lo_open > 0 else u >= 0.0
+    hi_ok = u <= 1.0 if hi_closed > 0 else u < 1.0
+    return lo_ok and hi_ok
+
+
+@njit(cache=True, parallel=True)
+def crack_visibility(nodes_x, xq, nbr, table, boxes):
+    """(ng, nmax, nq) True where node nbr[g, k] sees point xq[g, q]
+    (no crack segment between). ``boxes`` (ng,) flags the groups near a
+    crack; elsewhere everything is visible."""
+    ng, nq = xq.shape[0], xq.shape[1]
+    nmax = nbr.shape[1]
+    vis = np.ones((ng, nmax, nq), dtype=np.bool_)
+    ns = table.shape[0]
+    for g in prange(ng):
+        if not boxes[g]:
+            continue
+        for k in range(nmax):
+            i = nbr[g, k]
+            if i < 0:
+                break
+            px = nodes_x[i, 0]
+            py = nodes_x[i, 1]
+            for q in range(nq):
+                qx = xq[g, q, 0]
+                qy = xq[g, q, 1]
+                for s in range(ns):
+                    if _crosses(px, py, qx, qy, table[s]):
+                        vis[g, k, q] = False
+                        break
+    return vis
+
+
+def blocked(p: ndarray, q: ndarray, cracks=(), cavities=()) -> ndarray:
+    """Whether segments p → q (both (2, n)) cross a crack or a cavity."""
+    p = np.asarray(p, dtype=float).reshape(2, -1)
+    q = np.asarray(q, dtype=float).reshape(2, -1)
+    out = np.zeros(p.shape[1], dtype=bool)
+    if cracks:
+        table = crack_segment_table(cracks)
+        vis = crack_visibility(np.ascontiguousarray(p.T), np.ascontiguousarray(q.T[:, None, :]),
+                               np.arange(p.shape[1], dtype=np.int64)[:, None], table,
+                               np.ones(p.shape[1], dtype=np.bool_))
+        out |= ~vis[:, 0, 0]
+    for cav in cavities:
+        out |= cav.blocks(p, q)
+    return out
