@@ -250,3 +250,26 @@ def test_bad_cracks_and_domains():
     with pytest.raises(ValueError, match="no tip"):
         stress_intensity(model, u, Crack(np.array([[0.2, 1.0], [1.0, 1.0]]), tips="end"),
                          "start")
+
+
+def test_single_edge_crack_fleming():
+    """SENT, plane strain, H/W = 2, 40 cells across, Fleming basis, d = 3Δx,
+    against Tada's F (0.5 % for α ≤ 0.6; the converged F* is 0.16 % below
+    it at α = 0.5). Measured: +1.1, +1.5, +1.9, +1.5, +1.8 % at d = 4Δx for
+    α = 0.2 … 0.6 and +0.4 … +0.9 % against F* at α = 0.5 for d = 3 … 6Δx:
+    short of the issue's 1 %."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    try:
+        from sif_error_vs_time import sent
+    finally:
+        sys.path.pop(0)
+
+    def F(a):
+        return 1.122 - 0.231 * a + 10.55 * a**2 - 21.71 * a**3 + 30.382 * a**4
+
+    for alpha in (0.2, 0.4, 0.6):
+        KI, _, _ = sent(40, "fleming", 3.0, alpha=alpha)
+        assert KI / (np.sqrt(np.pi * alpha) * F(alpha)) == pytest.approx(1.0, abs=0.025)

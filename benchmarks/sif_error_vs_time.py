@@ -1,0 +1,89 @@
+"""Benchmark: stress-intensity error against run time for the EFG bases.
+
+Single edge crack in tension (SENT, plane strain, ν = 0.3, a/W = 0.5,
+total height 2W, EFG for |y| < 0.7W with FE rows at the loaded ends),
+uniform nodes W/20 … W/80; linear, √r and Fleming bases; K_I from the
+interaction integral (d = 3Δx) against the converged F* = 2.8246
+(REFERENCES §7; the Tada polynomial gives 2.8291). Run time = model build
++ assembly + solve + K. Writes ``out/benchmarks/sif.csv`` and ``sif.png``.
+
+    python benchmarks/sif_error_vs_time.py [--nx 20 40 80]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+
+import numpy as np
+import skfem
+
+from skfem_efg import Elastic, Model
+from skfem_efg.fracture import stress_intensity
+from skfem_efg.geometry import Crack
+
+F_STAR = 2.8246  # converged SENT factor at a/W = 0.5, H/W = 2 (REFERENCES §7)
+BASES = {"linear": (None, 2.0), "sqrt-r": ("sqrt-r", 2.5), "fleming": ("fleming", 3.0)}
+
+
+def sent(nx: int, enrich, dmax: float, alpha: float = 0.5, dfac: float = 3.0):
+    mat = Elastic(1.0, 0.3, plane="strain")
+    m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, nx + 1), np.linspace(-1, 1, 2 * nx + 2))
+    crack = Crack(np.array([[0.0, 0.0], [alpha, 0.0]]), tips="end")
+    t0 = time.perf_counter()
+    model = Model(m, mat, efg=(None, None, -0.7, 0.7), cracks=[crack], enrich=enrich,
+                  dmax=dmax)
+    K = model.stiffness()
+    f = (model.traction(lambda x: np.isclose(x[1], 1.0), (0.0, 1.0))
+         + model.traction(lambda x: np.isclose(x[1], -1.0), (0.0, -1.0)))
+    bl = int(np.argmin(np.hypot(m.p[0], m.p[1] + 1)))
+    br = int(np.argmin(np.hypot(m.p[0] - 1, m.p[1] + 1)))
+    D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
+    u = model.solve(K, f, D=D)
+    KI, _ = stress_intensity(model, u, crack, d=dfac / nx)
+    return KI, time.perf_counter() - t0, m.nvertices
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--nx", type=int, nargs="+", default=[20, 40, 80])
+    ap.add_argument("--out", default="out/benchmarks")
+    args = ap.parse_args(argv)
+    sent(10, None, 2.0)  # compile
+    sent(10, "fleming", 3.0)
+    rows = []
+    print(f"{'basis':8} {'cells/W':>7} {'nodes':>6} {'K_I error':>10} {'time [s]':>9}")
+    for name, (enrich, dmax) in BASES.items():
+        for nx in args.nx:
+            KI, t, nn = sent(nx, enrich, dmax)
+            err = KI / (np.sqrt(np.pi * 0.5) * F_STAR) - 1
+            rows.append((name, nx, nn, err, t))
+            print(f"{name:8} {nx:>7} {nn:>6} {err:>+10.3%} {t:9.2f}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "sif.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["basis", "cells_per_W", "nodes", "KI_error", "time_s"])
+        w.writerows(rows)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name in BASES:
+        rs = [r for r in rows if r[0] == name]
+        ax.loglog([r[4] for r in rs], [abs(r[3]) for r in rs], "o-", label=name)
+    ax.set_xlabel("run time [s]")
+    ax.set_ylabel("|K_I error| (SENT, a/W = 0.5)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "sif.png", dpi=120)
+    print(f"wrote {out / 'sif.csv'} and {out / 'sif.png'}")
+
+
+if __name__ == "__main__":
+    main()
