@@ -72,7 +72,7 @@ def main(argv=None):
     rho_p = np.full(nbr_p.shape[0], 3.5 / (n - 1))
     rho_c = np.full(nbr_c.shape[0], 3.5 / (n - 1))
     tips = np.zeros((1, 1, 3))
-    mask = np.ones((1, 1, 1), dtype=bool)
+    mask = np.ones((3, 1, 1, 1))
 
     def linear(points, nbr, nnb, rho):
         return mls.shape_functions(points, c.x, c.supp, nbr, nnb, rho, 0, 0, 3, tips, mask,

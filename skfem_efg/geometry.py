@@ -216,9 +216,10 @@ class Union(Cavity):
 
 
 def crack_segment_table(cracks) -> ndarray:
-    """(ns, 6) rows (ax, ay, bx, by, lo_open, hi_closed) of all crack
-    segments; lo_open / hi_closed flag how the ends count (tips are open,
-    interior joints belong to the next segment)."""
+    """(ns, 8) rows (ax, ay, bx, by, lo_open, hi_closed, start_tip, end_tip)
+    of all crack segments; lo_open / hi_closed flag how the ends count (tips
+    are open, interior joints belong to the next segment), start_tip /
+    end_tip whether an end is a crack tip."""
     rows = []
     for c in cracks:
         seg = c.segments
@@ -228,8 +229,9 @@ def crack_segment_table(cracks) -> ndarray:
             end_tip = i == k - 1 and c.tips in ("end", "both")
             last = i == k - 1
             rows.append([*seg[i, 0], *seg[i, 1], 1.0 if start_tip else 0.0,
-                         1.0 if (last and not end_tip) else 0.0])
-    return np.array(rows, dtype=float).reshape(-1, 6)
+                         1.0 if (last and not end_tip) else 0.0, 1.0 if start_tip else 0.0,
+                         1.0 if end_tip else 0.0])
+    return np.array(rows, dtype=float).reshape(-1, 8)
 
 
 @njit(cache=True, inline="always")
@@ -285,6 +287,82 @@ def crack_visibility(nodes_x, xq, nbr, table, boxes):
                         vis[g, k, q] = False
                         break
     return vis
+
+
+@njit(cache=True, inline="always")
+def _blocked_by_any(px, py, qx, qy, table):
+    for s in range(table.shape[0]):
+        if _crosses(px, py, qx, qy, table[s]):
+            return True
+    return False
+
+
+@njit(cache=True, parallel=True)
+def crack_diffraction(nodes_x, xq, nbr, table, near, lam):
+    """Diffraction weight factors (Organ, Fleming, Terry & Belytschko 1996).
+
+    Where the segment node → point crosses only the segment of a crack tip
+    x_c and the path node → x_c → point is clear, the weight is taken at the
+    distance s₀ f with f = ((s₁ + s₂)/s₀)^λ, s₀ = |x − x_I|, s₁ = |x_I − x_c|,
+    s₂ = |x − x_c|: continuous around the tip, unlike visibility. Other
+    blocked pairs get f = 0. Returns f, ∂f/∂x, ∂f/∂y, each (ng, nmax, nq)."""
+    ng, nq = xq.shape[0], xq.shape[1]
+    nmax = nbr.shape[1]
+    F = np.ones((ng, nmax, nq))
+    FX = np.zeros((ng, nmax, nq))
+    FY = np.zeros((ng, nmax, nq))
+    ns = table.shape[0]
+    for g in prange(ng):
+        if not near[g]:
+            continue
+        for k in range(nmax):
+            i = nbr[g, k]
+            if i < 0:
+                break
+            ix = nodes_x[i, 0]
+            iy = nodes_x[i, 1]
+            for q in range(nq):
+                x = xq[g, q, 0]
+                y = xq[g, q, 1]
+                nblock = 0
+                sb = -1
+                for s in range(ns):
+                    if _crosses(ix, iy, x, y, table[s]):
+                        nblock += 1
+                        sb = s
+                if nblock == 0:
+                    continue
+                F[g, k, q] = 0.0
+                if nblock > 1 or (table[sb, 6] == 0.0 and table[sb, 7] == 0.0):
+                    continue
+                best = np.inf
+                cx = 0.0
+                cy = 0.0
+                for end in range(2):
+                    if table[sb, 6 + end] == 0.0:
+                        continue
+                    tx = table[sb, 2 * end]
+                    ty = table[sb, 2 * end + 1]
+                    length = np.hypot(ix - tx, iy - ty) + np.hypot(x - tx, y - ty)
+                    if length < best:
+                        best = length
+                        cx = tx
+                        cy = ty
+                if _blocked_by_any(ix, iy, cx, cy, table) or _blocked_by_any(cx, cy, x, y,
+                                                                              table):
+                    continue
+                s0 = np.hypot(x - ix, y - iy)
+                s1 = np.hypot(ix - cx, iy - cy)
+                s2 = np.hypot(x - cx, y - cy)
+                if s0 <= 0.0 or s2 <= 0.0:
+                    continue
+                ratio = (s1 + s2) / s0
+                f = ratio**lam
+                c = lam * ratio ** (lam - 1.0) / (s0 * s0)
+                F[g, k, q] = f
+                FX[g, k, q] = c * ((x - cx) / s2 * s0 - (s1 + s2) * (x - ix) / s0)
+                FY[g, k, q] = c * ((y - cy) / s2 * s0 - (s1 + s2) * (y - iy) / s0)
+    return F, FX, FY
 
 
 def blocked(p: ndarray, q: ndarray, cracks=(), cavities=()) -> ndarray:

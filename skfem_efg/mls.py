@@ -149,6 +149,15 @@ def _weight_fast(dx, dy, isx, isy, wkind):
     return w, c * dx, c * dy
 
 
+@njit(cache=True, inline="always")
+def _scaled_weight(dx, dy, isx, isy, wkind, f, fx, fy):
+    """Weight at the offset stretched by the factor f(x) (≥ 1; the
+    diffraction method): w(f·dx, f·dy) and its gradient by the chain rule,
+    fx, fy = ∂f/∂x, ∂f/∂y."""
+    w, gx, gy = _weight_fast(f * dx, f * dy, isx, isy, wkind)
+    return (w, gx * (f + dx * fx) + gy * (dy * fx), gx * (dx * fy) + gy * (f + dy * fy))
+
+
 @njit(cache=True)
 def weights(dx, dy, sx, sy, wkind):
     """Vectorised weight w and gradient (w_x, w_y) for arrays of offsets."""
@@ -353,10 +362,16 @@ def _shape_linear(xq, nodes, supp, nbr, nnb, rho, wkind, mask, use_mask, phi, dp
                 BB[k] = -dy * ir
             if use_mask:
                 for k in range(n):
-                    if not mask[c, k, q]:
+                    f = mask[0, c, k, q]
+                    fx = mask[1, c, k, q]
+                    fy = mask[2, c, k, q]
+                    if f == 0.0:
                         W[k] = 0.0
                         WX[k] = 0.0
                         WY[k] = 0.0
+                    elif f != 1.0 or fx != 0.0 or fy != 0.0:
+                        W[k], WX[k], WY[k] = _scaled_weight(px - CX[k], py - CY[k], ISX[k],
+                                                            ISY[k], wkind, f, fx, fy)
             cnt = 0
             for k in range(n):
                 w = W[k]
@@ -466,10 +481,16 @@ def _general_point(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip,
     for k in range(ng_row):
         i = nbr[k]
         w, wx, wy = _weight(px - nodes[i, 0], py - nodes[i, 1], supp[i, 0], supp[i, 1], wkind)
-        if use_mask and not mask[c, k, q]:
-            w = 0.0
-            wx = 0.0
-            wy = 0.0
+        if use_mask:
+            f = mask[0, c, k, q]
+            if f == 0.0:
+                w = 0.0
+                wx = 0.0
+                wy = 0.0
+            elif f != 1.0 or mask[1, c, k, q] != 0.0 or mask[2, c, k, q] != 0.0:
+                w, wx, wy = _scaled_weight(px - nodes[i, 0], py - nodes[i, 1], 1.0 / supp[i, 0],
+                                           1.0 / supp[i, 1], wkind, f, mask[1, c, k, q],
+                                           mask[2, c, k, q])
         phi[c, k, q] = w
         dphx[c, k, q] = wx
         dphy[c, k, q] = wy
@@ -578,8 +599,10 @@ def shape_functions(xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask,
     xq : (ng, nq, 2) points; nodes : (nn, 2); supp : (nn, 2) support
     half-widths; nbr : (ng, nmax) candidate nodes (-1 padded, first nnb[g]
     valid); rho : (ng,) basis scale; tips : (ng, nq, 3) (x_t, y_t, α) for
-    the enriched kinds; mask : (ng, nmax, nq) visibility (used when
-    use_mask). Returns phi (ng, nmax, nq), dphi (2, ng, nmax, nq),
+    the enriched kinds; mask : (3, ng, nmax, nq) weight factors (used when
+    use_mask): f, ∂f/∂x, ∂f/∂y with the weight taken at f·(x − x_I): f = 0
+    hides a node (visibility), f = 1 leaves it, f > 1 stretches the
+    distance (diffraction around a tip). Returns phi (ng, nmax, nq), dphi (2, ng, nmax, nq),
     cond (ng, nq), seen (ng, nq), status (ng, nq); points that fail have
     all-zero functions and a nonzero status.
     """

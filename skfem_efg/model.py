@@ -91,7 +91,8 @@ class Model:
                  dmax: float = 3.5, weight: str = "cubic-tensor",
                  support: ndarray | None = None, fe_gauss: int = 2, efg_gauss: int = 4,
                  cond_max: float = 1e12, cracks=(), cavities=(), enrich: str | None = None,
-                 enrich_radius: tuple | None = None, enrich_ramp: str = "quintic"):
+                 enrich_radius: tuple | None = None, enrich_ramp: str = "quintic",
+                 criterion: str = "visibility"):
         check_mesh(mesh)
         self.mesh = mesh
         self.partition = partition(mesh, efg, interface, fe_edges)
@@ -117,7 +118,7 @@ class Model:
 
             self.discontinuities = Discontinuities(cracks, cavities, enrich=enrich,
                                                    enrich_radius=enrich_radius,
-                                                   ramp=enrich_ramp)
+                                                   ramp=enrich_ramp, criterion=criterion)
             self._check_discontinuities()
         elif enrich is not None:
             raise ValueError("enrichment needs cracks (their tips)")

@@ -11,7 +11,14 @@ from __future__ import annotations
 import numpy as np
 from numpy import ndarray
 
-from ..geometry import Cavity, Crack, crack_segment_table, crack_visibility, cracks_overlap
+from ..geometry import (
+    Cavity,
+    Crack,
+    crack_diffraction,
+    crack_segment_table,
+    crack_visibility,
+    cracks_overlap,
+)
 
 RAMPS = ("linear", "quintic")
 
@@ -42,7 +49,8 @@ class Discontinuities:
     """
 
     def __init__(self, cracks=(), cavities=(), enrich: str | None = None,
-                 enrich_radius: tuple[float, float] | None = None, ramp: str = "quintic"):
+                 enrich_radius: tuple[float, float] | None = None, ramp: str = "quintic",
+                 criterion: str = "visibility", power: float = 2.0):
         self.cracks = list(cracks)
         self.cavities = list(cavities)
         for c in self.cracks:
@@ -64,6 +72,13 @@ class Discontinuities:
             r1, r2 = (float(v) for v in enrich_radius)
             if not (0 <= r1 < r2):
                 raise ValueError(f"enrich_radius needs 0 <= r1 < r2, got {enrich_radius}")
+        if criterion not in ("visibility", "diffraction"):
+            raise ValueError(f"criterion must be 'visibility' or 'diffraction', got "
+                             f"{criterion!r}")
+        if not power >= 1:
+            raise ValueError(f"the diffraction power must be >= 1, got {power}")
+        self.criterion = criterion
+        self.power = float(power)
         self.enrich = enrich
         self.enrich_radius = enrich_radius
         self.ramp = ramp
@@ -92,15 +107,19 @@ class Discontinuities:
         seg_hi = np.maximum(table[:, 0:2], table[:, 2:4]) if table.size else np.zeros((0, 2))
         cav_boxes = [_bbox(c) for c in self.cavities]
 
-        def fn(gnbr: ndarray, xq: ndarray) -> ndarray:
+        def fn(gnbr: ndarray, xq: ndarray):
             lo = xq.min(axis=1) - reach
             hi = xq.max(axis=1) + reach
             vis = np.ones((xq.shape[0], gnbr.shape[1], xq.shape[1]), dtype=bool)
+            factors = None
             if table.size:
                 near = ((lo[:, None, :] <= seg_hi[None]) & (hi[:, None, :] >= seg_lo[None])
                         ).all(axis=2).any(axis=1)
-                if near.any():
+                if near.any() and self.criterion == "visibility":
                     vis = crack_visibility(coords, np.ascontiguousarray(xq), gnbr, table, near)
+                elif near.any():
+                    factors = crack_diffraction(coords, np.ascontiguousarray(xq), gnbr, table,
+                                                near, self.power)
             for cav, box in zip(self.cavities, cav_boxes):
                 near = ((lo <= box[2:]) & (hi >= box[:2])).all(axis=1)
                 g = np.nonzero(near)[0]
@@ -111,7 +130,10 @@ class Discontinuities:
                     b = cav.blocks(np.broadcast_to(p, (2,) + nb.shape + (xq.shape[1],)),
                                    np.broadcast_to(q, (2,) + nb.shape + (xq.shape[1],)))
                     vis[g] &= ~b
-            return vis
+            if factors is None:
+                return vis
+            F, FX, FY = factors
+            return F * vis, FX * vis, FY * vis
 
         return fn
 

@@ -126,8 +126,9 @@ class NodeCloud:
                  allow_tip: bool = False) -> MLSData:
         """MLS shape functions at points xq (ng, nq, 2).
 
-        ``mask_fn(nbr_global, xq) -> (ng, nmax, nq) bool`` cuts weights
-        (visibility). With ``require`` a point where the moment matrix is
+        ``mask_fn(nbr_global, xq)`` returns an (ng, nmax, nq) bool array that
+        cuts weights (visibility) or a triple (f, ∂f/∂x, ∂f/∂y) of weight
+        factors (diffraction). With ``require`` a point where the moment matrix is
         singular or ill-conditioned raises ``ValueError``; points where
         ``active`` (ng, nq) is False (inside cavities) get zero functions and
         are not checked; with ``allow_tip`` enriched points at a crack tip
@@ -153,10 +154,15 @@ class NodeCloud:
                                             dtype=float)
         gnbr = np.where(valid, self.index[np.maximum(nbr, 0)], -1)
         if mask_fn is not None:
-            mask = np.ascontiguousarray(mask_fn(gnbr, xq), dtype=np.bool_)
+            got = mask_fn(gnbr, xq)
+            if isinstance(got, tuple):  # (f, ∂f/∂x, ∂f/∂y): diffraction
+                mask = np.ascontiguousarray(np.stack(got), dtype=float)
+            else:  # visibility: hide or keep
+                mask = np.zeros((3,) + got.shape)
+                mask[0] = got
             use_mask = True
         else:
-            mask = np.ones((1, 1, 1), dtype=np.bool_)
+            mask = np.ones((3, 1, 1, 1))
             use_mask = False
         phi, dphi, cond, seen, status = mls.shape_functions(
             xq, self.x, self.supp, nbr, nnb, rho, self.wkind, bkind, m, tips_arr, mask,
