@@ -25,16 +25,19 @@ from skfem_efg.fracture import stress_intensity
 from skfem_efg.geometry import Crack
 
 F_STAR = 2.8246  # converged SENT factor at a/W = 0.5, H/W = 2 (REFERENCES §7)
-BASES = {"linear": (None, 2.0), "sqrt-r": ("sqrt-r", 2.5), "fleming": ("fleming", 3.0)}
+BASES = {"linear": (None, 2.0, "visibility"), "sqrt-r": ("sqrt-r", 2.5, "visibility"),
+         "fleming": ("fleming", 3.0, "visibility"),
+         "linear diffraction": (None, 3.5, "diffraction")}
 
 
-def sent(nx: int, enrich, dmax: float, alpha: float = 0.5, dfac: float = 3.0):
+def sent(nx: int, enrich, dmax: float, alpha: float = 0.5, dfac: float = 3.0,
+         band: float = 0.7, criterion: str = "visibility"):
     mat = Elastic(1.0, 0.3, plane="strain")
     m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, nx + 1), np.linspace(-1, 1, 2 * nx + 2))
     crack = Crack(np.array([[0.0, 0.0], [alpha, 0.0]]), tips="end")
     t0 = time.perf_counter()
-    model = Model(m, mat, efg=(None, None, -0.7, 0.7), cracks=[crack], enrich=enrich,
-                  dmax=dmax)
+    model = Model(m, mat, efg=(None, None, -band, band), cracks=[crack], enrich=enrich,
+                  dmax=dmax, criterion=criterion)
     K = model.stiffness()
     f = (model.traction(lambda x: np.isclose(x[1], 1.0), (0.0, 1.0))
          + model.traction(lambda x: np.isclose(x[1], -1.0), (0.0, -1.0)))
@@ -54,13 +57,13 @@ def main(argv=None):
     sent(10, None, 2.0)  # compile
     sent(10, "fleming", 3.0)
     rows = []
-    print(f"{'basis':8} {'cells/W':>7} {'nodes':>6} {'K_I error':>10} {'time [s]':>9}")
-    for name, (enrich, dmax) in BASES.items():
+    print(f"{'basis':18} {'cells/W':>7} {'nodes':>6} {'K_I error':>10} {'time [s]':>9}")
+    for name, (enrich, dmax, crit) in BASES.items():
         for nx in args.nx:
-            KI, t, nn = sent(nx, enrich, dmax)
+            KI, t, nn = sent(nx, enrich, dmax, criterion=crit)
             err = KI / (np.sqrt(np.pi * 0.5) * F_STAR) - 1
             rows.append((name, nx, nn, err, t))
-            print(f"{name:8} {nx:>7} {nn:>6} {err:>+10.3%} {t:9.2f}")
+            print(f"{name:18} {nx:>7} {nn:>6} {err:>+10.3%} {t:9.2f}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "sif.csv", "w", newline="") as fh:

@@ -329,3 +329,19 @@ def test_diffraction_patch():
     for f in D_FACTORS:
         KI, KII = stress_intensity(model, u, crack, d=f * 2 / 41)
         assert KI == pytest.approx(1.0, rel=0.03) and KII == pytest.approx(0.5, rel=0.03)
+
+
+def test_small_efg_patch_in_fe_equals_large_efg_region():
+    """SENT with EFG only in |y| < 0.3W (FE and interface cells around)
+    against EFG in |y| < 0.7W: the same K to 0.5 % (measured 0.01–0.06 %)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    try:
+        from sif_error_vs_time import sent
+    finally:
+        sys.path.pop(0)
+    big, _, _ = sent(20, "fleming", 3.0)
+    small, _, _ = sent(20, "fleming", 3.0, band=0.3)
+    assert small == pytest.approx(big, rel=0.005)
