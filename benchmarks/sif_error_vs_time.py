@@ -2,8 +2,9 @@
 
 Single edge crack in tension (SENT, plane strain, ν = 0.3, a/W = 0.5,
 total height 2W, EFG for |y| < 0.7W with FE rows at the loaded ends),
-uniform nodes W/20 … W/80; linear, √r and Fleming bases; K_I from the
-interaction integral (d = 3Δx) against the converged F* = 2.8246
+uniform nodes W/20 … W/80; linear, √r and Fleming bases with the
+diffraction criterion (and linear/Fleming with the seed's visibility);
+K_I from the interaction integral (d = 3Δx) against the converged F* = 2.8246
 (REFERENCES §7; the Tada polynomial gives 2.8291). Run time = model build
 + assembly + solve + K. Writes ``out/benchmarks/sif.csv`` and ``sif.png``.
 
@@ -25,13 +26,14 @@ from skfem_efg.fracture import stress_intensity
 from skfem_efg.geometry import Crack
 
 F_STAR = 2.8246  # converged SENT factor at a/W = 0.5, H/W = 2 (REFERENCES §7)
-BASES = {"linear": (None, 2.0, "visibility"), "sqrt-r": ("sqrt-r", 2.5, "visibility"),
-         "fleming": ("fleming", 3.0, "visibility"),
-         "linear diffraction": (None, 3.5, "diffraction")}
+BASES = {"linear": (None, 3.5, "diffraction"), "sqrt-r": ("sqrt-r", 2.5, "diffraction"),
+         "fleming": ("fleming", 3.0, "diffraction"),
+         "linear, visibility": (None, 2.0, "visibility"),
+         "fleming, visibility": ("fleming", 3.0, "visibility")}
 
 
 def sent(nx: int, enrich, dmax: float, alpha: float = 0.5, dfac: float = 3.0,
-         band: float = 0.7, criterion: str = "visibility"):
+         band: float = 0.7, criterion: str = "diffraction"):
     mat = Elastic(1.0, 0.3, plane="strain")
     m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, nx + 1), np.linspace(-1, 1, 2 * nx + 2))
     crack = Crack(np.array([[0.0, 0.0], [alpha, 0.0]]), tips="end")

@@ -92,7 +92,7 @@ class Model:
                  support: ndarray | None = None, fe_gauss: int = 2, efg_gauss: int = 4,
                  cond_max: float = 1e12, cracks=(), cavities=(), enrich: str | None = None,
                  enrich_radius: tuple | None = None, enrich_ramp: str = "quintic",
-                 criterion: str = "visibility"):
+                 criterion: str = "diffraction"):
         check_mesh(mesh)
         self.mesh = mesh
         self.partition = partition(mesh, efg, interface, fe_edges)
@@ -104,7 +104,7 @@ class Model:
         self.efg_quadrature = gauss_quadrature(efg_gauss)
         self.N = 2 * mesh.nvertices
         kind = self.partition.kind
-        self.fe = self.efg = self.interface = self.cloud = None
+        self.fe = self.efg = self.efg_cut = self.interface = self.cloud = None
         if np.any(kind == FE):
             import skfem
 
@@ -131,10 +131,24 @@ class Model:
                 nodes = nodes[~self.discontinuities.inside_cavity(mesh.p[:, nodes])]
             self.cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
             if np.any(kind == EFG):
-                self.efg = EFGBasis(mesh, elements=self.partition.cells(EFG), cloud=self.cloud,
-                                    quadrature=self.efg_quadrature, cond_max=cond_max,
-                                    discontinuities=self.discontinuities)
-                self.cloud = self.efg.cloud  # cavities may have removed unseen nodes
+                cells = self.partition.cells(EFG)
+                cut = np.zeros(0, dtype=np.int64)
+                disc = self.discontinuities
+                if disc is not None and disc.cracks:
+                    from .bases.cutcells import cells_cut, cut_cell_quadrature
+
+                    cut = cells_cut(mesh, cells, disc.table)
+                uncut = np.setdiff1d(cells, cut)
+                if uncut.size:
+                    self.efg = EFGBasis(mesh, elements=uncut, cloud=self.cloud,
+                                        quadrature=self.efg_quadrature, cond_max=cond_max,
+                                        discontinuities=disc)
+                    self.cloud = self.efg.cloud  # cavities may have removed unseen nodes
+                if cut.size:  # cells a crack cuts: triangles on each side
+                    self.efg_cut = EFGBasis(mesh, elements=cut, cloud=self.cloud,
+                                            quadrature=cut_cell_quadrature(
+                                                mesh, cut, disc.table, efg_gauss),
+                                            cond_max=cond_max, discontinuities=disc)
             if np.any(kind == INTERFACE):
                 from .bases.interface import InterfaceBasis
 
@@ -221,7 +235,7 @@ class Model:
     @property
     def bases(self) -> list:
         """The bases of the non-empty parts, FE first."""
-        return [b for b in (self.fe, self.efg, self.interface) if b is not None]
+        return [b for b in (self.fe, self.efg, self.efg_cut, self.interface) if b is not None]
 
     def __repr__(self) -> str:
         return (f"<skfem_efg Model: {self.partition.summary()}, {self.N} DOFs, "
@@ -292,7 +306,7 @@ class Model:
                 self._fe_arrays = (nbr, np.full(cells.size, 4, dtype=np.int64), phi, dphi,
                                    self.fe.dx, cells)
             out.append(self._fe_arrays)
-        for b in (self.efg, self.interface):
+        for b in (self.efg, self.efg_cut, self.interface):
             if b is not None:
                 out.append((b.nbr, b.nnb, b.phi, b.dphi, b.dx, b.tind))
         return out
@@ -307,7 +321,7 @@ class Model:
             for mat, basis in self._fe_subbases():
                 rho = mat.rho * mat.thickness
                 m += skfem.asm(skfem.LinearForm(lambda v, w, r=rho: r * (v[0] + v[1])), basis)
-            for basis in (self.efg, self.interface):
+            for basis in (self.efg, self.efg_cut, self.interface):
                 if basis is not None:
                     from .assembly import lumped_mass
 
@@ -415,11 +429,13 @@ class Model:
 
     def efg_boundary(self, facets: Any):
         """:class:`EFGFacetBasis` on facets of EFG cells (for Dirichlet)."""
-        if self.efg is None:
+        efg = self.efg if self.efg is not None else self.efg_cut
+        if efg is None:
             raise ValueError("the model has no EFG cells")
         from .bases.efg import EFGFacetBasis
 
-        return EFGFacetBasis(self.efg, facets=facets_of(self.mesh, facets))
+        return EFGFacetBasis(efg, facets=facets_of(self.mesh, facets),
+                             cells=self.partition.cells(EFG))
 
     def solve(self, K, f: ndarray, D: ndarray | None = None, x: ndarray | None = None,
               bcs=(), **kw) -> ndarray:
@@ -462,7 +478,8 @@ class Model:
                 pts.append(sel)
                 nodes.append(self.mesh.t[i, cells[sel]])
                 vals.append(np.asarray(fld.grad)[:, :, 0] if grad else np.asarray(fld)[None, :, 0])
-        for kind, basis in ((EFG, self.efg), (INTERFACE, self.interface)):
+        efg = self.efg if self.efg is not None else self.efg_cut
+        for kind, basis in ((EFG, efg), (INTERFACE, self.interface)):
             sel = np.nonzero(kinds == kind)[0]
             if sel.size:
                 d = basis._mls_at(x[:, sel], cells[sel])

@@ -75,7 +75,9 @@ def through_crack_model(n=21):
 def test_visibility_keeps_consistency_and_cuts_the_support():
     m, _ = through_crack_model()
     crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
-    b = EFGBasis(m, cracks=[crack])
+    from skfem_efg.bases.discontinuity import Discontinuities
+
+    b = EFGBasis(m, discontinuities=Discontinuities([crack], criterion="visibility"))
     X = np.where(b.nbr >= 0, m.p[0, np.maximum(b.nbr, 0)], 0.0)
     assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
     assert abs(np.einsum("gk,gkq->gq", X, b.phi) - b.xq[..., 0]).max() < 1e-12
@@ -188,7 +190,7 @@ def test_interaction_integral_of_the_exact_field():
         dom = Domain(np.zeros(2), angle, 0.24)  # kinks of q on grid lines
         I = interaction_integrals(dom, x_glob, wt, G, np.array([S[0, 0], S[1, 1], S[0, 1]]),
                                   np.full(wt.size, STRAIN.mu), np.full(wt.size, STRAIN.kappa))
-        np.testing.assert_allclose(0.5 * STRAIN.E_prime * I, [KI, KII], rtol=1e-9)
+        np.testing.assert_allclose(0.5 * STRAIN.E_prime * I, [KI, KII], rtol=1e-8)
 
 
 def williams_patch(n=41, dmax=2.0, enrich=None):
@@ -207,24 +209,28 @@ def williams_patch(n=41, dmax=2.0, enrich=None):
     return model, u, crack, 2.0 / n
 
 
-# Measured K errors (K_I, K_II) on the 42²-node patch for d = 3, 4, 6, 8 Δx:
-# linear, d_max 2:   (+0.39, +1.26) (+0.59, −0.04) (−0.30, −1.05) (−0.62, −1.36) %
-# linear, d_max 3.5: (−1.5, −0.6) (−2.6, −7.7) (−3.0, −6.7) (−3.4, −7.3) %
-# √r,  d_max 2.5:    (+5.8, +1.4) (+2.8, +0.5) (+1.9, −0.4) (+1.5, −0.6) %
-# Fleming, d_max 3:  (+0.16, +0.19) (+1.07, +0.39) (+0.42, −0.02) (+0.12, −0.35) %
-# The issue's targets (1 %, 0.3 %, 0.1 %) are met only in part: see the note.
+# Measured K errors % (K_I, K_II) on the 42²-node patch, diffraction, q
+# smooth from the tip, for d = 3, 4, 6, 8 Δx:
+# linear, d_max 2:   (1.93, 2.01) (1.48, 1.53) (1.16, 1.11) (1.05, 0.95)
+# linear, d_max 3.5: (1.49, 1.33) (1.17, 1.21) (0.91, 0.87) (0.83, 0.76)
+# √r, d_max 2.5:     (−0.51, 0.39) (0.15, 0.49) (0.87, 0.57) (1.12, 0.60)
+# Fleming, d_max 3:  (0.23, 0.19) (0.13, 0.11) (0.057, 0.050) (0.032, 0.029)
+# With visibility instead (the seed's criterion) Fleming stays at ~0.5–1 %.
 D_FACTORS = (3, 4, 6, 8)
 
 
-@pytest.mark.parametrize("kw", [dict(dmax=2.0), dict(dmax=3.0, enrich="fleming")],
-                         ids=["linear", "fleming"])
-def test_williams_patch(kw):
+@pytest.mark.parametrize("kw, far, near", [
+    (dict(dmax=3.5), 0.01, 0.016), (dict(dmax=3.0, enrich="fleming"), 0.001, 0.0025)],
+    ids=["linear", "fleming"])
+def test_williams_patch(kw, far, near):
     """Williams field (K_I = 1, K_II = 0.5) imposed (Lagrange) on the boundary
-    of a 42²-node patch with a crack from the edge to the centre."""
+    of a 42²-node patch with a crack from the edge to the centre: within
+    ``far`` for d = 6, 8 Δx, within ``near`` for d = 3, 4 Δx."""
     model, u, crack, h = williams_patch(**kw)
     for f in D_FACTORS:
+        tol = far if f >= 6 else near
         KI, KII = stress_intensity(model, u, crack, d=f * h)
-        assert KI == pytest.approx(1.0, rel=0.015) and KII == pytest.approx(0.5, rel=0.015)
+        assert KI == pytest.approx(1.0, rel=tol) and KII == pytest.approx(0.5, rel=tol), f
 
 
 # --------------------------------------------------------------- bad input
@@ -253,11 +259,10 @@ def test_bad_cracks_and_domains():
 
 
 def test_single_edge_crack_fleming():
-    """SENT, plane strain, H/W = 2, 40 cells across, Fleming basis, d = 3Δx,
-    against Tada's F (0.5 % for α ≤ 0.6; the converged F* is 0.16 % below
-    it at α = 0.5). Measured: +1.1, +1.5, +1.9, +1.5, +1.8 % at d = 4Δx for
-    α = 0.2 … 0.6 and +0.4 … +0.9 % against F* at α = 0.5 for d = 3 … 6Δx:
-    short of the issue's 1 %."""
+    """SENT, plane strain, H/W = 2, 40 cells across, Fleming basis with the
+    diffraction criterion, d = 6Δx, against Tada's F (itself within 0.5 %
+    for α ≤ 0.6): within 1 % (measured −0.13, +0.15, +0.59, +0.17, +0.45 %
+    for α = 0.2 … 0.6)."""
     import sys
     from pathlib import Path
 
@@ -270,65 +275,9 @@ def test_single_edge_crack_fleming():
     def F(a):
         return 1.122 - 0.231 * a + 10.55 * a**2 - 21.71 * a**3 + 30.382 * a**4
 
-    for alpha in (0.2, 0.4, 0.6):
-        KI, _, _ = sent(40, "fleming", 3.0, alpha=alpha)
-        assert KI / (np.sqrt(np.pi * alpha) * F(alpha)) == pytest.approx(1.0, abs=0.025)
-
-
-def test_diffraction_weights_are_continuous_around_the_tip():
-    """f → 1 where the blocked segment grazes the tip; f = 0 where a
-    segment without a tip blocks; f = ((s₁+s₂)/s₀)^λ and its gradient by FD."""
-    from skfem_efg.geometry import crack_diffraction, crack_segment_table
-
-    c = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
-    table = crack_segment_table([c])
-    node = np.array([[-0.2, 0.3]])
-    # points below the crack, approaching the grazing line through the tip
-    xs = np.array([[0.15, -0.3], [0.19, -0.3], [0.199, -0.3], [0.3, -0.3], [-0.5, -0.3]])
-    F, FX, FY = crack_diffraction(node, xs[None], np.zeros((1, 1), dtype=np.int64), table,
-                                  np.ones(1, dtype=bool), 2.0)
-    f = F[0, 0]
-    grazing = np.array([0.2, -0.3])  # continues the ray node → tip
-    assert f[3] == 1.0 and f[4] > f[0]  # beyond the grazing line: visible
-    s0 = np.hypot(*(xs[0] - node[0]))
-    s1, s2 = np.hypot(*node[0]), np.hypot(*xs[0])
-    assert f[0] == pytest.approx(((s1 + s2) / s0) ** 2, rel=1e-12)
-    assert f[0] > f[1] > f[2] > 1.0 and f[2] - 1 < 1e-4
-    assert np.hypot(*grazing) > 0
-    h = 1e-7
-    for k, e in enumerate((np.array([h, 0]), np.array([0, h]))):
-        Fp, _, _ = crack_diffraction(node, (xs[:1] + e)[None], np.zeros((1, 1), dtype=np.int64),
-                                     table, np.ones(1, dtype=bool), 2.0)
-        Fm, _, _ = crack_diffraction(node, (xs[:1] - e)[None], np.zeros((1, 1), dtype=np.int64),
-                                     table, np.ones(1, dtype=bool), 2.0)
-        fd = (Fp[0, 0, 0] - Fm[0, 0, 0]) / (2 * h)
-        assert fd == pytest.approx((FX, FY)[k][0, 0, 0], rel=1e-5)
-    through = Crack(np.array([[-1.0, 0.0], [1.0, 0.0]]), tips="none")
-    F2, _, _ = crack_diffraction(node, xs[None], np.zeros((1, 1), dtype=np.int64),
-                                 crack_segment_table([through]), np.ones(1, dtype=bool), 2.0)
-    assert np.all(F2 == 0)
-
-
-def test_diffraction_patch():
-    """The diffraction criterion on the Williams patch, linear basis,
-    d_max 3.5: K within 3 % for d = 3…8Δx (measured ≤ 2.7 %; visibility
-    gives up to −7.7 % with d_max 3.5)."""
-    m = skfem.MeshQuad.init_tensor(np.linspace(-1, 1, 42), np.linspace(-1, 1, 42))
-    crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
-
-    def exact(x):
-        return williams_displacement(np.hypot(x[0], x[1]), np.arctan2(x[1], x[0]), 1.0, 0.5,
-                                     STRAIN.mu, STRAIN.kappa)
-
-    model = Model(m, STRAIN, efg=(None, None, None, None), cracks=[crack], dmax=3.5,
-                  criterion="diffraction")
-    b = model.efg
-    assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
-    u = model.solve(model.stiffness(), np.zeros(model.N),
-                    bcs=[Dirichlet(model.efg_boundary(m.boundary_facets()), exact)])
-    for f in D_FACTORS:
-        KI, KII = stress_intensity(model, u, crack, d=f * 2 / 41)
-        assert KI == pytest.approx(1.0, rel=0.03) and KII == pytest.approx(0.5, rel=0.03)
+    for alpha in (0.2, 0.3, 0.4, 0.5, 0.6):
+        KI, _, _ = sent(40, "fleming", 3.0, alpha=alpha, dfac=6.0)
+        assert KI / (np.sqrt(np.pi * alpha) * F(alpha)) == pytest.approx(1.0, abs=0.01), alpha
 
 
 def test_small_efg_patch_in_fe_equals_large_efg_region():

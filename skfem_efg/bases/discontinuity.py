@@ -50,7 +50,7 @@ class Discontinuities:
 
     def __init__(self, cracks=(), cavities=(), enrich: str | None = None,
                  enrich_radius: tuple[float, float] | None = None, ramp: str = "quintic",
-                 criterion: str = "visibility", power: float = 2.0):
+                 criterion: str = "diffraction", power: float = 2.0):
         self.cracks = list(cracks)
         self.cavities = list(cavities)
         for c in self.cracks:

@@ -377,6 +377,8 @@ class EFGFacetBasis(_EFGCommon):
     Parameters
     ----------
     efg : the cell basis whose nodes and supports are used.
+    cells : the cells the facets must border (default: those of ``efg``;
+        a model passes all its EFG cells, cut or not).
     facets : facet indices, a boundary name, a callable on facet midpoints,
         or None for every facet on the boundary of the EFG cells.
     intorder : Gauss order along a facet (default: that of the cell basis).
@@ -386,7 +388,8 @@ class EFGFacetBasis(_EFGCommon):
     [0, 1] from vertex ``mesh.facets[0, f]`` to ``mesh.facets[1, f]``.
     """
 
-    def __init__(self, efg: EFGBasis, facets: Any = None, intorder: int | None = None):
+    def __init__(self, efg: EFGBasis, facets: Any = None, intorder: int | None = None,
+                 cells: ndarray | None = None):
         mesh = efg.mesh
         self.efg = efg
         self.cloud = efg.cloud
@@ -397,7 +400,7 @@ class EFGFacetBasis(_EFGCommon):
         self.mapping = efg.mapping
         self.dofs = efg.dofs
         incell = np.zeros(mesh.nelements, dtype=bool)
-        incell[efg.tind] = True
+        incell[efg.tind if cells is None else cells] = True
         f2t = mesh.f2t
         left = np.where(f2t[0] >= 0, incell[np.maximum(f2t[0], 0)], False)
         right = np.where(f2t[1] >= 0, incell[np.maximum(f2t[1], 0)], False)
@@ -446,6 +449,8 @@ class EFGFacetBasis(_EFGCommon):
 
     @staticmethod
     def _cell_order(efg: EFGBasis) -> int:
+        if efg.X.ndim != 2:  # per-cell (cut-cell) quadrature
+            return DEFAULT_INTORDER
         npts = int(round(np.sqrt(efg.X.shape[1])))
         return 2 * npts - 1
 

@@ -47,7 +47,7 @@ class Domain:
                         [-d, -d, -d, 0, d, d, d, 0]])
         return self.tip[:, None] + self.rotation.T @ loc
 
-    plateau: float = 0.5
+    plateau: float = 0.0
     smooth: bool = True
 
     def q(self, xl: ndarray):
@@ -125,7 +125,8 @@ def interaction_integrals(dom: Domain, x: ndarray, w: ndarray, grad: ndarray, si
 def _samples(model, u: ndarray):
     """Quadrature points, weights, ∇u, σ, μ, κ over all parts of a model."""
     xs, ws, gs, ss, mus, ks = [], [], [], [], [], []
-    parts = [b for b in (model.efg, model.interface) if b is not None]
+    parts = [b for b in (model.efg, getattr(model, "efg_cut", None), model.interface)
+             if b is not None]
     if model.fe is not None:
         parts.append(model.fe)
     for basis in parts:

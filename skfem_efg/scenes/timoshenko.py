@@ -217,7 +217,7 @@ def model_energy_error(model, u: ndarray, problem: Cantilever, fe_intorder: int 
     cells."""
     import skfem
 
-    bases = [b for b in (model.efg, model.interface) if b is not None]
+    bases = [b for b in (model.efg, model.efg_cut, model.interface) if b is not None]
     if model.fe is not None:
         bases.append(skfem.Basis(model.mesh, model.fe.elem, elements=model.fe.tind,
                                  intorder=fe_intorder))

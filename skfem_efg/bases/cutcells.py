@@ -1,0 +1,172 @@
+"""Quadrature for cells that a crack cuts.
+
+Gauss points of a whole cell integrate the discontinuous (and, at a tip,
+singular) integrands of a cut cell poorly: a crack through the middle of a
+cell row costs ~4 % per cell even for piecewise-linear fields. Here a cut
+cell is split along the crack into triangles (a fan around a tip or kink
+inside the cell, two convex pieces where the crack crosses it) and each
+triangle gets an n×n Gauss rule collapsed onto its first vertex (Duffy),
+which also cancels the 1/r of the tip fields.
+
+Returns reference points and weights per cell for :class:`EFGBasis`
+(``quadrature=(X (2, ng, nq), W (ng, nq))``, padded with zero weights).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy import ndarray
+
+
+def _clip_segment(poly: ndarray, a: ndarray, b: ndarray):
+    """Cyrus–Beck: parameters (t0, t1) of segment a→b inside the convex
+    counter-clockwise polygon, or None."""
+    t0, t1 = 0.0, 1.0
+    d = b - a
+    k = poly.shape[0]
+    for i in range(k):
+        p, q = poly[i], poly[(i + 1) % k]
+        e = q - p
+        n = np.array([e[1], -e[0]])  # outward for a counter-clockwise polygon
+        num = np.dot(n, a - p)
+        den = np.dot(n, d)
+        if den == 0.0:
+            if num > 0:
+                return None
+            continue
+        t = -num / den
+        if den < 0:
+            t0 = max(t0, t)
+        else:
+            t1 = min(t1, t)
+        if t0 > t1:
+            return None
+    return t0, t1
+
+
+def _ccw(poly: ndarray) -> ndarray:
+    x, y = poly[:, 0], poly[:, 1]
+    area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+    return poly if area > 0 else poly[::-1]
+
+
+def _split_convex(poly: ndarray, a: ndarray, b: ndarray):
+    """The two convex polygons the line through a, b cuts poly into."""
+    e = b - a
+    side = (poly[:, 0] - a[0]) * e[1] - (poly[:, 1] - a[1]) * e[0]
+    left, right = [], []
+    k = poly.shape[0]
+    for i in range(k):
+        p, q = poly[i], poly[(i + 1) % k]
+        sp, sq = side[i], side[(i + 1) % k]
+        (left if sp <= 0 else right).append(p)
+        if sp * sq < 0:
+            x = p + (q - p) * (sp / (sp - sq))
+            left.append(x)
+            right.append(x)
+    return [np.array(pl) for pl in (left, right) if len(pl) >= 3]
+
+
+def _fan(poly: ndarray, centre: ndarray | None = None) -> list:
+    """Triangles (centre, p_i, p_{i+1}) of a convex polygon (centre: the
+    first vertex by default)."""
+    if centre is None:
+        return [np.array([poly[0], poly[i], poly[i + 1]]) for i in range(1, len(poly) - 1)]
+    ang = np.arctan2(poly[:, 1] - centre[1], poly[:, 0] - centre[0])
+    ring = poly[np.argsort(ang)]
+    return [np.array([centre, ring[i], ring[(i + 1) % len(ring)]]) for i in range(len(ring))]
+
+
+def _duffy(tri: ndarray, n: int):
+    """n×n Gauss points collapsed onto tri[0]: points (m, 2), weights (m,)."""
+    g, w = np.polynomial.legendre.leggauss(n)
+    g = 0.5 * (g + 1)
+    w = 0.5 * w
+    s, t = np.meshgrid(g, g, indexing="ij")
+    ws = np.outer(w, w)
+    v0, v1, v2 = tri
+    jac = abs((v1[0] - v0[0]) * (v2[1] - v0[1]) - (v1[1] - v0[1]) * (v2[0] - v0[0]))
+    pts = (v0[None, None] + s[..., None] * ((1 - t)[..., None] * (v1 - v0)
+                                             + t[..., None] * (v2 - v0)))
+    return pts.reshape(-1, 2), (ws * s * jac).ravel()
+
+
+def cell_pieces(poly: ndarray, table: ndarray, tol: float) -> list:
+    """Triangles covering the cell polygon without crossing a crack segment
+    of ``table`` (rows as :func:`skfem_efg.geometry.crack_segment_table`)."""
+    poly = _ccw(poly)
+    inner, crossings = [], []
+    for row in table:
+        a, b = row[0:2], row[2:4]
+        hit = _clip_segment(poly, a, b)
+        if hit is None or hit[1] - hit[0] <= tol:
+            continue
+        t0, t1 = hit
+        for t, end in ((t0, a), (t1, b)):
+            x = a + t * (b - a)
+            on_boundary = (0.0 < t < 1.0) or not _strictly_inside(poly, end, tol)
+            (crossings if on_boundary else inner).append(x)
+    if inner:  # a tip or a kink inside: fan around it through the crossings
+        centre = inner[0]
+        ring = np.concatenate([poly] + ([np.array(crossings)] if crossings else []))
+        return _fan(ring, centre)
+    if len(crossings) >= 2:
+        pieces = _split_convex(poly, crossings[0], crossings[1])
+        tris = [tri for pc in pieces for tri in _fan(_ccw(pc))]
+        if tris:
+            return tris
+    return _fan(poly)
+
+
+def _strictly_inside(poly: ndarray, x: ndarray, tol: float) -> bool:
+    k = poly.shape[0]
+    for i in range(k):
+        p, q = poly[i], poly[(i + 1) % k]
+        if (q[0] - p[0]) * (x[1] - p[1]) - (q[1] - p[1]) * (x[0] - p[0]) <= tol:
+            return False
+    return True
+
+
+def cells_cut(mesh, cells: ndarray, table: ndarray) -> ndarray:
+    """The cells (of ``cells``) whose interior a crack segment meets."""
+    out = []
+    p = mesh.p
+    for c in cells:
+        poly = _ccw(p[:, mesh.t[:, c]].T)
+        h = np.ptp(poly, axis=0).max()
+        for row in table:
+            a, b = row[0:2], row[2:4]
+            hit = _clip_segment(poly, a, b)
+            if hit is None or (hit[1] - hit[0]) * np.hypot(*(b - a)) <= 1e-9 * h:
+                continue
+            mid = a + 0.5 * (hit[0] + hit[1]) * (b - a)
+            if _strictly_inside(poly, mid, 1e-12 * h * h):  # not just along an edge
+                out.append(c)
+                break
+    return np.array(out, dtype=np.int64)
+
+
+def cut_cell_quadrature(mesh, cells: ndarray, table: ndarray, n: int = 4):
+    """Reference points X (2, ng, nq) and weights W (ng, nq) for cut cells:
+    physical Duffy points on the triangles of each cell, mapped back, with
+    W = w_phys / |det DF| so that |det DF| W are the physical weights."""
+    mapping = mesh._mapping()
+    pts, wts = [], []
+    for c in cells:
+        poly = mesh.p[:, mesh.t[:, c]].T
+        h = np.ptp(poly, axis=0).max()
+        tris = cell_pieces(poly, table, 1e-12 * h)
+        xs, ws = zip(*(_duffy(tri, n) for tri in tris))
+        pts.append(np.concatenate(xs))
+        wts.append(np.concatenate(ws))
+    nq = max(len(w) for w in wts)
+    ng = len(cells)
+    xphys = np.zeros((2, ng, nq))
+    wphys = np.zeros((ng, nq))
+    for g, (x, w) in enumerate(zip(pts, wts)):
+        xphys[:, g, :len(w)] = x.T
+        xphys[:, g, len(w):] = x[:1].T  # padding: a real point, zero weight
+        wphys[g, :len(w)] = w
+    X = mapping.invF(xphys, tind=np.asarray(cells))
+    det = np.abs(mapping.detDF(X, tind=np.asarray(cells)))
+    return X, wphys / det
