@@ -33,6 +33,13 @@ def check_mesh(mesh) -> None:
     bad = np.nonzero(~np.isfinite(mesh.p).all(axis=0))[0]
     if bad.size:
         raise ValueError(f"mesh has non-finite coordinates at nodes {bad[:10].tolist()}")
+    x, y = mesh.p[0, mesh.t], mesh.p[1, mesh.t]  # (4, ncells)
+    area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, axis=0) - np.roll(x, -1, axis=0) * y, axis=0))
+    tiny = np.nonzero(area <= 1e-10 * area.max())[0]
+    if tiny.size:
+        raise ValueError(f"mesh cells {tiny[:10].tolist()} are degenerate (area "
+                         f"{area[tiny[0]]:.3g} against {area.max():.3g}): duplicate or "
+                         f"nearly coincident coordinates?")
 
 
 def gauss_quadrature(n: int) -> tuple[ndarray, ndarray]:

@@ -294,3 +294,43 @@ def test_small_efg_patch_in_fe_equals_large_efg_region():
     big, _, _ = sent(20, "fleming", 3.0)
     small, _, _ = sent(20, "fleming", 3.0, band=0.3)
     assert small == pytest.approx(big, rel=0.005)
+
+
+@pytest.mark.parametrize("beta", [0, 30, 45, 60])
+def test_inclined_centre_crack(beta):
+    """Centre crack of length 2a at β to the x-axis in a 20a × 20a plate
+    under σ_yy = 1 (FE far field, graded; EFG with the Fleming basis near
+    the crack): K_I = √(πa) cos²β, K_II = √(πa) sin β cos β within 2 % at
+    both tips (measured +1.2 … +1.4 % and +0.8 … +1.0 %; the finite plate
+    alone adds ≈ +0.6 %)."""
+    a, W, h = 1.0, 10.0, 0.05
+    fine = np.arange(-1.5, 1.5 + 1e-9, h)
+    out, step = [1.5], h
+    while out[-1] < W - 1e-9:
+        step *= 1.25
+        out.append(min(W, out[-1] + step))
+    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
+    m = skfem.MeshQuad.init_tensor(c, c)
+    b = np.radians(beta)
+    d = a * np.array([np.cos(b), np.sin(b)])
+    crack = Crack(np.array([-d, d]) + np.array([1e-3, 1.3e-3]), tips="both")
+    model = Model(m, STRAIN, efg=(-1.4, 1.4, -1.4, 1.4), cracks=[crack], enrich="fleming",
+                  dmax=3.0)
+    f = (model.traction(lambda x: np.isclose(x[1], W), (0.0, 1.0))
+         + model.traction(lambda x: np.isclose(x[1], -W), (0.0, -1.0)))
+    bl = int(np.argmin(np.hypot(m.p[0] + W, m.p[1] + W)))
+    br = int(np.argmin(np.hypot(m.p[0] - W, m.p[1] + W)))
+    D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
+    u = model.solve(model.stiffness(), f, D=D)
+    k0 = np.sqrt(np.pi * a)
+    for which in ("start", "end"):
+        KI, KII = stress_intensity(model, u, crack, which, d=6 * h)
+        assert KI == pytest.approx(k0 * np.cos(b) ** 2, rel=0.02)
+        assert KII == pytest.approx(k0 * np.sin(b) * np.cos(b), rel=0.02, abs=0.002)
+
+
+def test_degenerate_cells_are_refused():
+    c = np.array([0.0, 0.5, 0.5 + 1e-12, 1.0])
+    m = skfem.MeshQuad.init_tensor(c, c)
+    with pytest.raises(ValueError, match="degenerate"):
+        Model(m, STRAIN)
