@@ -334,3 +334,58 @@ def test_degenerate_cells_are_refused():
     m = skfem.MeshQuad.init_tensor(c, c)
     with pytest.raises(ValueError, match="degenerate"):
         Model(m, STRAIN)
+
+
+def test_diffraction_weights_are_continuous_around_the_tip():
+    """f → 1 where the blocked segment grazes the tip; f = 0 where a
+    segment without a tip blocks; f = ((s₁+s₂)/s₀)^λ and its gradient by FD."""
+    from skfem_efg.geometry import crack_diffraction, crack_segment_table
+
+    c = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
+    table = crack_segment_table([c])
+    node = np.array([[-0.2, 0.3]])
+    # points below the crack, approaching the grazing line through the tip
+    xs = np.array([[0.15, -0.3], [0.19, -0.3], [0.199, -0.3], [0.3, -0.3], [-0.5, -0.3]])
+    F, FX, FY = crack_diffraction(node, xs[None], np.zeros((1, 1), dtype=np.int64), table,
+                                  np.ones(1, dtype=bool), 2.0)
+    f = F[0, 0]
+    # the ray node → tip continues to (0.2, −0.3): points 0-2 approach it
+    assert f[3] == 1.0 and f[4] > f[0]  # beyond the grazing line: visible
+    s0 = np.hypot(*(xs[0] - node[0]))
+    s1, s2 = np.hypot(*node[0]), np.hypot(*xs[0])
+    assert f[0] == pytest.approx(((s1 + s2) / s0) ** 2, rel=1e-12)
+    assert f[0] > f[1] > f[2] > 1.0 and f[2] - 1 < 1e-4
+    h = 1e-7
+    for k, e in enumerate((np.array([h, 0]), np.array([0, h]))):
+        Fp, _, _ = crack_diffraction(node, (xs[:1] + e)[None], np.zeros((1, 1), dtype=np.int64),
+                                     table, np.ones(1, dtype=bool), 2.0)
+        Fm, _, _ = crack_diffraction(node, (xs[:1] - e)[None], np.zeros((1, 1), dtype=np.int64),
+                                     table, np.ones(1, dtype=bool), 2.0)
+        fd = (Fp[0, 0, 0] - Fm[0, 0, 0]) / (2 * h)
+        assert fd == pytest.approx((FX, FY)[k][0, 0, 0], rel=1e-5)
+    through = Crack(np.array([[-1.0, 0.0], [1.0, 0.0]]), tips="none")
+    F2, _, _ = crack_diffraction(node, xs[None], np.zeros((1, 1), dtype=np.int64),
+                                 crack_segment_table([through]), np.ones(1, dtype=bool), 2.0)
+    assert np.all(F2 == 0)
+
+
+def test_diffraction_patch():
+    """The diffraction criterion on the Williams patch, linear basis,
+    d_max 3.5: K within 3 % for d = 3…8Δx (measured ≤ 2.7 %; visibility
+    gives up to −7.7 % with d_max 3.5)."""
+    m = skfem.MeshQuad.init_tensor(np.linspace(-1, 1, 42), np.linspace(-1, 1, 42))
+    crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
+
+    def exact(x):
+        return williams_displacement(np.hypot(x[0], x[1]), np.arctan2(x[1], x[0]), 1.0, 0.5,
+                                     STRAIN.mu, STRAIN.kappa)
+
+    model = Model(m, STRAIN, efg=(None, None, None, None), cracks=[crack], dmax=3.5,
+                  criterion="diffraction")
+    b = model.efg
+    assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
+    u = model.solve(model.stiffness(), np.zeros(model.N),
+                    bcs=[Dirichlet(model.efg_boundary(m.boundary_facets()), exact)])
+    for f in D_FACTORS:
+        KI, KII = stress_intensity(model, u, crack, d=f * 2 / 41)
+        assert KI == pytest.approx(1.0, rel=0.03) and KII == pytest.approx(0.5, rel=0.03)
