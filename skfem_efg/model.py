@@ -92,7 +92,7 @@ class Model:
                  support: ndarray | None = None, fe_gauss: int = 2, efg_gauss: int = 4,
                  cond_max: float = 1e12, cracks=(), cavities=(), enrich: str | None = None,
                  enrich_radius: tuple | None = None, enrich_ramp: str = "quintic",
-                 criterion: str = "diffraction"):
+                 criterion: str = "diffraction", cavity_criterion: str = "auto"):
         check_mesh(mesh)
         self.mesh = mesh
         self.partition = partition(mesh, efg, interface, fe_edges)
@@ -118,7 +118,8 @@ class Model:
 
             self.discontinuities = Discontinuities(cracks, cavities, enrich=enrich,
                                                    enrich_radius=enrich_radius,
-                                                   ramp=enrich_ramp, criterion=criterion)
+                                                   ramp=enrich_ramp, criterion=criterion,
+                                                   cavity_criterion=cavity_criterion)
             self._check_discontinuities()
         elif enrich is not None:
             raise ValueError("enrichment needs cracks (their tips)")

@@ -389,3 +389,33 @@ def test_diffraction_patch():
     for f in D_FACTORS:
         KI, KII = stress_intensity(model, u, crack, d=f * 2 / 41)
         assert KI == pytest.approx(1.0, rel=0.03) and KII == pytest.approx(0.5, rel=0.03)
+
+
+def test_circular_hole_stress_concentration():
+    """Kirsch: σ_xx = σ(1 + ½(a/r)² + 3/2(a/r)⁴) on the y-axis by a hole of
+    radius a in a wide plate (8 × 8, a = 0.1, graded FE far field, EFG
+    around the hole): 3.0 at the edge within 3 % (measured 2.941 at
+    r = 1.001a), within 1 % at r = 1.05a, 1.1a (−0.5 %, −0.1 %). Cutting
+    the weights at the hole (visibility) reads 3.25 there."""
+    h, W = 0.02, 4.0
+    fine = np.arange(-0.6, 0.6 + 1e-9, h)
+    out, step = [0.6], h
+    while out[-1] < W - 1e-9:
+        step *= 1.2
+        out.append(min(W, out[-1] + step))
+    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
+    m = skfem.MeshQuad.init_tensor(c, c)
+    mat = Elastic(1.0, 0.3, plane="stress")
+    model = Model(m, mat, efg=(-0.5, 0.5, -0.5, 0.5), cavities=[Circle(0.0, 0.0, 0.1)],
+                  dmax=2.5)
+    f = (model.traction(lambda x: np.isclose(x[0], W), (1.0, 0.0))
+         + model.traction(lambda x: np.isclose(x[0], -W), (-1.0, 0.0)))
+    bl = int(np.argmin(np.hypot(m.p[0] + W, m.p[1] + W)))
+    br = int(np.argmin(np.hypot(m.p[0] - W, m.p[1] + W)))
+    D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
+    u = model.solve(model.stiffness(), f, D=D)
+    r = np.array([0.1001, 0.105, 0.11])
+    s = model.stress(u, np.array([0 * r, r]))[0]
+    kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
+    assert s[0] == pytest.approx(3.0, rel=0.03)
+    np.testing.assert_allclose(s[1:], kirsch[1:], rtol=0.01)

@@ -45,12 +45,16 @@ class Discontinuities:
     tip, blended with the linear basis between r₁ and r₂ by ``ramp``
     ("linear" or "quintic"); enrich_radius : (r₁, r₂) (default r₁ = r₂/2,
     r₂ = twice the largest support half-width near the tip, set by the
-    basis).
+    basis); criterion : "diffraction" (default) or "visibility" weights at
+    cracks; power : λ of the diffraction factor; cavity_criterion : "auto"
+    (cut weights only at cavities narrower than twice the support reach),
+    "visibility" or "none".
     """
 
     def __init__(self, cracks=(), cavities=(), enrich: str | None = None,
                  enrich_radius: tuple[float, float] | None = None, ramp: str = "quintic",
-                 criterion: str = "diffraction", power: float = 2.0):
+                 criterion: str = "diffraction", power: float = 2.0,
+                 cavity_criterion: str = "auto"):
         self.cracks = list(cracks)
         self.cavities = list(cavities)
         for c in self.cracks:
@@ -79,6 +83,10 @@ class Discontinuities:
             raise ValueError(f"the diffraction power must be >= 1, got {power}")
         self.criterion = criterion
         self.power = float(power)
+        if cavity_criterion not in ("auto", "visibility", "none"):
+            raise ValueError(f"cavity_criterion must be 'auto', 'visibility' or 'none', got "
+                             f"{cavity_criterion!r}")
+        self.cavity_criterion = cavity_criterion
         self.enrich = enrich
         self.enrich_radius = enrich_radius
         self.ramp = ramp
@@ -86,6 +94,19 @@ class Discontinuities:
         tips = [(p, d) for c in self.cracks for p, d in c.tip_points]
         self.tips = (np.array([[p[0], p[1], np.arctan2(d[1], d[0])] for p, d in tips])
                      if tips else np.zeros((0, 3)))
+
+    def _cuts(self, box: ndarray, reach: float) -> bool:
+        """Whether a cavity (bounding box) cuts weights: always with
+        "visibility", never with "none"; with "auto" only when it is slender
+        (narrower than twice the support reach), since cutting weights at a
+        wide convex hole leaves shadow-line jumps in the test functions
+        (hole stress concentration 3.25 instead of 2.99) while no support
+        can reach across it anyway."""
+        if self.cavity_criterion == "visibility":
+            return True
+        if self.cavity_criterion == "none":
+            return False
+        return float(min(box[2] - box[0], box[3] - box[1])) < 2.0 * reach
 
     # --------------------------------------------------------------
     def inside_cavity(self, x: ndarray) -> ndarray:
@@ -121,6 +142,8 @@ class Discontinuities:
                     factors = crack_diffraction(coords, np.ascontiguousarray(xq), gnbr, table,
                                                 near, self.power)
             for cav, box in zip(self.cavities, cav_boxes):
+                if not self._cuts(box, reach):
+                    continue
                 near = ((lo <= box[2:]) & (hi >= box[:2])).all(axis=1)
                 g = np.nonzero(near)[0]
                 if g.size:
