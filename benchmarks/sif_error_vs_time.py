@@ -33,7 +33,7 @@ BASES = {"linear": (None, 3.5, "diffraction"), "sqrt-r": ("sqrt-r", 2.5, "diffra
 
 
 def sent(nx: int, enrich, dmax: float, alpha: float = 0.5, dfac: float = 3.0,
-         band: float = 0.7, criterion: str = "diffraction"):
+         band: float = 0.7, criterion: str = "diffraction", solution: bool = False):
     mat = Elastic(1.0, 0.3, plane="strain")
     m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, nx + 1), np.linspace(-1, 1, 2 * nx + 2))
     crack = Crack(np.array([[0.0, 0.0], [alpha, 0.0]]), tips="end")
@@ -47,6 +47,8 @@ def sent(nx: int, enrich, dmax: float, alpha: float = 0.5, dfac: float = 3.0,
     br = int(np.argmin(np.hypot(m.p[0] - 1, m.p[1] + 1)))
     D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
     u = model.solve(K, f, D=D)
+    if solution:
+        return model, u, crack
     KI, _ = stress_intensity(model, u, crack, d=dfac / nx)
     return KI, time.perf_counter() - t0, m.nvertices
 

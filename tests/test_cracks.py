@@ -419,3 +419,23 @@ def test_circular_hole_stress_concentration():
     kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
     assert s[0] == pytest.approx(3.0, rel=0.03)
     np.testing.assert_allclose(s[1:], kirsch[1:], rtol=0.01)
+
+
+def test_k_is_independent_of_the_domain_size():
+    """SENT a/W = 0.5, 40 cells across, Fleming: K for d = 1 … 3 Δx within
+    1 % of the converged F* and of each other (measured +0.78, −0.34,
+    +0.18, −0.10, +0.10 %; cells with a tip on their boundary get the fan
+    quadrature around it)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    try:
+        from sif_error_vs_time import F_STAR, sent
+    finally:
+        sys.path.pop(0)
+    model, u, crack = sent(40, "fleming", 3.0, solution=True)
+    ref = np.sqrt(np.pi * 0.5) * F_STAR
+    K = np.array([stress_intensity(model, u, crack, d=f / 40)[0] for f in (1, 1.5, 2, 2.5, 3)])
+    assert np.all(np.abs(K / ref - 1) < 0.01)
+    assert np.ptp(K) / ref < 0.015

@@ -69,12 +69,20 @@ def _split_convex(poly: ndarray, a: ndarray, b: ndarray):
 
 def _fan(poly: ndarray, centre: ndarray | None = None) -> list:
     """Triangles (centre, p_i, p_{i+1}) of a convex polygon (centre: the
-    first vertex by default)."""
+    first vertex by default; a centre inside or on the boundary)."""
     if centre is None:
         return [np.array([poly[0], poly[i], poly[i + 1]]) for i in range(1, len(poly) - 1)]
     ang = np.arctan2(poly[:, 1] - centre[1], poly[:, 0] - centre[0])
-    ring = poly[np.argsort(ang)]
-    return [np.array([centre, ring[i], ring[(i + 1) % len(ring)]]) for i in range(len(ring))]
+    order = np.argsort(ang)
+    ring, ang = poly[order], ang[order]
+    out = []
+    for i in range(len(ring)):
+        j = (i + 1) % len(ring)
+        gap = (ang[j] - ang[i]) % (2 * np.pi)
+        if gap >= np.pi - 1e-9:  # a centre on the boundary: this wedge is outside
+            continue
+        out.append(np.array([centre, ring[i], ring[j]]))
+    return out
 
 
 def _duffy(tri: ndarray, n: int):
@@ -96,6 +104,10 @@ def cell_pieces(poly: ndarray, table: ndarray, tol: float) -> list:
     of ``table`` (rows as :func:`skfem_efg.geometry.crack_segment_table`)."""
     poly = _ccw(poly)
     inner, crossings = [], []
+    for row in table:  # tips on the cell boundary: fan around them too
+        for end in range(2):
+            if row[6 + end] and _on_boundary(poly, row[2 * end:2 * end + 2], tol):
+                inner.append(row[2 * end:2 * end + 2].copy())
     for row in table:
         a, b = row[0:2], row[2:4]
         hit = _clip_segment(poly, a, b)
@@ -118,6 +130,20 @@ def cell_pieces(poly: ndarray, table: ndarray, tol: float) -> list:
     return _fan(poly)
 
 
+def _on_boundary(poly: ndarray, x: ndarray, tol: float) -> bool:
+    """x lies on an edge of the convex polygon (within tol)."""
+    k = poly.shape[0]
+    for i in range(k):
+        p, q = poly[i], poly[(i + 1) % k]
+        e = q - p
+        L = np.hypot(*e)
+        cross = (e[0] * (x[1] - p[1]) - e[1] * (x[0] - p[0])) / L
+        t = np.dot(x - p, e) / (L * L)
+        if abs(cross) <= tol and -1e-12 <= t <= 1 + 1e-12:
+            return True
+    return False
+
+
 def _strictly_inside(poly: ndarray, x: ndarray, tol: float) -> bool:
     k = poly.shape[0]
     for i in range(k):
@@ -134,6 +160,10 @@ def cells_cut(mesh, cells: ndarray, table: ndarray) -> ndarray:
     for c in cells:
         poly = _ccw(p[:, mesh.t[:, c]].T)
         h = np.ptp(poly, axis=0).max()
+        if any(row[6 + e] and _on_boundary(poly, row[2 * e:2 * e + 2], 1e-12 * h)
+               for row in table for e in range(2)):
+            out.append(c)  # a tip on its boundary: integrate around the singularity
+            continue
         for row in table:
             a, b = row[0:2], row[2:4]
             hit = _clip_segment(poly, a, b)
