@@ -439,3 +439,37 @@ def test_k_is_independent_of_the_domain_size():
     K = np.array([stress_intensity(model, u, crack, d=f / 40)[0] for f in (1, 1.5, 2, 2.5, 3)])
     assert np.all(np.abs(K / ref - 1) < 0.01)
     assert np.ptp(K) / ref < 0.015
+
+
+def test_short_last_segment_shifts_the_domain():
+    """S3.9.2: for a last segment shorter than d the square moves back so
+    95 % of the segment lies inside; q stays 1 at the tip."""
+    from skfem_efg.fracture.interaction import domain_for
+
+    c = Crack(np.array([[0.0, 0.0], [1.0, 0.0], [1.1, 0.05]]), tips="end")
+    a_s = np.hypot(0.1, 0.05)
+    dom = domain_for(c, "end", 0.3)
+    assert dom.c1 == pytest.approx(0.3 - 0.95 * a_s)
+    assert dom.angle == pytest.approx(np.arctan2(0.05, 0.1))
+    q, _ = dom.q(np.zeros((2, 1)))
+    assert q[0] == pytest.approx(1.0)
+    back = dom.local(np.array([[1.1 - 0.95 * 0.1], [0.05 - 0.95 * 0.05]]))
+    assert back[0, 0] == pytest.approx(dom.c1 - dom.d)  # the square's back edge
+    assert domain_for(c, "end", 0.05).c1 == 0.0  # long enough: centred
+
+
+def test_williams_patch_plane_stress():
+    mat = Elastic(1.0, 0.3, plane="stress")
+    m = skfem.MeshQuad.init_tensor(np.linspace(-1, 1, 42), np.linspace(-1, 1, 42))
+    crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
+
+    def exact(x):
+        return williams_displacement(np.hypot(x[0], x[1]), np.arctan2(x[1], x[0]), 1.0, 0.5,
+                                     mat.mu, mat.kappa)
+
+    model = Model(m, mat, efg=(None, None, None, None), cracks=[crack], dmax=3.0,
+                  enrich="fleming")
+    u = model.solve(model.stiffness(), np.zeros(model.N),
+                    bcs=[Dirichlet(model.efg_boundary(m.boundary_facets()), exact)])
+    KI, KII = stress_intensity(model, u, crack, d=6 * 2 / 41)
+    assert KI == pytest.approx(1.0, rel=1e-3) and KII == pytest.approx(0.5, rel=1e-3)
