@@ -152,7 +152,7 @@ def _mark_row(mypos, nptr, nidx, I):
     return r0, L
 
 
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
 def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
     """Add ∫ B_Iᵀ D B_J dΩ of every cell into CSR ``data``.
 
@@ -221,7 +221,7 @@ def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
                                      + d[2, 2] * gxx[j])
 
 
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
 def _mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
     """Add ∫ρ φ_I φ_J dΩ into both diagonal component blocks of CSR ``data``
     (``dxr`` = ρ·dx per point); rows owned per thread as in the stiffness."""
@@ -287,7 +287,7 @@ def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None
         return csr_matrix((data, dcols, dptr), shape=(basis.N, basis.N))
     from skfem import asm
 
-    return asm(voigt_elasticity(material, getattr(basis, "nelems", None)), basis)
+    return asm(voigt_elasticity(material), basis)
 
 
 class Pattern:
@@ -328,7 +328,7 @@ class Pattern:
                      self.nvertices, get_num_threads(), data)
 
 
-def voigt_elasticity(material, ncells=None):
+def voigt_elasticity(material):
     """scikit-fem bilinear form ∫ ε(v)ᵀ D ε(u) with Voigt D (isotropic
     materials use scikit-fem's own ``linear_elasticity``)."""
     from skfem import BilinearForm
@@ -369,14 +369,13 @@ def lumped_mass(basis, rho: Union[float, ndarray], check: bool = True) -> ndarra
         used[basis.nbr[valid]] = True
         used = np.repeat(used, 2)
     else:
-        from skfem import BilinearForm, asm
-        from skfem.helpers import dot
+        from skfem import LinearForm, asm
 
-        M = asm(BilinearForm(lambda u, v, w: w.rho * dot(u, v)), basis,
-                rho=np.broadcast_to(np.asarray(rho, float), basis.dx.shape[:1])[:, None]
-                + 0 * basis.dx)
-        m = np.asarray(M.sum(axis=1)).ravel()
-        used = np.diff(M.tocsr().indptr) > 0
+        # Σ_J ∫ρ N_I N_J = ∫ρ N_I for each component (the N_J sum to one)
+        rho_q = np.broadcast_to(np.asarray(rho, float).reshape(-1, 1), basis.dx.shape).copy()
+        m = asm(LinearForm(lambda v, w: w.rho * (v[0] + v[1])), basis, rho=rho_q)
+        used = np.zeros(basis.N, dtype=bool)
+        used[basis.element_dofs.ravel()] = True
     bad = np.nonzero(used & ~(m > 0))[0]
     if check and bad.size:
         raise ValueError(f"lumped mass is not positive at DOFs {bad[:10].tolist()} "

@@ -105,8 +105,8 @@ class Dirichlet:
         return d11 / self.fb._h
 
     def _element_arrays(self):
-        """V (nf, nb, 2, nq) values and T (nf, nb, 2, nq) tractions of each
-        local DOF (2k + c), restricted to nothing; P mask (2,)."""
+        """V (nf, nb, 2, nq): vector value of each local DOF (2k + c) at the
+        facet points (component c carries φ_k, the other is zero)."""
         fb = self.fb
         phi = fb.phi
         nf, nmax, nq = phi.shape

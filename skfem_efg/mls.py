@@ -34,8 +34,10 @@ BASES = {"linear": (0, 3), "sqrt-r": (1, 4), "fleming": (2, 7)}
 OK, SINGULAR, ILL_CONDITIONED, AT_TIP = 0, 1, 2, 3
 
 # Reassociation lets LLVM vectorise the neighbour reductions; no 'nnan' or
-# 'ninf', so non-finite values stay detectable.
-FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
+# 'ninf', so non-finite values stay detectable; no 'arcp'/'nsz', whose code
+# gave other bits when loaded from numba's cache than when freshly compiled
+# (a checkpoint written by one process was then refused by the next).
+FASTMATH = {"reassoc", "contract"}
 # smallest accepted Cholesky pivot of the moment matrix relative to its
 # largest diagonal entry: below it the matrix is rank-deficient to round-off
 PIVOT_TOL = 1e-13
@@ -156,18 +158,6 @@ def _scaled_weight(dx, dy, isx, isy, wkind, f, fx, fy):
     fx, fy = ∂f/∂x, ∂f/∂y."""
     w, gx, gy = _weight_fast(f * dx, f * dy, isx, isy, wkind)
     return (w, gx * (f + dx * fx) + gy * (dy * fx), gx * (dx * fy) + gy * (f + dy * fy))
-
-
-@njit(cache=True)
-def weights(dx, dy, sx, sy, wkind):
-    """Vectorised weight w and gradient (w_x, w_y) for arrays of offsets."""
-    n = dx.size
-    w = np.empty(n)
-    gx = np.empty(n)
-    gy = np.empty(n)
-    for i in range(n):
-        w[i], gx[i], gy[i] = _weight(dx.flat[i], dy.flat[i], sx.flat[i], sy.flat[i], wkind)
-    return w, gx, gy
 
 
 # --------------------------------------------------------------------------

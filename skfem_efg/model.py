@@ -27,7 +27,6 @@ from .partition import (
     EFG,
     FE,
     INTERFACE,
-    KIND_NAMES,
     as_points,
     check_mesh,
     facets_of,
@@ -579,7 +578,3 @@ class Model:
         flip = ((0.5 * (p0 + p1) - c) * n).sum(axis=0) < 0
         n[:, flip] *= -1
         return n
-
-    def kind_of_cells(self) -> ndarray:
-        """(ncells,) names "FE", "EFG", "interface"."""
-        return np.array([KIND_NAMES[k] for k in self.partition.kind])

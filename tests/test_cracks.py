@@ -193,17 +193,19 @@ def test_interaction_integral_of_the_exact_field():
         np.testing.assert_allclose(0.5 * STRAIN.E_prime * I, [KI, KII], rtol=1e-8)
 
 
-def williams_patch(n=41, dmax=2.0, enrich=None):
+def williams_patch(n=41, dmax=2.0, enrich=None, mat=STRAIN, **model_kw):
+    """Williams field (K_I = 1, K_II = 0.5) imposed (Lagrange) on the boundary
+    of an (n+1)²-node patch with a crack from the edge to the centre."""
     m = skfem.MeshQuad.init_tensor(np.linspace(-1, 1, n + 1), np.linspace(-1, 1, n + 1))
     crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
     KI, KII = 1.0, 0.5
 
     def exact(x):
         return williams_displacement(np.hypot(x[0], x[1]), np.arctan2(x[1], x[0]), KI, KII,
-                                     STRAIN.mu, STRAIN.kappa)
+                                     mat.mu, mat.kappa)
 
-    model = Model(m, STRAIN, efg=(None, None, None, None), cracks=[crack], dmax=dmax,
-                  enrich=enrich)
+    model = Model(m, mat, efg=(None, None, None, None), cracks=[crack], dmax=dmax,
+                  enrich=enrich, **model_kw)
     u = model.solve(model.stiffness(), np.zeros(model.N),
                     bcs=[Dirichlet(model.efg_boundary(m.boundary_facets()), exact)])
     return model, u, crack, 2.0 / n
@@ -373,21 +375,11 @@ def test_diffraction_patch():
     """The diffraction criterion on the Williams patch, linear basis,
     d_max 3.5: K within 3 % for d = 3…8Δx (measured ≤ 2.7 %; visibility
     gives up to −7.7 % with d_max 3.5)."""
-    m = skfem.MeshQuad.init_tensor(np.linspace(-1, 1, 42), np.linspace(-1, 1, 42))
-    crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
-
-    def exact(x):
-        return williams_displacement(np.hypot(x[0], x[1]), np.arctan2(x[1], x[0]), 1.0, 0.5,
-                                     STRAIN.mu, STRAIN.kappa)
-
-    model = Model(m, STRAIN, efg=(None, None, None, None), cracks=[crack], dmax=3.5,
-                  criterion="diffraction")
-    b = model.efg
+    model, u, crack, h = williams_patch(dmax=3.5, criterion="diffraction")
+    b = model.efg if model.efg is not None else model.efg_cut
     assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
-    u = model.solve(model.stiffness(), np.zeros(model.N),
-                    bcs=[Dirichlet(model.efg_boundary(m.boundary_facets()), exact)])
     for f in D_FACTORS:
-        KI, KII = stress_intensity(model, u, crack, d=f * 2 / 41)
+        KI, KII = stress_intensity(model, u, crack, d=f * h)
         assert KI == pytest.approx(1.0, rel=0.03) and KII == pytest.approx(0.5, rel=0.03)
 
 
@@ -459,17 +451,7 @@ def test_short_last_segment_shifts_the_domain():
 
 
 def test_williams_patch_plane_stress():
-    mat = Elastic(1.0, 0.3, plane="stress")
-    m = skfem.MeshQuad.init_tensor(np.linspace(-1, 1, 42), np.linspace(-1, 1, 42))
-    crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
-
-    def exact(x):
-        return williams_displacement(np.hypot(x[0], x[1]), np.arctan2(x[1], x[0]), 1.0, 0.5,
-                                     mat.mu, mat.kappa)
-
-    model = Model(m, mat, efg=(None, None, None, None), cracks=[crack], dmax=3.0,
-                  enrich="fleming")
-    u = model.solve(model.stiffness(), np.zeros(model.N),
-                    bcs=[Dirichlet(model.efg_boundary(m.boundary_facets()), exact)])
-    KI, KII = stress_intensity(model, u, crack, d=6 * 2 / 41)
+    model, u, crack, h = williams_patch(dmax=3.0, enrich="fleming",
+                                        mat=Elastic(1.0, 0.3, plane="stress"))
+    KI, KII = stress_intensity(model, u, crack, d=6 * h)
     assert KI == pytest.approx(1.0, rel=1e-3) and KII == pytest.approx(0.5, rel=1e-3)

@@ -102,7 +102,7 @@ class State:
 # --------------------------------------------------------------------------
 
 
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract", "nsz", "arcp"})
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
 def _step_kernel(indptr, indices, data, u, v, a, f, minv, dt, beta1, P, uP):
     """Predictor, prescribed displacements u[P] = uP, then the corrector:
     one call per step."""
