@@ -333,16 +333,21 @@ def _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam):
     best = np.inf
     cx = 0.0
     cy = 0.0
+    s1 = 0.0
+    s2 = 0.0
     for end in range(2):
         if table[sb, 6 + end] == 0.0:
             continue
         tx = table[sb, 2 * end]
         ty = table[sb, 2 * end + 1]
-        length = np.hypot(ix - tx, iy - ty) + np.hypot(x - tx, y - ty)
-        if length < best:
-            best = length
+        a1 = np.hypot(ix - tx, iy - ty)
+        a2 = np.hypot(x - tx, y - ty)
+        if a1 + a2 < best:
+            best = a1 + a2
             cx = tx
             cy = ty
+            s1 = a1
+            s2 = a2
     # the paths end at the tip of segment sb, which they can meet only
     # there: leave sb out, or round-off in the crossing parameter at the
     # tip (u = 1) decides between f and 0
@@ -350,13 +355,15 @@ def _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam):
             cx, cy, x, y, table, ids, ns, sb):
         return 0.0, 0.0, 0.0
     s0 = np.hypot(x - ix, y - iy)
-    s1 = np.hypot(ix - cx, iy - cy)
-    s2 = np.hypot(x - cx, y - cy)
     if s0 <= 0.0 or s2 <= 0.0:
         return 0.0, 0.0, 0.0
     ratio = (s1 + s2) / s0
-    f = ratio**lam
-    c = lam * ratio ** (lam - 1.0) / (s0 * s0)
+    if lam == 2.0:  # the default: no pow
+        f = ratio * ratio
+        c = 2.0 * ratio / (s0 * s0)
+    else:
+        f = ratio**lam
+        c = lam * ratio ** (lam - 1.0) / (s0 * s0)
     return (f, c * ((x - cx) / s2 * s0 - (s1 + s2) * (x - ix) / s0),
             c * ((y - cy) / s2 * s0 - (s1 + s2) * (y - iy) / s0))
 
@@ -394,26 +401,34 @@ def crack_factors(nodes_x, xq, nbr, table, over, lam, diffraction):
             ix = nodes_x[i, 0]
             iy = nodes_x[i, 1]
             for q in range(nq):
-                x = xq[g, q, 0]
-                y = xq[g, q, 1]
-                nblock = 0
-                sb = -1
-                for t in range(ns):
-                    if sn[k, t] != sp[q, t] and _meets(ix, iy, x, y, table[ids[t]]):
-                        nblock += 1
-                        sb = ids[t]
-                        if not diffraction:
-                            break
-                if nblock == 0:
-                    continue
-                if not diffraction:
-                    out[0, g, k, q] = 0.0
-                    continue
-                f, fx, fy = _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam)
-                out[0, g, k, q] = f
-                out[1, g, k, q] = fx
-                out[2, g, k, q] = fy
+                f, fx, fy = _pair_factor(ix, iy, xq[g, q, 0], xq[g, q, 1], table, ids, ns,
+                                         sn, sp, k, q, diffraction, lam)
+                if f != 1.0 or fx != 0.0 or fy != 0.0:
+                    out[0, g, k, q] = f
+                    out[1, g, k, q] = fx
+                    out[2, g, k, q] = fy
     return out
+
+
+@njit(cache=True, inline="always")
+def _pair_factor(ix, iy, x, y, table, ids, ns, sn, sp, k, q, diffraction, lam):
+    """(f, ∂f/∂x, ∂f/∂y) of node k, at (ix, iy), at point q, at (x, y), for
+    the listed segments ``ids[:ns]`` of the table, given the nodes' and the
+    points' sides of them, sn (nmax, ns) and sp (nq, ns) (see
+    :func:`crack_factors`)."""
+    nblock = 0
+    sb = -1
+    for t in range(ns):
+        if sn[k, t] != sp[q, t] and _meets(ix, iy, x, y, table[ids[t]]):
+            nblock += 1
+            sb = ids[t]
+            if not diffraction:
+                break
+    if nblock == 0:
+        return 1.0, 0.0, 0.0
+    if not diffraction:
+        return 0.0, 0.0, 0.0
+    return _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam)
 
 
 def crack_diffraction(nodes_x, xq, nbr, table, over, lam) -> ndarray:

@@ -143,6 +143,13 @@ def _changed_cells(old, new) -> tuple[ndarray, ndarray]:
     return np.nonzero(keep_o)[0], np.nonzero(keep_n)[0]
 
 
+def _changed(mls, pos: ndarray, w: int, new) -> ndarray:
+    """(len(pos),) True for the cells at ``pos`` of ``mls`` (MLSData) whose
+    shape functions differ in ``new`` (over its first ``w`` neighbours)."""
+    return ((new.dphi != mls.dphi[:, pos, :w]).any(axis=(0, 2, 3))
+            | (new.phi != mls.phi[pos, :w]).any(axis=(1, 2)))
+
+
 def _comparable(old, new) -> bool:
     """Whether :func:`weights_change` can tell which cells keep their
     functions (no enrichment: enriched functions see the tips directly)."""
@@ -406,6 +413,7 @@ class Model:
 
         cut = (cells_cut(mesh, cells, new.table) if new.cracks and cells.size
                else np.zeros(0, np.int64))
+        n_cut = int(round(np.sqrt(self.efg_quadrature[0].shape[1])))  # Gauss points a piece
         if cutb is not None:
             hit = np.isin(cutb.tind, cells)
             if hit.any():  # cut cells that keep their rule and weights: not rebuilt
@@ -436,10 +444,9 @@ class Model:
                 if not np.array_equal(d.nbr, efg.mls.nbr[p_in, :w]):
                     raise RuntimeError("neighbour lists changed with the cracks")  # cannot happen
                 # only cells whose functions really changed enter the patch (the
-                # sieve above has kept just those, else the affected set is a bound)
-                diff = (np.ones(p_in.size, dtype=bool) if sieved else
-                        (d.phi != efg.mls.phi[p_in, :w]).any(axis=(1, 2))
-                        | (d.dphi != efg.mls.dphi[:, p_in, :w]).any(axis=(0, 2, 3)))
+                # affected set and the sieve are bounds: the sieve keeps cells
+                # where a factor changes but the weight is zero either way)
+                diff = _changed(efg.mls, p_in, w, d)
                 p_ch = p_in[diff]
                 if p_ch.size:
                     before = subset(efg, p_ch)  # copies, before the overwrite
@@ -465,10 +472,12 @@ class Model:
                 w = d.nbr.shape[1]
                 if not np.array_equal(d.nbr, itf.mls.nbr[pi, :w]):
                     raise RuntimeError("interface neighbour lists changed with the cracks")
+                diff = _changed(before.mls, np.arange(pi.size), w, d)
                 itf.mls.phi[pi, :w] = d.phi
                 itf.mls.dphi[:, pi, :w] = d.dphi
                 itf.refresh()
-                pairs.append((before, subset(itf, pi)))
+                if diff.any():
+                    pairs.append((subset(before, np.nonzero(diff)[0]), subset(itf, pi[diff])))
             itf.disc = new
         cells = cells[self.partition.kind[cells] == EFG]
         # cells for the cut part: affected cells that are cut, and affected
@@ -489,8 +498,7 @@ class Model:
             return template.on_cells(elements, quadrature, new, cloud=self.cloud)
 
         if rest_cut.size:
-            n = int(round(np.sqrt(self.efg_quadrature[0].shape[1])))
-            pieces.append(part(rest_cut, cut_cell_quadrature(mesh, rest_cut, new.table, n)))
+            pieces.append(part(rest_cut, cut_cell_quadrature(mesh, rest_cut, new.table, n_cut)))
         if rest_whole.size:
             X, W = self.efg_quadrature
             ng = rest_whole.size

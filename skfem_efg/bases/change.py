@@ -12,7 +12,9 @@ segment point → node crosses a crack segment (a row of the segment table)
 that is not in both tables, or a segment with a tip (whose diffraction
 path may cross a new segment), and only matters inside the node's support
 (outside it the weight is 0 for every factor f ≥ 1 and for f = 0); there
-both factors are computed and compared, bit for bit. Without enrichment (the enriched functions
+both factors are computed and compared, bit for bit, unless both put the
+stretched offset f·(x − x_I) beyond the support (zero weight either way).
+Without enrichment (the enriched functions
 also depend on the tip positions directly); cavities stay as they were.
 """
 
@@ -22,23 +24,7 @@ import numpy as np
 from numba import njit, prange
 from numpy import ndarray
 
-from ..geometry import _crosses, _diffracted, _listed
-
-
-@njit(cache=True, inline="always")
-def _factor(ix, iy, x, y, table, ids, ns, diffraction, lam):
-    """(f, ∂f/∂x, ∂f/∂y) of one point–node pair for one segment table."""
-    nblock = 0
-    sb = -1
-    for t in range(ns):
-        if _crosses(ix, iy, x, y, table[ids[t]]):
-            nblock += 1
-            sb = ids[t]
-    if nblock == 0:
-        return 1.0, 0.0, 0.0
-    if not diffraction:
-        return 0.0, 0.0, 0.0
-    return _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam)
+from ..geometry import _listed, _meets, _pair_factor, _sides
 
 
 @njit(cache=True, inline="always")
@@ -51,10 +37,26 @@ def _inside(dx, dy, isx, isy, wkind):
 
 
 @njit(cache=True, inline="always")
-def _watched_cross(ix, iy, x, y, table, ids, ns, watch):
+def _no_weight(f, dx, dy, isx, isy, wkind):
+    """The weight with factor f is 0 with its gradient: f = 0 (blocked), or
+    the stretched offset f·(x − x_I) clearly outside the support (the spline
+    and its slope vanish there; a hair of 1e-12 keeps round-off in the
+    kernel's own test from deciding)."""
+    if f == 0.0:
+        return True
+    if wkind <= 1:
+        return abs(f * dx) * isx > 1.0 + 1e-12 or abs(f * dy) * isy > 1.0 + 1e-12
+    return (f * f) * (dx * dx + dy * dy) * isx * isx > 1.0 + 1e-12
+
+
+@njit(cache=True, inline="always")
+def _watched_cross(ix, iy, x, y, table, ids, ns, sn, sp, k, q, watch):
+    """Segment node k → point q crosses a listed segment flagged in
+    ``watch`` (sn, sp: the nodes' and the points' sides of the listed
+    segments)."""
     for t in range(ns):
         s = ids[t]
-        if watch[s] and _crosses(ix, iy, x, y, table[s]):
+        if watch[s] and sn[k, t] != sp[q, t] and _meets(ix, iy, x, y, table[s]):
             return True
     return False
 
@@ -63,16 +65,25 @@ def _watched_cross(ix, iy, x, y, table, ids, ns, watch):
 def _weights_change(nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new, over_new,
                     watch_new, diffraction, lam, wkind):
     ng, nq = xq.shape[0], xq.shape[1]
+    nmax = nbr.shape[1]
     out = np.zeros(ng, dtype=np.bool_)
     for g in prange(ng):
         io = np.empty(t_old.shape[0], dtype=np.int64)
         jn = np.empty(t_new.shape[0], dtype=np.int64)
         no = _listed(over_old, g, io)
         nn = _listed(over_new, g, jn)
-        for k in range(nbr.shape[1]):
-            i = nbr[g, k]
-            if i < 0 or out[g]:
+        if no + nn == 0:
+            continue
+        so = np.empty((nmax, no), dtype=np.int8)  # sides of the listed segments
+        po = np.empty((nq, no), dtype=np.int8)
+        sn = np.empty((nmax, nn), dtype=np.int8)
+        pn = np.empty((nq, nn), dtype=np.int8)
+        nk = _sides(nodes_x, xq, nbr, t_old, io, no, g, so, po)
+        _sides(nodes_x, xq, nbr, t_new, jn, nn, g, sn, pn)
+        for k in range(nk):
+            if out[g]:
                 break
+            i = nbr[g, k]
             ix = nodes_x[i, 0]
             iy = nodes_x[i, 1]
             for q in range(nq):
@@ -80,12 +91,17 @@ def _weights_change(nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new, 
                 y = xq[g, q, 1]
                 if not _inside(x - ix, y - iy, isupp[i, 0], isupp[i, 1], wkind):
                     continue  # no weight whatever the factor
-                if not (_watched_cross(ix, iy, x, y, t_old, io, no, watch_old)
-                        or _watched_cross(ix, iy, x, y, t_new, jn, nn, watch_new)):
+                if not (_watched_cross(ix, iy, x, y, t_old, io, no, so, po, k, q, watch_old)
+                        or _watched_cross(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q,
+                                          watch_new)):
                     continue  # the same segments block it (or none): same factor
-                fo = _factor(ix, iy, x, y, t_old, io, no, diffraction, lam)
-                fn = _factor(ix, iy, x, y, t_new, jn, nn, diffraction, lam)
-                if fo[0] != fn[0] or fo[1] != fn[1] or fo[2] != fn[2]:
+                fo = _pair_factor(ix, iy, x, y, t_old, io, no, so, po, k, q, diffraction, lam)
+                fn = _pair_factor(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q, diffraction, lam)
+                if fo[0] == fn[0] and fo[1] == fn[1] and fo[2] == fn[2]:
+                    continue
+                wo = _no_weight(fo[0], x - ix, y - iy, isupp[i, 0], isupp[i, 1], wkind)
+                if not (wo and _no_weight(fn[0], x - ix, y - iy, isupp[i, 0], isupp[i, 1],
+                                          wkind)):
                     out[g] = True
                     break
     return out
