@@ -98,14 +98,22 @@ def _crack_difference(old, new, spacing: float) -> list:
             # of those that differ (a grown crack: its last one or two)
             shared = {seg.tobytes() for seg in twin.segments}
             differs = np.array([seg.tobytes() not in shared for seg in c.segments])
-            keep = differs | np.roll(differs, 1) | np.roll(differs, -1)
+            keep = _with_neighbours(differs)
             if not keep.any():
                 continue
             pts = _sample(c, spacing, keep)
             far = _distance_to(twin, pts) > tol
             # one spacing either side of a differing stretch
-            grow = far | np.roll(far, 1) | np.roll(far, -1)
-            out.extend(pts[:, grow].T)
+            out.extend(pts[:, _with_neighbours(far)].T)
+    return out
+
+
+def _with_neighbours(flags: ndarray) -> ndarray:
+    """(n,) bool: flagged or next to a flagged entry (along a polyline, not
+    round it: the first and the last are no neighbours)."""
+    out = flags.copy()
+    out[1:] |= flags[:-1]
+    out[:-1] |= flags[1:]
     return out
 
 

@@ -169,3 +169,24 @@ def test_updates_with_visibility_and_a_cavity(kw):
     for k in range(3):
         pts = pts + [pts[-1] + 0.7 * h * np.array([0.3 * (-1) ** k, 1.0])]
         K, m, _ = _check(model, [Crack(np.array(pts), tips="end", name="c")], K, m, **kw)
+
+
+def test_changed_points_stay_near_the_growing_tip():
+    """Where a grown crack differs: the new piece (and one sample before
+    it), not its mouth. The samples of a polyline are no ring: the last
+    (new) point once marked the first (the mouth) as a neighbour, and the
+    cells round the mouth were rebuilt at every update."""
+    from skfem_efg.bases.discontinuity import Discontinuities
+    from skfem_efg.model import _crack_difference, _unique_points
+
+    h = 0.1
+    old = [Crack(np.array([[0.5, 0.0], [0.5, 0.3]]), tips="end", name="c")]
+    for pts in ([[0.5, 0.0], [0.5, 0.4]], [[0.5, 0.0], [0.5, 0.3], [0.55, 0.4]]):
+        new = [Crack(np.array(pts), tips="end", name="c")]
+        x = _unique_points(_crack_difference(old, new, 0.25 * h))
+        assert x.size and x[1].min() >= 0.3 - 0.25 * h - 1e-12, x
+        model = Model(_mesh(), MAT, efg=_efg, cracks=old)
+        cells = model.affected_cells(model.discontinuities, Discontinuities(new))
+        centres = model.mesh.p[:, model.mesh.t[:, cells]].mean(axis=1)
+        reach = 2 * float(model.cloud.supp.max())
+        assert centres[1].min() > 0.3 - reach - 0.25 * h
