@@ -391,7 +391,7 @@ class Model:
             return self._update_cracks(old, new, cells, K, m, inplace)
 
     def _update_cracks(self, old, new, cells, K, m, inplace):
-        from .bases.efg import EFGBasis, concatenate, subset
+        from .bases.efg import EFGBasis, concatenate, overwrite, subset
 
         saved = self.discontinuities
         self.discontinuities = new
@@ -430,9 +430,8 @@ class Model:
                 cells = cells[~np.isin(cells, cutb.tind[same])]
             if not hit.any():
                 keep_cut = cutb
-            else:  # the cut part is small: rebuilt by copying
+            else:  # the cells that stay go in place, or the part is joined anew
                 old_cut = subset(cutb, np.nonzero(hit)[0])
-                keep_cut = None if hit.all() else subset(cutb, np.nonzero(~hit)[0])
         if pos.size:
             stays = ~np.isin(efg.tind[pos], cut)
             p_in = pos[stays]
@@ -541,7 +540,14 @@ class Model:
                                                  self.lumping)
             m[0::2] += change
             m[1::2] += change
-        self.efg_cut = concatenate([keep_cut, new_cut])
+        if old_cut is None:
+            self.efg_cut = concatenate([keep_cut, new_cut])
+        elif new_cut is not None and overwrite(cutb, np.nonzero(hit)[0], new_cut):
+            self.efg_cut = cutb  # the same cells, re-cut in place
+        else:  # cells came or went: join the rest and the new ones
+            rest_pos = np.nonzero(~hit)[0]
+            self.efg_cut = concatenate([subset(cutb, rest_pos) if rest_pos.size else None,
+                                        new_cut])
         for b in (self.efg, self.efg_cut):
             if b is not None:
                 b.disc = new

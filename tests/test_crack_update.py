@@ -190,3 +190,27 @@ def test_changed_points_stay_near_the_growing_tip():
         centres = model.mesh.p[:, model.mesh.t[:, cells]].mean(axis=1)
         reach = 2 * float(model.cloud.supp.max())
         assert centres[1].min() > 0.3 - reach - 0.25 * h
+
+
+def test_recut_cells_are_overwritten_in_place():
+    """Small straight advances re-cut the same cells: the cut part keeps its
+    arrays (no copy of the whole part) and its cells carry the points,
+    weights and functions of a fresh build's, bit for bit but for padding;
+    K and m stay equal to a fresh build's."""
+    from skfem_efg.model import _same_cell
+
+    h = 1 / 32
+    x0 = 0.5 + 0.3 * h
+    model = Model(_mesh(), MAT, efg=_efg,
+                  cracks=[Crack(np.array([[x0, 0.0], [x0, 0.1]]), tips="end", name="c")])
+    K, m = model.stiffness(), model.mass()
+    kept = 0
+    for k in range(1, 5):
+        cut = model.efg_cut
+        cracks = [Crack(np.array([[x0, 0.0], [x0, 0.1 + 0.1 * k * h]]), tips="end", name="c")]
+        K, m, _ = _check(model, cracks, K, m)
+        kept += model.efg_cut is cut
+        fresh = Model(model.mesh, MAT, efg=_efg, cracks=cracks).efg_cut
+        assert np.array_equal(model.efg_cut.tind, fresh.tind)
+        assert all(_same_cell(model.efg_cut, i, fresh, i) for i in range(fresh.nelems))
+    assert kept >= 2

@@ -523,6 +523,38 @@ def subset(basis: EFGBasis, pos: ndarray) -> EFGBasis:
     return out
 
 
+def overwrite(basis: EFGBasis, pos: ndarray, source: EFGBasis) -> bool:
+    """Put the cells of ``source`` (per-cell rules) in place of those at
+    positions ``pos`` of ``basis`` (the same cells, in order), padded as
+    :func:`concatenate` pads (zero-weight copies of the first point, −1
+    nodes); False, and ``basis`` untouched, when they do not fit its point
+    and node counts. A crack update that only re-cuts cells so costs the
+    changed cells, not a copy of the whole cut part."""
+    nq, nmax = basis.dx.shape[1], basis.nbr.shape[1]
+    m, k = source.dx.shape[1], source.nbr.shape[1]
+    if (basis.X.ndim != 3 or source.X.ndim != 3 or m > nq or k > nmax
+            or not np.array_equal(basis.tind[pos], source.tind)):
+        return False
+
+    def q(a, axis):  # padded to nq points with copies of the first
+        idx = np.minimum(np.arange(nq), m - 1)
+        idx[m:] = 0
+        return np.take(a, idx, axis=axis)
+
+    basis.dx[pos] = _pad_to(source.dx, 1, nq, 0.0)
+    basis.xq[pos] = q(source.xq, 1)
+    basis._h[pos] = source._h
+    basis.X[:, pos] = q(source.X, 2)
+    basis.W[pos] = _pad_to(source.W, 1, nq, 0.0)
+    mls = basis.mls
+    mls.nbr[pos] = _pad_to(source.nbr, 1, nmax, -1)
+    mls.nnb[pos] = source.nnb
+    mls.phi[pos] = _pad_to(q(source.phi, 2), 1, nmax, 0.0)
+    mls.dphi[:, pos] = _pad_to(q(source.dphi, 3), 2, nmax, 0.0)
+    basis._setup_dofs()
+    return True
+
+
 def concatenate(bases: list) -> EFGBasis:
     """One basis over the cells of several (same nodes and discontinuities;
     all with the same Gauss rule, or all with per-cell rules, which are
