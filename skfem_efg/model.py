@@ -118,9 +118,14 @@ def _with_neighbours(flags: ndarray) -> ndarray:
 
 
 def _unique_points(points: list) -> ndarray:
+    """(2, n) the distinct points (rounded to 1e-14), sorted by x, then y."""
     if not points:
         return np.zeros((2, 0))
-    return np.unique(np.round(np.array(points, dtype=float), 14), axis=0).T
+    a = np.round(np.array(points, dtype=float), 14)
+    a = a[np.lexsort((a[:, 1], a[:, 0]))]
+    first = np.ones(len(a), dtype=bool)
+    first[1:] = (a[1:] != a[:-1]).any(axis=1)
+    return a[first].T
 
 
 def _same_cell(a, i: int, b, j: int) -> bool:
@@ -391,7 +396,7 @@ class Model:
             return self._update_cracks(old, new, cells, K, m, inplace)
 
     def _update_cracks(self, old, new, cells, K, m, inplace):
-        from .bases.efg import EFGBasis, concatenate, overwrite, subset
+        from .bases.efg import EFGBasis, concatenate, overwrite, subset, with_functions
 
         saved = self.discontinuities
         self.discontinuities = new
@@ -456,10 +461,11 @@ class Model:
                 diff = _changed(efg.mls, p_in, w, d)
                 p_ch = p_in[diff]
                 if p_ch.size:
+                    phi, dphi = (d.phi, d.dphi) if diff.all() else (d.phi[diff], d.dphi[:, diff])
                     before = subset(efg, p_ch)  # copies, before the overwrite
-                    efg.mls.phi[p_ch, :w] = d.phi[diff]
-                    efg.mls.dphi[:, p_ch, :w] = d.dphi[:, diff]
-                    pairs.append((before, subset(efg, p_ch)))
+                    efg.mls.phi[p_ch, :w] = phi
+                    efg.mls.dphi[:, p_ch, :w] = dphi
+                    pairs.append((before, with_functions(before, phi, dphi)))
             gone = pos[~stays]
             if gone.size:
                 old_parts.append(subset(efg, gone))

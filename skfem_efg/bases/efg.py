@@ -100,15 +100,24 @@ class _EFGCommon(AbstractBasis):
     cloud: NodeCloud
 
     def _setup_dofs(self) -> None:
-        nbr = self.mls.nbr
-        first = np.where(nbr[:, :1] >= 0, nbr[:, :1], 0)
-        filled = np.where(nbr >= 0, nbr, first)
-        ed = np.empty((2 * nbr.shape[1], nbr.shape[0]), dtype=np.int64)
-        ed[0::2] = 2 * filled.T
-        ed[1::2] = 2 * filled.T + 1
-        self._element_dofs = ed
-        self.Nbfun = ed.shape[0]
+        self.__dict__.pop("_element_dofs", None)  # built when first asked for
+        self.Nbfun = 2 * self.mls.nbr.shape[1]
         self.basis = _LazyBasis(self.mls)
+
+    @property
+    def element_dofs(self) -> ndarray:
+        """(Nbfun, ng) DOFs of each group's nodes (padding: the first node's,
+        with zero functions), scikit-fem's layout."""
+        ed = self.__dict__.get("_element_dofs")
+        if ed is None:
+            nbr = self.mls.nbr
+            first = np.where(nbr[:, :1] >= 0, nbr[:, :1], 0)
+            filled = np.where(nbr >= 0, nbr, first)
+            ed = np.empty((2 * nbr.shape[1], nbr.shape[0]), dtype=np.int64)
+            ed[0::2] = 2 * filled.T
+            ed[1::2] = 2 * filled.T + 1
+            self._element_dofs = ed
+        return ed
 
     def refresh(self) -> None:
         """Forget ``basis`` items built from shape functions that were since
@@ -519,6 +528,24 @@ def subset(basis: EFGBasis, pos: ndarray) -> EFGBasis:
         out.W = basis.W[pos]
     m = basis.mls
     out.mls = MLSData(m.nbr[pos], m.nnb[pos], m.phi[pos], m.dphi[:, pos])
+    out._setup_dofs()
+    return out
+
+
+def with_functions(basis: EFGBasis, phi: ndarray, dphi: ndarray) -> EFGBasis:
+    """``basis`` with other shape functions at the same points and nodes:
+    phi (ng, w, nq), dphi (2, ng, w, nq) for its first w neighbours (the
+    rest −1); arrays not copied."""
+    import copy
+
+    w = phi.shape[1]
+    if phi.shape != (basis.nelems, w, basis.dx.shape[1]) or dphi.shape != (2,) + phi.shape:
+        raise ValueError(f"functions of shape {phi.shape}, {dphi.shape} do not fit "
+                         f"{basis.nelems} cells of {basis.dx.shape[1]} points")
+    if w < basis.nbr.shape[1] and np.any(basis.nbr[:, w:] >= 0):
+        raise ValueError(f"the cells have more than {w} neighbours")
+    out = copy.copy(basis)
+    out.mls = MLSData(basis.nbr[:, :w], basis.nnb, phi, dphi)
     out._setup_dofs()
     return out
 
