@@ -214,3 +214,21 @@ def test_recut_cells_are_overwritten_in_place():
         assert np.array_equal(model.efg_cut.tind, fresh.tind)
         assert all(_same_cell(model.efg_cut, i, fresh, i) for i in range(fresh.nelems))
     assert kept >= 2
+
+
+def test_with_functions_and_overwrite_check_their_input():
+    from skfem_efg.bases.efg import overwrite, subset, with_functions
+
+    model = Model(_mesh(16), MAT, efg=_efg,
+                  cracks=[Crack(np.array([[0.5, 0.0], [0.5, 0.1]]), tips="end", name="c")])
+    part = subset(model.efg, np.arange(3))
+    w = int(part.nnb.max())
+    same = with_functions(part, part.phi[:, :w], part.dphi[:, :, :w])
+    assert np.array_equal(same.nbr, part.nbr[:, :w]) and same.Nbfun == 2 * w
+    with pytest.raises(ValueError, match="do not fit"):
+        with_functions(part, part.phi[:2], part.dphi[:, :2])
+    with pytest.raises(ValueError, match="more than"):
+        with_functions(part, part.phi[:, :w - 1], part.dphi[:, :, :w - 1])
+    cut = model.efg_cut
+    assert not overwrite(cut, np.arange(1), subset(cut, [1]))  # another cell
+    assert not overwrite(cut, np.arange(1), part)  # the Gauss rule, not a cut rule

@@ -534,8 +534,8 @@ def subset(basis: EFGBasis, pos: ndarray) -> EFGBasis:
 
 def with_functions(basis: EFGBasis, phi: ndarray, dphi: ndarray) -> EFGBasis:
     """``basis`` with other shape functions at the same points and nodes:
-    phi (ng, w, nq), dphi (2, ng, w, nq) for its first w neighbours (the
-    rest −1); arrays not copied."""
+    phi (ng, w, nq), dphi (2, ng, w, nq) for its first w neighbour slots
+    (any further slots must be empty, −1); arrays not copied."""
     import copy
 
     w = phi.shape[1]
