@@ -163,6 +163,17 @@ def _changed(mls, pos: ndarray, w: int, new) -> ndarray:
             | (new.phi != mls.phi[pos, :w]).any(axis=(1, 2)))
 
 
+def _put_back(basis, pos: ndarray, saved, live: ndarray | None = None) -> None:
+    """Undo an in-place change of the cells at ``pos`` of ``basis`` from
+    ``saved`` (their :func:`subset` copy taken before it)."""
+    basis.dx[pos] = saved.dx
+    w = saved.mls.phi.shape[1]
+    basis.mls.phi[pos, :w] = saved.mls.phi
+    basis.mls.dphi[:, pos, :w] = saved.mls.dphi
+    if live is not None:
+        live[pos] = True
+
+
 def _comparable(old, new) -> bool:
     """Whether :func:`weights_change` can tell which cells keep their
     functions (no enrichment: enriched functions see the tips directly)."""
@@ -437,95 +448,116 @@ class Model:
                 keep_cut = cutb
             else:  # the cells that stay go in place, or the part is joined anew
                 old_cut = subset(cutb, np.nonzero(hit)[0])
-        if pos.size:
-            stays = ~np.isin(efg.tind[pos], cut)
-            p_in = pos[stays]
-            efg.disc = new
-            sieved = bool(p_in.size) and _comparable(old, new)
-            if sieved:  # only cells with new weights
-                from .bases.change import weights_change
+        # evaluate before anything is patched; the in-place writes on the way
+        # are undone if an evaluation fails (e.g. a singular moment matrix), so
+        # that the model stays as it was and the caller may go on without it
+        undo = []
+        try:
+            if pos.size:
+                stays = ~np.isin(efg.tind[pos], cut)
+                p_in = pos[stays]
+                efg.disc = new
+                undo.append(lambda: setattr(efg, "disc", old))
+                sieved = bool(p_in.size) and _comparable(old, new)
+                if sieved:  # only cells with new weights
+                    from .bases.change import weights_change
 
-                w = int(efg.mls.nnb[p_in].max())
-                p_in = p_in[weights_change(efg.cloud, mesh.p.T, efg.xq[p_in],
-                                           efg.mls.nbr[p_in, :w], old, new)]
-            if p_in.size:
-                X = efg.X if efg.X.ndim == 2 else efg.X[:, p_in]
-                w = int(efg.mls.nnb[p_in].max())
-                d = efg._shape(efg.xq[p_in], efg.tind[p_in], X, where="cell",
-                               known=efg.mls.nbr[p_in, :w])
-                if not np.array_equal(d.nbr, efg.mls.nbr[p_in, :w]):
-                    raise RuntimeError("neighbour lists changed with the cracks")  # cannot happen
-                # only cells whose functions really changed enter the patch (the
-                # affected set and the sieve are bounds: the sieve keeps cells
-                # where a factor changes but the weight is zero either way)
-                diff = _changed(efg.mls, p_in, w, d)
-                p_ch = p_in[diff]
-                if p_ch.size:
-                    phi, dphi = (d.phi, d.dphi) if diff.all() else (d.phi[diff], d.dphi[:, diff])
-                    before = subset(efg, p_ch)  # copies, before the overwrite
-                    efg.mls.phi[p_ch, :w] = phi
-                    efg.mls.dphi[:, p_ch, :w] = dphi
-                    pairs.append((before, with_functions(before, phi, dphi)))
-            gone = pos[~stays]
-            if gone.size:
-                old_parts.append(subset(efg, gone))
-                efg.dx[gone] = 0.0
-                efg.mls.phi[gone] = 0.0
-                efg.mls.dphi[:, gone] = 0.0
-                self._efg_live[gone] = False
-            efg.refresh()
-        itf = self.interface
-        if itf is not None and itf.disc is not None:
-            pi = np.nonzero(np.isin(itf.tind, cells))[0]
-            if pi.size:  # interface cells: never cut, same neighbours, rebuilt in place
-                before = subset(itf, pi)
+                    w = int(efg.mls.nnb[p_in].max())
+                    p_in = p_in[weights_change(efg.cloud, mesh.p.T, efg.xq[p_in],
+                                               efg.mls.nbr[p_in, :w], old, new)]
+                if p_in.size:
+                    X = efg.X if efg.X.ndim == 2 else efg.X[:, p_in]
+                    w = int(efg.mls.nnb[p_in].max())
+                    d = efg._shape(efg.xq[p_in], efg.tind[p_in], X, where="cell",
+                                   known=efg.mls.nbr[p_in, :w])
+                    if not np.array_equal(d.nbr, efg.mls.nbr[p_in, :w]):
+                        raise RuntimeError("neighbour lists changed with the cracks")
+                    # only cells whose functions really changed enter the patch (the
+                    # affected set and the sieve are bounds: the sieve keeps cells
+                    # where a factor changes but the weight is zero either way)
+                    diff = _changed(efg.mls, p_in, w, d)
+                    p_ch = p_in[diff]
+                    if p_ch.size:
+                        phi, dphi = ((d.phi, d.dphi) if diff.all()
+                                     else (d.phi[diff], d.dphi[:, diff]))
+                        before = subset(efg, p_ch)  # copies, before the overwrite
+                        undo.append(lambda b=before, p=p_ch: _put_back(efg, p, b))
+                        efg.mls.phi[p_ch, :w] = phi
+                        efg.mls.dphi[:, p_ch, :w] = dphi
+                        pairs.append((before, with_functions(before, phi, dphi)))
+                gone = pos[~stays]
+                if gone.size:
+                    old_parts.append(subset(efg, gone))
+                    undo.append(lambda b=old_parts[-1], p=gone:
+                                _put_back(efg, p, b, live=self._efg_live))
+                    efg.dx[gone] = 0.0
+                    efg.mls.phi[gone] = 0.0
+                    efg.mls.dphi[:, gone] = 0.0
+                    self._efg_live[gone] = False
+                efg.refresh()
+            itf = self.interface
+            if itf is not None and itf.disc is not None:
+                undo.append(lambda d0=itf.disc: setattr(itf, "disc", d0))
+                pi = np.nonzero(np.isin(itf.tind, cells))[0]
+                if pi.size:  # interface cells: never cut, same neighbours, rebuilt in place
+                    before = subset(itf, pi)
+                    undo.append(lambda b=before, p=pi: _put_back(itf, p, b))
+                    itf.disc = new
+                    X = itf.X if itf.X.ndim == 2 else itf.X[:, pi]
+                    d = itf._shape(itf.xq[pi], itf.tind[pi], X, where="cell")
+                    w = d.nbr.shape[1]
+                    if not np.array_equal(d.nbr, itf.mls.nbr[pi, :w]):
+                        raise RuntimeError("interface neighbour lists changed with the cracks")
+                    diff = _changed(before.mls, np.arange(pi.size), w, d)
+                    itf.mls.phi[pi, :w] = d.phi
+                    itf.mls.dphi[:, pi, :w] = d.dphi
+                    itf.refresh()
+                    if diff.any():
+                        pairs.append((subset(before, np.nonzero(diff)[0]), subset(itf, pi[diff])))
                 itf.disc = new
-                X = itf.X if itf.X.ndim == 2 else itf.X[:, pi]
-                d = itf._shape(itf.xq[pi], itf.tind[pi], X, where="cell")
-                w = d.nbr.shape[1]
-                if not np.array_equal(d.nbr, itf.mls.nbr[pi, :w]):
-                    raise RuntimeError("interface neighbour lists changed with the cracks")
-                diff = _changed(before.mls, np.arange(pi.size), w, d)
-                itf.mls.phi[pi, :w] = d.phi
-                itf.mls.dphi[:, pi, :w] = d.dphi
-                itf.refresh()
-                if diff.any():
-                    pairs.append((subset(before, np.nonzero(diff)[0]), subset(itf, pi[diff])))
-            itf.disc = new
-        cells = cells[self.partition.kind[cells] == EFG]
-        # cells for the cut part: affected cells that are cut, and affected
-        # cells not (or no longer) in a live slot of ``efg``
-        live = np.zeros(mesh.nelements, dtype=bool)
-        if efg is not None:
-            live[efg.tind[self._efg_live]] = True
-        rest = cells[~live[cells]]
-        pieces = []
-        rest_cut = rest[np.isin(rest, cut)]
-        rest_whole = rest[~np.isin(rest, cut)]  # in the cut part, with the Gauss rule
-        template = cutb if cutb is not None else efg  # same nodes and options
+            cells = cells[self.partition.kind[cells] == EFG]
+            # cells for the cut part: affected cells that are cut, and affected
+            # cells not (or no longer) in a live slot of ``efg``
+            live = np.zeros(mesh.nelements, dtype=bool)
+            if efg is not None:
+                live[efg.tind[self._efg_live]] = True
+            rest = cells[~live[cells]]
+            pieces = []
+            rest_cut = rest[np.isin(rest, cut)]
+            rest_whole = rest[~np.isin(rest, cut)]  # in the cut part, with the Gauss rule
+            template = cutb if cutb is not None else efg  # same nodes and options
 
-        def part(elements, quadrature):
-            if template is None:
-                return EFGBasis(mesh, elements=elements, cloud=self.cloud, quadrature=quadrature,
-                                cond_max=self.cond_max, discontinuities=new)
-            return template.on_cells(elements, quadrature, new, cloud=self.cloud)
+            def part(elements, quadrature):
+                if template is None:
+                    return EFGBasis(mesh, elements=elements, cloud=self.cloud,
+                                    quadrature=quadrature, cond_max=self.cond_max,
+                                    discontinuities=new)
+                return template.on_cells(elements, quadrature, new, cloud=self.cloud)
 
-        if rest_cut.size:
-            pieces.append(part(rest_cut, cut_cell_quadrature(mesh, rest_cut, new.table, n_cut)))
-        if rest_whole.size:
-            X, W = self.efg_quadrature
-            ng = rest_whole.size
-            pieces.append(part(rest_whole, (
-                np.ascontiguousarray(np.broadcast_to(X[:, None], (2, ng, X.shape[1]))),
-                np.ascontiguousarray(np.broadcast_to(W, (ng, W.shape[0]))))))
-        new_cut = concatenate(pieces) if pieces else None
-        new_cut_parts = []
-        if old_cut is not None or new_cut is not None:  # patch only cells that changed
-            o_ch, n_ch = _changed_cells(old_cut, new_cut)
-            if o_ch.size:
-                old_parts.append(subset(old_cut, o_ch))
-            if n_ch.size:
-                new_cut_parts.append(subset(new_cut, n_ch))
+            if rest_cut.size:
+                pieces.append(part(rest_cut, cut_cell_quadrature(mesh, rest_cut, new.table, n_cut)))
+            if rest_whole.size:
+                X, W = self.efg_quadrature
+                ng = rest_whole.size
+                pieces.append(part(rest_whole, (
+                    np.ascontiguousarray(np.broadcast_to(X[:, None], (2, ng, X.shape[1]))),
+                    np.ascontiguousarray(np.broadcast_to(W, (ng, W.shape[0]))))))
+            new_cut = concatenate(pieces) if pieces else None
+            new_cut_parts = []
+            if old_cut is not None or new_cut is not None:  # patch only cells that changed
+                o_ch, n_ch = _changed_cells(old_cut, new_cut)
+                if o_ch.size:
+                    old_parts.append(subset(old_cut, o_ch))
+                if n_ch.size:
+                    new_cut_parts.append(subset(new_cut, n_ch))
+        except BaseException:
+            for fn in reversed(undo):
+                fn()
+            for b in (efg, self.interface):
+                if b is not None:
+                    b.refresh()
+            self.discontinuities = saved
+            raise
         new_parts += new_cut_parts
         pattern = self._pattern  # still valid while it holds the new node pairs
         # live uncut and interface cells keep their neighbours: only the cut

@@ -128,3 +128,29 @@ def test_bad_growth_input():
                cracks=[Crack(np.array([[3.0, 1.05], [2.0, 1.05]]), tips="end", name="c")])
     with pytest.raises(ValueError, match="FE or interface"):
         CrackGrowth(fe, 1.0, region=(0.0, 0.0, 3.0, 2.1))
+
+
+def test_a_failing_update_stops_the_tip_and_the_run_goes_on(monkeypatch):
+    """When the model cannot take an advance (here its 3rd update raises, as a
+    singular moment matrix next to another crack would), the tip goes back,
+    stops with the reason and a warning, and the run goes on with the crack
+    and K as they were."""
+    model, solver = _plate(L=6.0, H=2.1, a=3.0)
+    g = CrackGrowth(model, 0.3, speed=0.4 * UNIT.c_R, n_c=5, L_n=10, d=0.2)
+    real = type(model).update_cracks
+    calls = []
+
+    def update(self, cracks, *a, **k):
+        calls.append(1)
+        if len(calls) == 3:
+            raise ValueError("MLS moment matrix is singular at (1, 1)")
+        return real(self, cracks, *a, **k)
+
+    monkeypatch.setattr(type(model), "update_cracks", update)
+    with pytest.warns(UserWarning, match="EFG functions fail"):
+        res = solver.run(steps=150, recorders=[g])
+    assert len(calls) == 3 and g.updates == 2
+    assert g.stops and "singular" in g.stops[0][2] and g.tips[0].stopped
+    tip = g.paths()["c"][-1]
+    assert np.isclose(tip[0] - 3.0, g.tips[0].length)  # the crack as the tip says
+    assert np.all(np.isfinite(res.state.u))

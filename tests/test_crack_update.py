@@ -232,3 +232,29 @@ def test_with_functions_and_overwrite_check_their_input():
     cut = model.efg_cut
     assert not overwrite(cut, np.arange(1), subset(cut, [1]))  # another cell
     assert not overwrite(cut, np.arange(1), part)  # the Gauss rule, not a cut rule
+
+
+def test_a_failing_update_leaves_the_model_as_it_was(monkeypatch):
+    """An update whose cut-cell evaluation fails (after the live cells were
+    already rewritten) undoes its writes: the model's own K and cracks are
+    those before it, and the next update equals a fresh build."""
+    from skfem_efg.bases.efg import EFGBasis
+
+    h = 1 / 32
+    x0 = 0.5 + 0.3 * h
+    first = [Crack(np.array([[x0, 0.0], [x0, 0.1]]), tips="end", name="c")]
+    model = Model(_mesh(), MAT, efg=_efg, cracks=first)
+    K, m = model.stiffness(), model.mass()
+    grown = [Crack(np.array([[x0, 0.0], [x0, 0.1 + 0.75 * h]]), tips="end", name="c")]
+
+    def fail(*a, **k):
+        raise ValueError("MLS moment matrix is singular (test)")
+
+    with monkeypatch.context() as mp:
+        mp.setattr(EFGBasis, "on_cells", fail)
+        with pytest.raises(ValueError, match="singular"):
+            model.update_cracks(grown, K.copy(), m.copy())
+    assert np.array_equal(model.cracks[0].points, first[0].points)
+    assert abs(model.stiffness() - K).max() == 0.0
+    assert np.array_equal(model.mass(), m)
+    _check(model, grown, K, m)

@@ -22,6 +22,7 @@ histories are part of a checkpoint: a resumed run continues bit-identically.
 
 from __future__ import annotations
 
+import copy
 import time
 import warnings
 from dataclasses import dataclass
@@ -196,14 +197,19 @@ class CrackGrowth:
         self._solver = solver
         if state.step == 0 or state.step % self.n_c:
             return
+        before = [copy.copy(t) for t in self.tips]
         moved = self._advance(state.t - self._t_last)
         self._t_last = state.t
         if moved:
             t0 = time.perf_counter()
-            K, m, _ = self.model.update_cracks(moved, solver.K, solver.m, inplace=True)
-            solver.update_matrices(K, m)
+            try:
+                K, m, _ = self.model.update_cracks(moved, solver.K, solver.m, inplace=True)
+            except ValueError as err:  # the model is left as it was: stop the tips instead
+                self._undo_advance(before, err)
+            else:
+                solver.update_matrices(K, m)
+                self.updates += 1
             self.timing["updates"] += time.perf_counter() - t0
-            self.updates += 1
         check = state.step % self.L_n == 0
         if check or state.step % self.sif_every == 0:
             self._evaluate(state, check)
@@ -244,6 +250,17 @@ class CrackGrowth:
             cracks[tip.crack] = Crack(pts_new, tips=c.tips, name=c.name)
             changed = True
         return list(cracks.values()) if changed else None
+
+    def _undo_advance(self, before: list, err: Exception) -> None:
+        """The cracks could not take this advance (the update raised ``err``,
+        e.g. a singular moment matrix between a new segment and another
+        crack): the tips that moved go back and stop, with the reason."""
+        for tip, was in zip(self.tips, before):
+            if tip.length != was.length:
+                vars(tip).update(vars(was))
+                c = self._crack(tip.crack)
+                xy = c.points[-1] if tip.which == "end" else c.points[0]
+                self._stop(tip, f"the EFG functions fail next to its next advance ({err})", xy)
 
     def _blocked(self, old: ndarray, new: ndarray, tip: Tip, cracks: dict) -> str:
         """Why the tip may not move old → new ("" when it may)."""
