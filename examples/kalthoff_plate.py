@@ -5,7 +5,11 @@ impact at 16.5 m/s below the notch (seed S5.4, REFERENCES §9). Writes the
 crack path over the plate outline and the SIF history (÷ K_Ic) as PNG, and
 prints the average crack angle (experiment 70°, seed's EFG 72–77°).
 
-    python examples/kalthoff_plate.py [--nodes 31] [--quick] [--out out/kalthoff]
+    python examples/kalthoff_plate.py [--nodes 31] [--prekink 79] [--quick] [--out out/kalthoff]
+
+``--prekink 79``: the seed's first segment, one nodal spacing at 79° (151²
+nodes need it: without it the first steps of the stress-driven tip are
+micrometre segments whose K sends the path round).
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ def main(argv=None) -> dict:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--nodes", type=int, default=31, help="nodes per side (31, 76, ...)")
     ap.add_argument("--t-end", type=float, default=90e-6, help="simulated time (s)")
+    ap.add_argument("--prekink", type=float, default=None,
+                    help="angle (degrees) of a first segment one spacing long (the seed: 79)")
     ap.add_argument("--quick", action="store_true", help="31² nodes to 60 µs")
     ap.add_argument("--out", default="out/kalthoff")
     args = ap.parse_args(argv)
@@ -33,7 +39,7 @@ def main(argv=None) -> dict:
     from skfem_efg.scenes import kalthoff
 
     n, t_end = (31, 60e-6) if args.quick else (args.nodes, args.t_end)
-    r = kalthoff.run(n=n, t_end=t_end)
+    r = kalthoff.run(n=n, t_end=t_end, prekink=args.prekink)
     s = r["sif"]
     fig, ax = plt.subplots(1, 2, figsize=(10, 4.2))
     p = r["path"] * 1e3
@@ -51,8 +57,9 @@ def main(argv=None) -> dict:
     fig.tight_layout()
     fig.savefig(out / f"kalthoff_{n}.png", dpi=110)
     plt.close(fig)
-    summary = {"nodes": n, "angle_deg": r["angle"], "length_mm": r["length"] * 1e3,
-               "steps": r["steps"], "time_s": r["time"], "stops": r["stops"]}
+    summary = {"nodes": n, "prekink_deg": args.prekink, "angle_deg": r["angle"],
+               "length_mm": r["length"] * 1e3, "steps": r["steps"], "time_s": r["time"],
+               "stops": r["stops"]}
     (out / f"kalthoff_{n}.json").write_text(json.dumps(summary, indent=1))
     print(f"{n}² nodes: average crack angle {r['angle']:.1f}° (experiment 70°, seed 72–77°), "
           f"crack {r['length'] * 1e3:.1f} mm; {r['steps']} steps in {r['time']['run']:.1f} s "

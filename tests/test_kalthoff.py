@@ -23,16 +23,16 @@ def _check(r):
 
 def test_kalthoff_31():
     """31² nodes, 90 µs: average angle (chord notch tip → final tip)
-    measured 76.1° (75.5° before a round-off-level change in the stiffness
-    patch: the path is that sensitive; seed 72.1° on 31², experiment 70°);
-    initiation in mode
-    II (K_II −72 MPa√m, K_I −30 at 15 µs), at 22 µs."""
+    measured 75.0° (74.5–76.1° before round-off-level changes in the
+    stiffness patch and the diffraction factors: the path is that
+    sensitive; seed 72.1° on 31², experiment 70°); initiation in mode II
+    (K_II −72 MPa√m, K_I −30 at 15 µs), at 16.5 µs."""
     _check(kalthoff.run(n=31))
 
 
 @pytest.mark.slow
 def test_kalthoff_76():
-    """76² nodes: measured 73.3° (seed 75.2°)."""
+    """76² nodes: measured 75.4° (seed 75.2°)."""
     _check(kalthoff.run(n=76))
 
 
@@ -41,3 +41,15 @@ def test_kalthoff_bad_input():
         kalthoff.build(n=41)
     with pytest.raises(ValueError, match="at least"):
         kalthoff.build(n=5)
+    with pytest.raises(ValueError, match="prekink"):
+        kalthoff.build(n=31, prekink=95.0)
+
+
+def test_kalthoff_prekink():
+    """The seed's first segment: one nodal spacing at 79° from the notch tip."""
+    model, _, _ = kalthoff.build(n=31, prekink=79.0)
+    p = model.cracks[0].points
+    assert p.shape == (3, 2)
+    e = p[2] - p[1]
+    assert np.isclose(np.hypot(*e), 0.1 / 30)
+    assert np.isclose(np.degrees(np.arctan2(e[1], e[0])), 79.0)

@@ -11,9 +11,13 @@ Defaults follow the usual 100 × 100 mm half model with the velocity ramped
 over 1 µs and a run to 90 µs (Borden et al. 2012); ``width=160`` gives the
 seed's 160 × 100 mm text. Where the seed is silent: the crack speed follows
 the stress law (S3.65, capped at 0.9 c_R); Δt = Δt_crit/10; the J-domain
-half side is 2 nodal spacings ("4 cells"); no pre-kink (the criterion finds
-the kink); the impacted nodes stop one cell row below the notch (the cells
-the notch runs through must stay EFG).
+half side is 2 nodal spacings ("4 cells"); the impacted nodes stop one cell
+row below the notch (the cells the notch runs through must stay EFG). The
+seed starts the crack with a segment one nodal spacing long at 79° to the
+notch (``prekink=79``); the default leaves it out, since the criterion
+finds the kink (78.6° at initiation). 151² nodes need it: without it the
+stress-driven tip's first segments are micrometres long, their K turns the
+path back towards the notch and the tip stops (docs/fracture.md).
 """
 
 from __future__ import annotations
@@ -33,9 +37,13 @@ V_IMPACT = 16.5  # m/s
 def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_IMPACT,
           ramp: float = 1e-6, dt_factor: float = 0.1, n_c: int = 10, L_n: int = 20,
           d_factor: float = 2.0, speed: str | float = "stress", beta1: float = 0.99,
-          material: Elastic = STEEL, K_Ic: float = K_IC, model_options: dict | None = None):
+          material: Elastic = STEEL, K_Ic: float = K_IC, prekink: float | None = None,
+          model_options: dict | None = None):
     """(model, solver, growth) of the plate on n × n nodes (n odd or even; the
-    notch line must fall between node rows)."""
+    notch line must fall between node rows). ``prekink``: the angle (degrees
+    from the notch, towards the unimpacted side) of a first crack segment one
+    nodal spacing long at the notch tip (the seed's: 79); None: none, the
+    criterion finds the kink."""
     import skfem
 
     from ..fracture.growth import CrackGrowth
@@ -62,7 +70,13 @@ def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_I
     def fe_edges(x):
         return impact_edge(x) | symmetry_edge(x)
 
-    notch = Crack(np.array([[0.0, NOTCH_Y], [NOTCH_LENGTH, NOTCH_Y]]), tips="end", name="notch")
+    pts = [[0.0, NOTCH_Y], [NOTCH_LENGTH, NOTCH_Y]]
+    if prekink is not None:
+        if not 0.0 < prekink < 90.0:
+            raise ValueError(f"prekink must be an angle in (0, 90) degrees, got {prekink}")
+        a = np.radians(prekink)
+        pts.append([NOTCH_LENGTH + dx * np.cos(a), NOTCH_Y + dx * np.sin(a)])
+    notch = Crack(np.array(pts), tips="end", name="notch")
     options = {"dmax": 3.5, "efg_gauss": 4, **(model_options or {})}
     model = Model(mesh, material, efg=lambda c: np.ones(c.shape[1], dtype=bool),
                   interface=None, fe_edges=fe_edges, cracks=[notch], **options)
