@@ -5,11 +5,11 @@ impact at 16.5 m/s below the notch (seed S5.4, REFERENCES §9). Writes the
 crack path over the plate outline and the SIF history (÷ K_Ic) as PNG, and
 prints the average crack angle (experiment 70°, seed's EFG 72–77°).
 
-    python examples/kalthoff_plate.py [--nodes 31] [--prekink 79] [--quick] [--out out/kalthoff]
+    python examples/kalthoff_plate.py [--nodes 31] [--no-prekink] [--quick] [--out out/kalthoff]
 
-``--prekink 79``: the seed's first segment, one nodal spacing at 79° (151²
-nodes need it: without it the first steps of the stress-driven tip are
-micrometre segments whose K sends the path round).
+The crack starts, as in the seed, with a segment one nodal spacing long at
+79° to the notch (``--prekink DEG`` for another angle, ``--no-prekink``
+for none: the criterion then finds the kink).
 """
 
 from __future__ import annotations
@@ -25,8 +25,9 @@ def main(argv=None) -> dict:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--nodes", type=int, default=31, help="nodes per side (31, 76, ...)")
     ap.add_argument("--t-end", type=float, default=90e-6, help="simulated time (s)")
-    ap.add_argument("--prekink", type=float, default=None,
-                    help="angle (degrees) of a first segment one spacing long (the seed: 79)")
+    ap.add_argument("--prekink", type=float, default=79.0,
+                    help="angle (degrees) of the first segment, one spacing long (seed: 79)")
+    ap.add_argument("--no-prekink", action="store_true", help="start from the bare notch")
     ap.add_argument("--quick", action="store_true", help="31² nodes to 60 µs")
     ap.add_argument("--out", default="out/kalthoff")
     args = ap.parse_args(argv)
@@ -39,7 +40,8 @@ def main(argv=None) -> dict:
     from skfem_efg.scenes import kalthoff
 
     n, t_end = (31, 60e-6) if args.quick else (args.nodes, args.t_end)
-    r = kalthoff.run(n=n, t_end=t_end, prekink=args.prekink)
+    prekink = None if args.no_prekink else args.prekink
+    r = kalthoff.run(n=n, t_end=t_end, prekink=prekink)
     s = r["sif"]
     fig, ax = plt.subplots(1, 2, figsize=(10, 4.2))
     p = r["path"] * 1e3
@@ -57,7 +59,7 @@ def main(argv=None) -> dict:
     fig.tight_layout()
     fig.savefig(out / f"kalthoff_{n}.png", dpi=110)
     plt.close(fig)
-    summary = {"nodes": n, "prekink_deg": args.prekink, "angle_deg": r["angle"],
+    summary = {"nodes": n, "prekink_deg": prekink, "angle_deg": r["angle"],
                "length_mm": r["length"] * 1e3, "steps": r["steps"], "time_s": r["time"],
                "stops": r["stops"]}
     (out / f"kalthoff_{n}.json").write_text(json.dumps(summary, indent=1))

@@ -154,3 +154,14 @@ def test_a_failing_update_stops_the_tip_and_the_run_goes_on(monkeypatch):
     tip = g.paths()["c"][-1]
     assert np.isclose(tip[0] - 3.0, g.tips[0].length)  # the crack as the tip says
     assert np.all(np.isfinite(res.state.u))
+
+
+def test_minimum_segment_before_a_kink():
+    """d/2 at constant speed (seed); d/10 with the stress law (the seed
+    relaxes d/2 there; 0 let a slow tip kink at micrometre segments, whose K
+    turned Kalthoff's path round on 151² nodes); or as given."""
+    model, _ = _plate(L=3.0, H=2.1, a=1.5, h=0.15)
+    xy = np.array([1.5, 1.05])
+    assert CrackGrowth(model, 1.0, speed="stress", d=0.2)._min_segment(xy) == pytest.approx(0.02)
+    assert CrackGrowth(model, 1.0, speed=0.1, d=0.2)._min_segment(xy) == pytest.approx(0.1)
+    assert CrackGrowth(model, 1.0, speed="stress", d=0.2, segment=0.05)._min_segment(xy) == 0.05

@@ -7,7 +7,7 @@ import pytest
 from skfem_efg.scenes import kalthoff
 
 
-def _check(r):
+def _check(r, mode):
     assert 65.0 <= r["angle"] <= 78.0, r["angle"]
     assert r["length"] > 0.03
     s = r["sif"]
@@ -15,25 +15,34 @@ def _check(r):
     assert grew.any()
     first = s["t"][np.argmax(grew)]
     assert 10e-6 < first < 40e-6  # after the wave from the impact reaches the tip
-    # mode II dominates before initiation (the impact shears the ligament)
+    # before initiation: mode II at the bare notch (the impact shears the
+    # ligament), mode I at the tip of the seed's 79° pre-kink (it points
+    # about where the hoop stress peaks)
     before = s["t"] < first
     k = np.argmax(np.abs(s["Keq"][before, 0]))
-    assert abs(s["KII"][before][k, 0]) > abs(s["KI"][before][k, 0])
+    KI, KII = abs(s["KI"][before][k, 0]), abs(s["KII"][before][k, 0])
+    assert (KII > KI) if mode == "II" else (KI > 3 * KII), (KI, KII)
 
 
 def test_kalthoff_31():
-    """31² nodes, 90 µs: average angle (chord notch tip → final tip)
-    measured 75.0° (74.5–76.1° before round-off-level changes in the
-    stiffness patch and the diffraction factors: the path is that
-    sensitive; seed 72.1° on 31², experiment 70°); initiation in mode II
-    (K_II −72 MPa√m, K_I −30 at 15 µs), at 16.5 µs."""
-    _check(kalthoff.run(n=31))
+    """31² nodes, 90 µs, the seed's pre-kink: average angle (chord notch tip
+    → final tip) measured 73.7° (seed 72.1° on 31², experiment 70°); the
+    tip starts at 21.2 µs in mode I (|K_II| < K_I/3 asserted; 76²: K_I
+    67, K_II 3.8 MPa√m just before it starts)."""
+    _check(kalthoff.run(n=31), "I")
+
+
+def test_kalthoff_31_bare_notch():
+    """Without the pre-kink: measured 75.5°; initiation in mode II (K_II −72
+    MPa√m, K_I −30 at 15 µs), at 16.5 µs (before the d/10 segment rule; the
+    path is sensitive to round-off: 74.5–76.1° over sessions 1–4)."""
+    _check(kalthoff.run(n=31, prekink=None), "II")
 
 
 @pytest.mark.slow
 def test_kalthoff_76():
-    """76² nodes: measured 75.4° (seed 75.2°)."""
-    _check(kalthoff.run(n=76))
+    """76² nodes: measured 74.8° (seed 75.2°)."""
+    _check(kalthoff.run(n=76), "I")
 
 
 def test_kalthoff_bad_input():

@@ -10,7 +10,7 @@ criterion decides: a resting tip with K_eq ≥ K_Ic starts a segment in the
 kink direction θ_c; a running tip whose segment has reached the minimum
 length (d/2) starts a new segment in the new θ_c, or arrests when
 K_eq < K_Ic. Speed: constant, or v = c_R(K_eq/K_Ic − 1) (S3.65) capped
-at ``max_speed``; with the stress law segments may be shorter (S3.9.3).
+at ``max_speed``; with the stress law segments may be shorter (d/10; S3.9.3).
 
 A tip stops for good, with the reason recorded (``stops``) and a warning,
 when its next advance would leave the growth region, the body or the EFG
@@ -74,8 +74,11 @@ class CrackGrowth:
     d : J-domain half side (m); default 1.5 × the nodal spacing at the tip.
     region : (xmin, ymin, xmax, ymax) where cracks may grow (seed xcrack);
         default the whole EFG part.
-    segment : minimum segment length before a new kink (m); default d/2
-        (0 with the stress law).
+    segment : minimum segment length before a new kink (m); default d/2,
+        and d/10 with the stress law (the seed relaxes d/2 there, S3.9.3;
+        not to 0: the J-domain assumes straight faces, and the micrometre
+        segments a slow tip makes at each check put kinks deep inside it,
+        whose K can turn the path round, as on Kalthoff's 151² nodes).
     tips : [(crack name, "start"|"end"), ...] that may grow; default every tip.
     max_speed : cap of the stress law as a fraction of c_R (default 0.9).
     sif_every : steps between SIF records (multiple of n_c; default L_n).
@@ -184,7 +187,7 @@ class CrackGrowth:
     def _min_segment(self, tip_xy) -> float:
         if self.segment is not None:
             return self.segment
-        return 0.0 if self.speed == "stress" else 0.5 * self._d(tip_xy)
+        return (0.1 if self.speed == "stress" else 0.5) * self._d(tip_xy)
 
     # recorder protocol ---------------------------------------------------
     def start(self, solver) -> None:

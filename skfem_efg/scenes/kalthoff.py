@@ -12,12 +12,10 @@ over 1 µs and a run to 90 µs (Borden et al. 2012); ``width=160`` gives the
 seed's 160 × 100 mm text. Where the seed is silent: the crack speed follows
 the stress law (S3.65, capped at 0.9 c_R); Δt = Δt_crit/10; the J-domain
 half side is 2 nodal spacings ("4 cells"); the impacted nodes stop one cell
-row below the notch (the cells the notch runs through must stay EFG). The
-seed starts the crack with a segment one nodal spacing long at 79° to the
-notch (``prekink=79``); the default leaves it out, since the criterion
-finds the kink (78.6° at initiation). 151² nodes need it: without it the
-stress-driven tip's first segments are micrometres long, their K turns the
-path back towards the notch and the tip stops (docs/fracture.md).
+row below the notch (the cells the notch runs through must stay EFG). As
+in the seed, the crack starts with a segment one nodal spacing long at 79°
+to the notch (``prekink``; None leaves it out, and the criterion finds
+the kink, 78.6° at initiation).
 """
 
 from __future__ import annotations
@@ -32,18 +30,19 @@ STEEL = Elastic(E=190e9, nu=0.3, rho=8000.0, plane="strain")
 K_IC = 68e6  # Pa√m
 NOTCH_Y, NOTCH_LENGTH = 0.025, 0.050  # m
 V_IMPACT = 16.5  # m/s
+PREKINK = 79.0  # degrees from the notch: the seed's first segment, one nodal spacing long
 
 
 def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_IMPACT,
           ramp: float = 1e-6, dt_factor: float = 0.1, n_c: int = 10, L_n: int = 20,
           d_factor: float = 2.0, speed: str | float = "stress", beta1: float = 0.99,
-          material: Elastic = STEEL, K_Ic: float = K_IC, prekink: float | None = None,
+          material: Elastic = STEEL, K_Ic: float = K_IC, prekink: float | None = PREKINK,
           model_options: dict | None = None):
     """(model, solver, growth) of the plate on n × n nodes (n odd or even; the
     notch line must fall between node rows). ``prekink``: the angle (degrees
     from the notch, towards the unimpacted side) of a first crack segment one
-    nodal spacing long at the notch tip (the seed's: 79); None: none, the
-    criterion finds the kink."""
+    nodal spacing long at the notch tip (the seed's 79, the default); None:
+    none, the criterion finds the kink."""
     import skfem
 
     from ..fracture.growth import CrackGrowth
