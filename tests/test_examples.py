@@ -1,6 +1,7 @@
 """Examples are tests: the README script and the example scripts run."""
 
 import csv
+import importlib
 import re
 import subprocess
 import sys
@@ -10,6 +11,15 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _example(name: str):
+    """The example script examples/<name>.py as a module."""
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.pop(0)
 
 
 def readme_blocks():
@@ -33,11 +43,7 @@ def test_readme_hybrid_script(tmp_path):
 
 
 def test_timoshenko_example(tmp_path):
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import timoshenko_cantilever as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("timoshenko_cantilever")
     rows = ex.main(["--quick", "--out", str(tmp_path)])
     assert {r.kind for r in rows} == {"FE", "hybrid", "EFG"}
     with open(tmp_path / "errors.csv") as fh:
@@ -66,11 +72,7 @@ def test_pure_fe_and_import_do_not_load_numba():
 
 
 def test_wave_example(tmp_path):
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import wave_in_a_bar as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("wave_in_a_bar")
     results = ex.main(["--quick", "--out", str(tmp_path)])
     assert set(results) == {"FE", "FE|EFG|FE", "EFG"}
     for png in ("wave_profiles.png", "wave_energy.png"):
@@ -103,11 +105,7 @@ def test_parameter_study_example(tmp_path):
     reference (10 cells, linear) and the Fleming basis are where the
     library puts them (F −7.2 % and −1.4 % against F*), a rerun computes
     nothing, and ``--dask`` (a LocalCluster) gives identical K_I."""
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import parameter_study as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("parameter_study")
     res, _ = ex.main(["--quick", "--out", str(tmp_path)])
     assert len(res.rows) == 12 and res.failed == 0
     ref = res.select(nx=10, d=1.5, dmax=3.5, enrich=None)[0]
@@ -130,11 +128,7 @@ def test_inclined_crack_output_example(tmp_path):
     """The output example: K at both tips within 2 % of the infinite-plate
     values (measured at the quick size, h = 0.1a: K_I +1.40 / +1.17 %,
     K_II +1.23 / +0.95 %; the finite plate adds ≈ +0.6 %), and its files."""
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import inclined_crack_output as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("inclined_crack_output")
     model, ks, exact = ex.main(["--quick", "--out", str(tmp_path)])
     for KI, KII in ks.values():
         assert abs(KI / exact[0] - 1) < 0.02 and abs(KII / exact[1] - 1) < 0.02
@@ -152,11 +146,7 @@ def test_beam_crack_growth_example(tmp_path):
     """The README's main example at --quick size: the notch crack grows
     (γ = 0.672), and it writes the chart, the summary and a VTU/PVD series
     whose last frame carries the grown crack."""
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import beam_crack_growth as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("beam_crack_growth")
     summary = ex.main(["--quick", "--out", str(tmp_path)])
     assert summary["grew"] == "notch"
     assert (tmp_path / "beam.png").read_bytes()[:4] == b"\x89PNG"
@@ -177,11 +167,7 @@ def test_beam_crack_growth_example(tmp_path):
 
 def test_kalthoff_example(tmp_path):
     """The Kalthoff example at --quick size (31², 60 µs) writes its chart."""
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import kalthoff_plate as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("kalthoff_plate")
     summary = ex.main(["--quick", "--out", str(tmp_path)])
     assert summary["length_mm"] > 10
     assert (tmp_path / "kalthoff_31.png").read_bytes()[:4] == b"\x89PNG"
@@ -190,11 +176,7 @@ def test_kalthoff_example(tmp_path):
 def test_shear_wall_example(tmp_path):
     """The shear-wall example at --quick size writes its charts; the bottom
     crack reaches K_Ic first."""
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import shear_wall as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("shear_wall")
     summary = ex.main(["--quick", "--out", str(tmp_path)])
     assert summary["first"] == "0cm"
     for png in ("precrack_scan.png", "experiment1.png"):
@@ -205,11 +187,7 @@ def test_beam_parameter_study_example(tmp_path):
     """The seed's parameter study on its beam at reduced size (13 runs on two
     local workers): every run finishes, the notch crack grows in each, and
     the chart is written; a rerun computes nothing."""
-    sys.path.insert(0, str(ROOT / "examples"))
-    try:
-        import beam_parameter_study as ex
-    finally:
-        sys.path.pop(0)
+    ex = _example("beam_parameter_study")
     res = ex.main(["--out", str(tmp_path)])
     assert res.failed == 0 and len(res.rows) == 13
     assert all(r["grew"] == "notch" for r in res.rows)
