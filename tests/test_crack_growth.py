@@ -147,7 +147,7 @@ def test_a_failing_update_stops_the_tip_and_the_run_goes_on(monkeypatch):
         return real(self, cracks, *a, **k)
 
     monkeypatch.setattr(type(model), "update_cracks", update)
-    with pytest.warns(UserWarning, match="EFG functions fail"):
+    with pytest.warns(UserWarning, match="cannot take its next advance"):
         res = solver.run(steps=150, recorders=[g])
     assert len(calls) == 3 and g.updates == 2
     assert g.stops and "singular" in g.stops[0][2] and g.tips[0].stopped

@@ -263,7 +263,7 @@ class CrackGrowth:
                 vars(tip).update(vars(was))
                 c = self._crack(tip.crack)
                 xy = c.points[-1] if tip.which == "end" else c.points[0]
-                self._stop(tip, f"the EFG functions fail next to its next advance ({err})", xy)
+                self._stop(tip, f"the model cannot take its next advance ({err})", xy)
 
     def _blocked(self, old: ndarray, new: ndarray, tip: Tip, cracks: dict) -> str:
         """Why the tip may not move old → new ("" when it may)."""
