@@ -511,6 +511,17 @@ def _pad_to(a: ndarray, axis: int, n: int, fill) -> ndarray:
     return np.pad(a, width, constant_values=fill)
 
 
+def _pad_points(a: ndarray, axis: int, nq: int) -> ndarray:
+    """``a`` padded along its point axis to nq points with copies of the
+    first point (zero-weight padding of per-cell rules)."""
+    m = a.shape[axis]
+    if m == nq:
+        return a
+    idx = np.arange(nq)
+    idx[m:] = 0
+    return np.take(a, idx, axis=axis)
+
+
 def subset(basis: EFGBasis, pos: ndarray) -> EFGBasis:
     """The cells at positions ``pos`` of ``basis.tind`` as a basis of their
     own (arrays copied; same nodes, quadrature and discontinuities)."""
@@ -563,10 +574,8 @@ def overwrite(basis: EFGBasis, pos: ndarray, source: EFGBasis) -> bool:
             or not np.array_equal(basis.tind[pos], source.tind)):
         return False
 
-    def q(a, axis):  # padded to nq points with copies of the first
-        idx = np.minimum(np.arange(nq), m - 1)
-        idx[m:] = 0
-        return np.take(a, idx, axis=axis)
+    def q(a, axis):
+        return _pad_points(a, axis, nq)
 
     basis.dx[pos] = _pad_to(source.dx, 1, nq, 0.0)
     basis.xq[pos] = q(source.xq, 1)
@@ -599,13 +608,8 @@ def concatenate(bases: list) -> EFGBasis:
     nq = max(b.dx.shape[1] for b in bases)
     nmax = max(b.nbr.shape[1] for b in bases)
 
-    def qpad(a, axis):  # repeat the first point into the padding
-        if a.shape[axis] == nq:
-            return a
-        first = np.take(a, [0], axis=axis)
-        reps = [1] * a.ndim
-        reps[axis] = nq - a.shape[axis]
-        return np.concatenate([a, np.tile(first, reps)], axis=axis)
+    def qpad(a, axis):
+        return _pad_points(a, axis, nq)
 
     tind = np.concatenate([b.tind for b in bases])
     order = np.argsort(tind, kind="stable")
