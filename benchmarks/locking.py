@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import argparse
 
-from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_model
+from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_model
 
 
 def main(argv=None):

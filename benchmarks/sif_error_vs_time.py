@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from skfem_efg.scenes.edge_crack import F_STAR, sent
+from skfem_efg.problems.edge_crack import F_STAR, sent
 
 BASES = {"linear": (None, 3.5, "diffraction"), "sqrt-r": ("sqrt-r", 3.5, "diffraction"),
          "fleming": ("fleming", 3.0, "diffraction"),

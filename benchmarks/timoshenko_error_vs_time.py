@@ -15,7 +15,7 @@ import argparse
 import csv
 from pathlib import Path
 
-from skfem_efg.scenes.timoshenko import solve_efg, solve_fe, solve_model
+from skfem_efg.problems.timoshenko import solve_efg, solve_fe, solve_model
 
 
 def best(run, repeat=3):

@@ -37,7 +37,8 @@ MODULES = [
     ("Scene schema", "skfem_efg.scenes.schema"),
     ("Scene runs", "skfem_efg.scenes.run"),
     ("Built-in scenes", "skfem_efg.scenes.builtin"),
-    ("Timoshenko scene", "skfem_efg.scenes.timoshenko"),
+    ("Study problems", "skfem_efg.problems"),
+    ("Timoshenko problem", "skfem_efg.problems.timoshenko"),
     ("Command line", "skfem_efg.cli"),
     ("Files", "skfem_efg.files"),
 ]

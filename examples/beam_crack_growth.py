@@ -42,7 +42,7 @@ def main(argv=None) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from skfem_efg.scenes import beam
+    from skfem_efg.problems import beam
 
     speed = args.speed if args.speed in ("constant", "stress") else float(args.speed)
     from skfem_efg.output.vtk import VTKSeries

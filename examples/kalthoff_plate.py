@@ -37,7 +37,7 @@ def main(argv=None) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from skfem_efg.scenes import kalthoff
+    from skfem_efg.problems import kalthoff
 
     n, t_end = (31, 60e-6) if args.quick else (args.nodes, args.t_end)
     prekink = None if args.no_prekink else args.prekink

@@ -31,7 +31,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from skfem_efg.files import write_atomically
-from skfem_efg.scenes.edge_crack import sent_scene, warm_up
+from skfem_efg.problems.edge_crack import sent_scene, warm_up
 from skfem_efg.studies import run_id, run_study
 
 BASES = {"linear": None, "√r": "sqrt-r", "Fleming": "fleming"}

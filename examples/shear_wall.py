@@ -28,7 +28,7 @@ def main(argv=None) -> dict:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from skfem_efg.scenes import shear_wall as sw
+    from skfem_efg.problems import shear_wall as sw
 
     heights = (0.0, 0.055, 0.205) if args.quick else (0.0, 0.055, 0.105, 0.155, 0.205, 0.255,
                                                       0.305)

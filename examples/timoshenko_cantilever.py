@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from skfem_efg.files import script_folder, write_atomically
-from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_fe, solve_model
+from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_fe, solve_model
 
 HYBRID = (16.0, 32.0, None, None)  # EFG in the middle third, FE at both ends
 

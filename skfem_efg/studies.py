@@ -316,7 +316,7 @@ def run_study(scene: Scene | str, params: Iterable[Mapping] | Mapping[str, Itera
     ----------
     scene : top-level callable ``scene(params: dict, folder: Path) -> dict``,
         or its name (``"sent"``, ``"cantilever"``, ``"module:function"``; see
-        :data:`skfem_efg.scenes.SCENES`).
+        :data:`skfem_efg.problems.SCENES`).
     params : list of parameter dicts, or a dict of axes (→ :func:`grid`).
     folder : study folder (created); must be visible to the workers.
     executor : None (local :class:`~concurrent.futures.ProcessPoolExecutor`
@@ -335,7 +335,7 @@ def run_study(scene: Scene | str, params: Iterable[Mapping] | Mapping[str, Itera
     """
     t_start = time.perf_counter()
     if isinstance(scene, str):
-        from .scenes import get
+        from .problems import get
 
         scene = get(scene)
     if not callable(scene):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skfem_efg.scenes import beam
+from skfem_efg.problems import beam
 
 QUICK = dict(nx=38, ny=13, dt_factor=0.1, n_c=100, L_n=500)
 

@@ -123,7 +123,7 @@ def test_solve_checks_shapes_and_values():
 
 def test_cg_matches_direct_on_a_hybrid_model():
     from skfem_efg import Model
-    from skfem_efg.scenes.timoshenko import Cantilever
+    from skfem_efg.problems.timoshenko import Cantilever
 
     c = Cantilever()
     m = c.mesh(24, 6)

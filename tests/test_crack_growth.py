@@ -7,7 +7,7 @@ import pytest
 from skfem_efg import Elastic, Model
 from skfem_efg.fracture.growth import CrackGrowth
 from skfem_efg.geometry import Crack
-from skfem_efg.scenes.freund import build, freund_k
+from skfem_efg.problems.freund import build, freund_k
 
 UNIT = Elastic(E=1.0, nu=0.3, rho=1.0, plane="strain")
 
@@ -42,7 +42,7 @@ def test_running_tip_k_reads_low_after_large_advances():
     updates every 6 steps, 0.69 h per advance, K_I/(k(v)K_I(t, 0)) is 0.82
     (0.93 at 2 steps, 0.23 h; 0.57 at 10 steps, 1.15 h); asserted below
     0.88. So scenes that grow cracks keep the advance per update small (the
-    beam: 0.19 h, scenes.beam.N_C)."""
+    beam: 0.19 h, problems.beam.N_C)."""
     ratio, growth, solver = _freund_ratio(6)
     h = 0.1
     assert 0.6 < 0.2 * UNIT.c_R * 6 * solver.dt / h < 0.8

@@ -145,7 +145,7 @@ def test_freund_suddenly_loaded_crack():
     few h by dispersion, is still passing: −18 % at 2h, −5 % at 6h); the two
     d agree within 3 % (measured ≤ 1.9 %). d = 1.5h: +5.7 % at 11h, ≤ 1.6 %
     from 16h on."""
-    from skfem_efg.scenes.freund import freund_plate
+    from skfem_efg.problems.freund import freund_plate
 
     r = freund_plate(h=0.1, d_factors=(2.0, 3.0))
     cd = r["material"].c_d

@@ -61,7 +61,7 @@ def test_timoshenko_example(tmp_path):
 
 def test_pure_fe_and_import_do_not_load_numba():
     code = ("import sys, skfem_efg\n"
-            "from skfem_efg.scenes.timoshenko import solve_fe\n"
+            "from skfem_efg.problems.timoshenko import solve_fe\n"
             "r = solve_fe(12, 3)\n"
             "assert 'numba' not in sys.modules, 'numba imported'\n"
             "assert 'skfem_efg.mls' not in sys.modules\n"

@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from skfem_efg.scenes import kalthoff
+from skfem_efg.problems import kalthoff
 
 
 def _check(r, mode):

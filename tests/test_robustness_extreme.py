@@ -24,7 +24,7 @@ from skfem_efg import (
 from skfem_efg.fracture import stress_intensity
 from skfem_efg.fracture.fields import williams_displacement
 from skfem_efg.geometry import Crack
-from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_model
+from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_model
 from skfem_efg.solvers.explicit import BlowUpError
 
 STRAIN = Elastic(1.0, 0.3, plane="strain")

@@ -10,7 +10,7 @@ from conftest import grid
 from skfem.models.elasticity import linear_elasticity
 
 from skfem_efg import Elastic, Model, selective_elasticity
-from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_model
+from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_model
 from skfem_efg.selective import one_point_basis
 
 

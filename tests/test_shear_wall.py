@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skfem_efg.scenes import shear_wall
+from skfem_efg.problems import shear_wall
 
 
 def test_precrack_scan_bottom_crack_first():

@@ -220,7 +220,7 @@ def test_dask_cantilever_study(client, tmp_path):
     """The Timoshenko scene on the 12×3 grid through two Dask workers: Q4
     23.1 % and EFG 1.16e-2 energy error (REFERENCES §8); nx = 0 fails with
     the scene's ValueError and is recorded."""
-    from skfem_efg.scenes.timoshenko import cantilever_scene
+    from skfem_efg.problems.timoshenko import cantilever_scene
 
     params = [{"method": "FE", "nx": 12}, {"method": "EFG", "nx": 12},
               {"method": "FE", "nx": 0}]
@@ -255,7 +255,7 @@ def test_fracture_metrics():
     history 4t(1 − t) sampled on 101 points peaks at t = 0.5 with 1."""
     import numpy as np
 
-    from skfem_efg.scenes.metrics import crack_path_metrics, fracture_metrics
+    from skfem_efg.problems.metrics import crack_path_metrics, fracture_metrics
 
     t = np.linspace(0, 1, 101)
     m = fracture_metrics(t, 4 * t * (1 - t), [[0, 0], [1, 0], [1, 1]], initiation_time=0.3)
@@ -274,7 +274,7 @@ def test_sent_scene_by_name(tmp_path):
     against F* = 2.8246; an unknown parameter fails that run only."""
     import numpy as np
 
-    from skfem_efg.scenes.edge_crack import F_STAR, tada_F
+    from skfem_efg.problems.edge_crack import F_STAR, tada_F
 
     res = run_study("sent", [{"nx": 10, "enrich": "fleming", "d": 3.0}, {"nx": 10, "foo": 1}],
                     tmp_path, max_workers=1, progress=False)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from skfem_efg.scenes.timoshenko import Cantilever, solve_efg, solve_fe
+from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_fe
 
 GRIDS = [(12, 3), (24, 6), (48, 12), (96, 24)]
 # REFERENCES §8 anchors: relative energy errors on these grids
@@ -88,7 +88,7 @@ def test_efg_on_perturbed_nodes_needs_finer_quadrature():
 def test_fe_hybrid_efg_on_the_same_nodes():
     """FE, FE|EFG|FE (EFG in the middle third, interface cells between) and
     pure EFG through the same Model: the hybrid's error lies between."""
-    from skfem_efg.scenes.timoshenko import solve_model
+    from skfem_efg.problems.timoshenko import solve_model
 
     rows = []
     for nx, ny in GRIDS[1:]:

@@ -48,7 +48,7 @@ def _wave() -> dict:
 
 
 def _timoshenko() -> dict:
-    from .timoshenko import Cantilever
+    from ..problems.timoshenko import Cantilever
 
     c = Cantilever()
     return {
