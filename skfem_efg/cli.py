@@ -9,16 +9,20 @@ up); 130 interrupted. User errors print one message, no traceback
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
+
+from . import __version__
+from .files import OutputFolderError, check_folder, write_atomically
+from .scenes import builtin
+from .scenes.overrides import UserError, apply_override
+from .scenes.schema import SceneError, validate
+from .scenes.tomlfile import load
 
 USER_ERROR, RUN_ERROR = 2, 1
 
 
 def _parser() -> argparse.ArgumentParser:
-    from . import __version__
-
     ap = argparse.ArgumentParser(
         prog="skfem-efg", description="Run skfem_efg scene files (TOML).",
         epilog="Start from a built-in scene: skfem-efg scenes sent -o sent.toml")
@@ -47,60 +51,9 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-class UserError(Exception):
-    pass
-
-
-_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_-]*)((?:\[\d+\])*)$")
-
-
-def apply_override(data: dict, text: str) -> None:
-    """Set ``a.b[0].c=VALUE`` (VALUE in TOML syntax; a bare word is a
-    string) in a parsed scene."""
-    from .scenes.schema import SceneError
-    from .scenes.tomlfile import loads
-
-    if "=" not in text:
-        raise UserError(f"--set {text!r}: expected KEY=VALUE")
-    key, raw = (s.strip() for s in text.split("=", 1))
-    try:
-        value = loads(f"v = {raw}")["v"]
-    except SceneError:
-        value = raw
-    parts = key.split(".")
-    node = data
-    for k, part in enumerate(parts):
-        m = _PART.match(part)
-        if not m:
-            raise UserError(f"--set {text!r}: cannot read the key {key!r}")
-        name, idx = m.group(1), [int(i) for i in re.findall(r"\d+", m.group(2))]
-        last = k == len(parts) - 1
-        if not idx:
-            if last:
-                node[name] = value
-                return
-            node = node.setdefault(name, {})
-            if not isinstance(node, dict):
-                raise UserError(f"--set {text!r}: {name!r} is not a table")
-            continue
-        seq = node.get(name)
-        for j, i in enumerate(idx):
-            if not isinstance(seq, list) or i >= len(seq):
-                have = len(seq) if isinstance(seq, list) else 0
-                raise UserError(f"--set {text!r}: {name} has {have} entries, no [{i}]")
-            if last and j == len(idx) - 1:
-                seq[i] = value
-                return
-            seq = seq[i]
-        node = seq
-        if not isinstance(node, dict):
-            raise UserError(f"--set {text!r}: {part} is not a table")
-
-
-def _run(args) -> int:
+def _run(args: argparse.Namespace) -> int:
+    # scenes.run loads the solvers and fracture code (numba): listing and --check do without
     from .scenes.run import run_scene
-    from .scenes.schema import validate
-    from .scenes.tomlfile import load
 
     data = load(args.scene)
     for text in args.set:
@@ -115,10 +68,7 @@ def _run(args) -> int:
     return 0
 
 
-def _scenes(args) -> int:
-    from .files import write_atomically
-    from .scenes import builtin
-
+def _scenes(args: argparse.Namespace) -> int:
     if args.name is None:
         if args.output:
             raise UserError("give a scene NAME to write (skfem-efg scenes NAME -o FILE)")
@@ -135,21 +85,16 @@ def _scenes(args) -> int:
     path = Path(args.output)
     if path.exists() and not args.force:
         raise UserError(f"{path} exists; pass --force to overwrite it")
-    from .files import check_folder
-
     check_folder(path.parent if str(path.parent) else Path("."))
     write_atomically(path, lambda tmp: Path(tmp).write_text(text))
     print(f"wrote {path}; run it with: skfem-efg run {path}")
     return 0
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     ap = _parser()
     args = ap.parse_args(argv)
-    from .files import OutputFolderError
-    from .scenes.schema import SceneError
-
     try:
         return _run(args) if args.command == "run" else _scenes(args)
     except KeyboardInterrupt:

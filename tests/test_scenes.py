@@ -213,7 +213,7 @@ def test_python_m_and_overrides(tmp_path):
     out = subprocess.run([sys.executable, "-m", "skfem_efg", "--version"],
                          capture_output=True, text=True)
     assert out.returncode == 0 and out.stdout.startswith("skfem_efg ")
-    from skfem_efg.cli import UserError, apply_override
+    from skfem_efg.scenes.overrides import UserError, apply_override
 
     d = builtin.scene("sent")
     apply_override(d, "geometry.nx = 10")

@@ -42,7 +42,7 @@ class SceneResult:
 def load_scene(path: str | Path, overrides=()) -> dict:
     """Read and validate a scene file; ``overrides`` are ``"key.path=VALUE"``
     strings as for ``skfem-efg run --set``. SceneError on any problem."""
-    from ..cli import UserError, apply_override
+    from .overrides import UserError, apply_override
     from .schema import validate
     from .tomlfile import load
 
