@@ -74,7 +74,7 @@ def _scenes(args: argparse.Namespace) -> int:
             raise UserError("give a scene NAME to write (skfem-efg scenes NAME -o FILE)")
         width = max(len(n) for n in builtin.names())
         for n in builtin.names():
-            print(f"{n:{width}}  {builtin.scene(n)['scene']['description']}")
+            print(f"{n:{width}}  {builtin.description(n)}")
         return 0
     if args.name not in builtin.names():
         raise UserError(f"no built-in scene {args.name!r}; there are {builtin.names()}")

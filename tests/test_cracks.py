@@ -11,7 +11,8 @@ from skfem_efg.fracture import equivalent_k, kink_angle, stress_intensity
 from skfem_efg.fracture.fields import williams_displacement, williams_gradient, williams_stress
 from skfem_efg.fracture.interaction import Domain, Samples, interaction_integrals
 from skfem_efg.geometry import Circle, Crack, Rectangle, Union, blocked
-from skfem_efg.problems.edge_crack import F_STAR, sent, tada_F
+from skfem_efg.problems.edge_crack import F_STAR, sent
+from skfem_efg.problems.edge_crack import tada_sent_factor as tada_F
 
 STRAIN = Elastic(1.0, 0.3, plane="strain")
 

@@ -274,13 +274,13 @@ def test_sent_scene_by_name(tmp_path):
     against F* = 2.8246; an unknown parameter fails that run only."""
     import numpy as np
 
-    from skfem_efg.problems.edge_crack import F_STAR, tada_F
+    from skfem_efg.problems.edge_crack import F_STAR, tada_sent_factor
 
     res = run_study("sent", [{"nx": 10, "enrich": "fleming", "d": 3.0}, {"nx": 10, "foo": 1}],
                     tmp_path, max_workers=1, progress=False)
     ok, bad = res.rows
     assert ok["F"] == pytest.approx(ok["K_I"] / np.sqrt(np.pi * 0.5), rel=1e-12)
-    assert ok["F_tada"] == pytest.approx(2.829125, rel=1e-12) == tada_F(0.5)
+    assert ok["F_tada"] == pytest.approx(2.829125, rel=1e-12) == tada_sent_factor(0.5)
     assert ok["error_ref"] == pytest.approx(ok["F"] / F_STAR - 1, rel=1e-12)
     assert ok["F"] == pytest.approx(2.8006, abs=1e-3)
     assert abs(ok["K_II"]) < 1e-2 * ok["K_I"]  # mode I by symmetry

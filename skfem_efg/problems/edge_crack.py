@@ -19,9 +19,10 @@ import numpy as np
 F_STAR = 2.8246
 
 
-def tada_F(alpha: float) -> float:
+def tada_sent_factor(alpha: float) -> float:
     """Tada's geometry factor F(a/W) for a single edge crack in a long strip
-    under uniform end traction (0.5 % for a/W ≤ 0.6)."""
+    under uniform end traction, K_I = σ√(πa)·F (0.5 % for a/W ≤ 0.6;
+    REFERENCES §7)."""
     a = float(alpha)
     if not 0.0 < a < 1.0:
         raise ValueError(f"a/W must lie in (0, 1), got {alpha}")
@@ -104,7 +105,7 @@ def sent_scene(params: dict, folder: Path) -> dict:
     KI, KII = stress_intensity(model, u, crack, d=kw["dfac"] / int(nx))
     elapsed = time.perf_counter() - t0
     F = KI / np.sqrt(np.pi * alpha)
-    Ft = tada_F(alpha)
+    Ft = tada_sent_factor(alpha)
     _save_vtu(model, u, Path(folder) / "displacement.vtu")
     return {"K_I": float(KI), "K_II": float(KII), "F": float(F), "F_tada": Ft,
             "error_tada": float(F / Ft - 1),

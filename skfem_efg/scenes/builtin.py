@@ -15,23 +15,23 @@ from __future__ import annotations
 import math
 
 from ..materials import Elastic
+from .tomlfile import dumps
 
 STEEL = {"name": "steel", "E": 200e9, "nu": 0.3, "rho": 8000.0, "plane": "strain"}
 
-
-def tada_sent(alpha: float) -> float:
-    """Tada's F(a/W) for a single edge crack in tension (0.5 % for a/W ≤
-    0.6, long strip; REFERENCES §7)."""
-    a = alpha
-    return 1.122 - 0.231 * a + 10.55 * a**2 - 21.71 * a**3 + 30.382 * a**4
+#: name → one-line description (the listing shows these without building a scene)
+DESCRIPTIONS = {
+    "wave_in_a_bar": "P-wave in a steel bar hit by a piston at 1 m/s; FE|EFG|FE",
+    "timoshenko": "Timoshenko cantilever, parabolic end shear, FE|EFG|FE",
+    "sent": "single edge crack in tension, a/W = 0.5, K_I against Tada",
+}
 
 
 def _wave() -> dict:
     L, H = 0.2, 0.008
     c_d = Elastic(**{k: v for k, v in STEEL.items() if k != "name"}).c_d
     return {
-        "scene": {"name": "wave_in_a_bar",
-                  "description": "P-wave in a steel bar hit by a piston at 1 m/s; FE|EFG|FE"},
+        "scene": {"name": "wave_in_a_bar", "description": DESCRIPTIONS["wave_in_a_bar"]},
         "geometry": {"x": [0.0, L], "y": [0.0, H], "nx": 200, "ny": 8},
         "partition": {"efg": {"x0": 0.25 * L, "x1": 0.75 * L}, "fe_edges": "boundary"},
         "materials": [dict(STEEL)],
@@ -48,12 +48,12 @@ def _wave() -> dict:
 
 
 def _timoshenko() -> dict:
+    # problems.timoshenko loads scikit-fem (0.4 s): the listing does without it
     from ..problems.timoshenko import Cantilever
 
     c = Cantilever()
     return {
-        "scene": {"name": "timoshenko",
-                  "description": "Timoshenko cantilever, parabolic end shear, FE|EFG|FE"},
+        "scene": {"name": "timoshenko", "description": DESCRIPTIONS["timoshenko"]},
         "geometry": {"x": [0.0, c.L], "y": [-c.D / 2, c.D / 2], "nx": 48, "ny": 12},
         "partition": {"efg": {"x0": c.L / 3, "x1": 2 * c.L / 3}},
         "materials": [{"name": "elastic", "E": c.E, "nu": c.nu, "plane": "stress"}],
@@ -70,10 +70,12 @@ def _timoshenko() -> dict:
 
 
 def _sent() -> dict:
+    # problems.edge_crack loads scikit-fem (0.4 s): the listing does without it
+    from ..problems.edge_crack import tada_sent_factor
+
     W, a, nx = 1.0, 0.5, 20
     return {
-        "scene": {"name": "sent",
-                  "description": "single edge crack in tension, a/W = 0.5, K_I against Tada"},
+        "scene": {"name": "sent", "description": DESCRIPTIONS["sent"]},
         "geometry": {"x": [0.0, W], "y": [-W, W], "nx": nx, "ny": 2 * nx + 1},
         "partition": {"efg": {"y0": -0.7 * W, "y1": 0.7 * W}, "enrich": "fleming",
                       "dmax": 3.0},
@@ -87,7 +89,7 @@ def _sent() -> dict:
         "output": {"folder": "out/sent"},
         "report": [{"type": "sif", "name": "K_I", "crack": "edge", "tip": "end",
                     "d": 3.0 * W / nx,
-                    "reference": float(f"{math.sqrt(math.pi * a) * tada_sent(a / W):.6g}"),
+                    "reference": float(f"{math.sqrt(math.pi * a) * tada_sent_factor(a / W):.6g}"),
                     "reference_name": "Tada"}],
     }
 
@@ -96,7 +98,15 @@ SCENES = {"wave_in_a_bar": _wave, "timoshenko": _timoshenko, "sent": _sent}
 
 
 def names() -> list[str]:
+    """The built-in scene names."""
     return list(SCENES)
+
+
+def description(name: str) -> str:
+    """A built-in scene's one-line description; KeyError naming the choices."""
+    if name not in DESCRIPTIONS:
+        raise KeyError(f"no built-in scene {name!r}; there are {names()}")
+    return DESCRIPTIONS[name]
 
 
 def scene(name: str) -> dict:
@@ -108,8 +118,6 @@ def scene(name: str) -> dict:
 
 def toml(name: str) -> str:
     """A built-in scene as TOML text, with a header comment."""
-    from .tomlfile import dumps
-
     s = scene(name)
     head = (f"skfem_efg scene {name!r}: {s['scene']['description']}\n"
             f"run it with:  skfem-efg run {name}.toml\n"
