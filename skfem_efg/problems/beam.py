@@ -47,12 +47,22 @@ setting back.
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+import skfem
 
+from ..fracture.growth import CrackGrowth
+from ..geometry import Crack
 from ..materials import Elastic
+from ..model import Model
+from ..solvers.explicit import Explicit, Motion, Support
+from ..solvers.recorders import ReactionHistory
+from ..solvers.timefunctions import RampHold
+from .metrics import fracture_metrics
 
 INCH = 0.0254
 LENGTH, DEPTH, THICKNESS = 9 * INCH, 3 * INCH, 1 * INCH
@@ -99,14 +109,6 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
         still acts every L_n).
     model_options : more :class:`Model` arguments (criterion, enrich, dmax…).
     """
-    import skfem
-
-    from ..fracture.growth import CrackGrowth
-    from ..geometry import Crack
-    from ..model import Model
-    from ..solvers.explicit import Explicit, Motion, Support
-    from ..solvers.timefunctions import RampHold
-
     if not 0 < gamma < 1:
         raise ValueError(f"gamma must lie in (0, 1), got {gamma}")
     if nx < 20 or ny < 8:
@@ -155,8 +157,6 @@ def run(gamma: float = 0.672, speed: str | float = "constant", t_end: float = 1.
     load reaction (N) and the run-time split (s). ``recorders``: more
     recorders, or a callable setup -> recorders (to attach output to the
     model built here)."""
-    from ..solvers.recorders import ReactionHistory
-
     t0 = time.perf_counter()
     setup = build(gamma, speed, **kw)
     t_build = time.perf_counter() - t0
@@ -197,11 +197,6 @@ def beam_scene(params: dict, folder) -> dict:
     time, initiation time, crack length and angle), which crack grew, the
     peak load (N), the run-time split; artefacts ``sif.csv`` (the SIF
     history) and ``paths.json``."""
-    import json
-    from pathlib import Path
-
-    from .metrics import fracture_metrics
-
     unknown = set(params) - STUDY_PARAMETERS
     if unknown:
         raise ValueError(f"beam_scene: unknown parameters {sorted(unknown)}; known "

@@ -14,6 +14,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+import skfem
+
+from ..files import write_atomically
+from ..fracture import stress_intensity
+from ..geometry import Crack
+from ..materials import Elastic
+from ..model import Model
 
 #: converged SENT factor at a/W = 0.5, H/W = 2 (plane strain, ν = 0.3; REFERENCES §7)
 F_STAR = 2.8246
@@ -46,13 +53,6 @@ def sent(nx: int, enrich=None, dmax: float = 3.5, alpha: float = 0.5, dfac: floa
     Returns (K_I, run time [s] = build + assembly + solve + K, number of
     nodes); with ``solution=True`` (model, u, crack) instead.
     """
-    import skfem
-
-    from ..fracture import stress_intensity
-    from ..geometry import Crack
-    from ..materials import Elastic
-    from ..model import Model
-
     if int(nx) != nx or nx < 2:
         raise ValueError(f"nx (cells across W) must be an integer ≥ 2, got {nx}")
     nx = int(nx)
@@ -100,8 +100,6 @@ def sent_scene(params: dict, folder: Path) -> dict:
     nx = params["nx"]
     t0 = time.perf_counter()
     model, u, crack = sent(nx, solution=True, **kw)
-    from ..fracture import stress_intensity
-
     KI, KII = stress_intensity(model, u, crack, d=kw["dfac"] / int(nx))
     elapsed = time.perf_counter() - t0
     F = KI / np.sqrt(np.pi * alpha)
@@ -114,9 +112,7 @@ def sent_scene(params: dict, folder: Path) -> dict:
 
 
 def _save_vtu(model, u, path: Path) -> None:
-    import meshio
-
-    from ..files import write_atomically
+    import meshio  # heavy (0.3 s to import): only this artefact needs it
 
     mesh = model.mesh
     uh = model.nodal_values(u)

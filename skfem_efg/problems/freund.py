@@ -19,8 +19,14 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import skfem
 
+from ..fracture.history import SIFHistory
+from ..geometry import Crack
 from ..materials import Elastic
+from ..model import Model
+from ..solvers.explicit import Explicit, Load
+from ..solvers.timefunctions import Step
 
 UNIT = Elastic(E=1.0, nu=0.3, rho=1.0, plane="strain")
 
@@ -38,13 +44,6 @@ def build(h: float = 0.1, width: float = 12.0, height: float = 4.0, crack: float
     """(model, solver, crack) of the plate: pure EFG with nodal spacing h, an
     edge crack along mid-height (on a node row when height/h is even,
     between rows when odd), the tension step on top and bottom."""
-    import skfem
-
-    from ..geometry import Crack
-    from ..model import Model
-    from ..solvers.explicit import Explicit, Load
-    from ..solvers.timefunctions import Step
-
     nx, ny = int(round(width / h)), int(round(height / h))
     mesh = skfem.MeshQuad.init_tensor(np.linspace(0, width, nx + 1),
                                       np.linspace(0, height, ny + 1))
@@ -67,8 +66,6 @@ def freund_plate(h: float = 0.1, d_factors=(2.0, 3.0), width: float = 12.0,
     Returns t − t₀ (s), K_I (n_times, n_d), Freund's K_I (n_times,), the
     window end c_d(t − t₀) = H (as a time), the d values and run times.
     """
-    from ..fracture.history import SIFHistory
-
     if material.plane != "strain":
         raise ValueError("Freund's solution here is for plane strain")
     t0 = time.perf_counter()

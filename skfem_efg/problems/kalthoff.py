@@ -23,8 +23,14 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import skfem
 
+from ..fracture.growth import CrackGrowth
+from ..geometry import Crack
 from ..materials import Elastic
+from ..model import Model
+from ..solvers.explicit import Explicit, Motion, Support
+from ..solvers.timefunctions import RampHold, Step
 
 STEEL = Elastic(E=190e9, nu=0.3, rho=8000.0, plane="strain")
 K_IC = 68e6  # Pa√m
@@ -43,14 +49,6 @@ def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_I
     from the notch, towards the unimpacted side) of a first crack segment one
     nodal spacing long at the notch tip (the seed's 79, the default); None:
     none, the criterion finds the kink."""
-    import skfem
-
-    from ..fracture.growth import CrackGrowth
-    from ..geometry import Crack
-    from ..model import Model
-    from ..solvers.explicit import Explicit, Motion, Support
-    from ..solvers.timefunctions import RampHold, Step
-
     if n < 11:
         raise ValueError(f"the plate needs at least 11 × 11 nodes, got {n}")
     mesh = skfem.MeshQuad.init_tensor(np.linspace(0, width, n), np.linspace(0, height, n))

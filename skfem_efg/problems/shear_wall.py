@@ -21,8 +21,15 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import skfem
 
+from ..fracture.growth import CrackGrowth
+from ..fracture.history import SIFHistory
+from ..geometry import Crack
 from ..materials import Elastic
+from ..model import Model
+from ..solvers.explicit import Explicit, Load, Support
+from ..solvers.timefunctions import Triangle
 
 WIDTH, HEIGHT, THICKNESS = 0.6, 0.4, 0.04
 CONCRETE = Elastic(E=30.0e9, nu=0.2, rho=2400.0, plane="stress", thickness=THICKNESS)
@@ -33,7 +40,6 @@ EFG_BOX = (0.06, 0.54, 0.36)  # x from, x to, y below (m)
 
 
 def _cracks(heights, length=0.01):
-    from ..geometry import Crack
 
     out = []
     for h in heights:
@@ -49,12 +55,6 @@ def _cracks(heights, length=0.01):
 def build(cracks, nx: int = 62, ny: int = 42, sigma0: float = SIGMA0, t1: float = T1,
           dt_factor: float = 0.1, beta1: float = 0.99):
     """(model, solver) of the wall with the given cracks."""
-    import skfem
-
-    from ..model import Model
-    from ..solvers.explicit import Explicit, Load, Support
-    from ..solvers.timefunctions import Triangle
-
     mesh = skfem.MeshQuad.init_tensor(np.linspace(0, WIDTH, nx), np.linspace(0, HEIGHT, ny))
     dy = HEIGHT / (ny - 1)
     dx = WIDTH / (nx - 1)
@@ -87,8 +87,6 @@ def precrack_scan(heights=(0.0, 0.055, 0.105, 0.155, 0.205, 0.255, 0.305),
     """K_I/K_Ic histories of 10 mm pre-cracks at the mid-plane, all in one
     model (stationary; far enough apart for their J-domains), and which one
     reaches K_Ic first, and when."""
-    from ..fracture.history import SIFHistory
-
     t0 = time.perf_counter()
     cracks = _cracks(heights)
     model, solver = build(cracks, **kw)
@@ -111,9 +109,6 @@ def run(t_end: float = 0.4e-3, speed_fraction: float = 0.5, n_c: int = 20, L_n: 
     """Experiment I growth: a vertical crack from the bottom centre and a
     horizontal 10 mm crack at ``horizontal`` (m), constant speed
     ``speed_fraction`` × c_s. Returns the paths, SIF histories and stops."""
-    from ..fracture.growth import CrackGrowth
-    from ..geometry import Crack
-
     t0 = time.perf_counter()
     cracks = [Crack(np.array([[WIDTH / 2, 0.0], [WIDTH / 2, vertical]]), tips="end",
                     name="vertical"),

@@ -10,11 +10,18 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+import skfem
 from numpy import ndarray
+from skfem.helpers import dot
+from skfem.models.elasticity import linear_elasticity
 
+from ..boundary import Dirichlet
 from ..materials import Elastic
+from ..model import Model
+from ..solvers.static import solve
 
 
 @dataclass(frozen=True)
@@ -79,8 +86,6 @@ class Cantilever:
     def mesh(self, nx: int, ny: int, perturb: float = 0.0, seed: int = 0):
         """nx × ny Q4 cells with boundaries 'left', 'right'; ``perturb``
         moves interior nodes randomly by up to that fraction of the spacing."""
-        import skfem
-
         if nx < 1 or ny < 1:
             raise ValueError(f"need at least one cell each way, got {nx} × {ny}")
         m = skfem.MeshQuad.init_tensor(np.linspace(0, self.L, nx + 1),
@@ -141,10 +146,6 @@ def energy_error(basis, u: ndarray, problem: Cantilever) -> float:
 def solve_fe(nx: int, ny: int, problem: Cantilever = Cantilever(), intorder: int = 2,
              error_intorder: int = 7, mesh=None) -> Result:
     """scikit-fem Q4 run: exact u at the left nodes, exact traction on the right."""
-    import skfem
-    from skfem.helpers import dot
-    from skfem.models.elasticity import linear_elasticity
-
     mat = problem.material
     m = problem.mesh(nx, ny) if mesh is None else mesh
     times = {}
@@ -181,13 +182,9 @@ def solve_efg(nx: int, ny: int, problem: Cantilever = Cantilever(), bc: str = "l
               fast: bool = True, factor: float | None = None, mesh=None) -> Result:
     """Pure-EFG run: exact u on x = 0 by ``bc`` ("lagrange", "nitsche",
     "penalty"), exact traction on x = L, background cells = the Q4 mesh."""
-    import skfem
-    from skfem.helpers import dot
-
+    # the EFG modules load numba: the FE runs of this module do without them
     from ..assembly import stiffness
     from ..bases import EFGBasis, EFGFacetBasis
-    from ..boundary import Dirichlet
-    from ..solvers.static import solve
 
     mat = problem.material
     m = problem.mesh(nx, ny) if mesh is None else mesh
@@ -201,8 +198,6 @@ def solve_efg(nx: int, ny: int, problem: Cantilever = Cantilever(), bc: str = "l
     if fast:
         K = stiffness(efg, mat)
     else:
-        from skfem.models.elasticity import linear_elasticity
-
         K = skfem.asm(linear_elasticity(mat.lam, mat.mu), efg)
 
     @skfem.LinearForm
@@ -225,8 +220,6 @@ def model_energy_error(model, u: ndarray, problem: Cantilever, fe_intorder: int 
     """Relative energy-norm error of a :class:`~skfem_efg.Model` solution,
     summed over its FE (re-integrated at ``fe_intorder``), EFG and interface
     cells."""
-    import skfem
-
     bases = [b for b in (model.efg, model.efg_cut, model.interface) if b is not None]
     if model.fe is not None:
         bases.append(skfem.Basis(model.mesh, model.fe.elem, elements=model.fe.tind,
@@ -240,8 +233,6 @@ def solve_model(nx: int, ny: int, efg, problem: Cantilever = Cantilever(), ramp:
     """A :class:`~skfem_efg.Model` run (any partition): exact u on x = 0 (at
     the nodes where they are FE nodes, else by Lagrange multipliers on the
     EFG edge), exact traction on x = L through :meth:`Model.traction`."""
-    from ..model import Model
-
     m = problem.mesh(nx, ny) if mesh is None else mesh
     times = {}
     t0 = time.perf_counter()
@@ -257,8 +248,6 @@ def solve_model(nx: int, ny: int, efg, problem: Cantilever = Cantilever(), ramp:
         u = model.solve(K, f, D=model.dofs(facets="left"),
                         x=problem.displacement(m.p).T.ravel())
     else:  # EFG reaches x = 0: Lagrange multipliers there
-        from ..boundary import Dirichlet
-
         bc = Dirichlet(model.efg_boundary("left"), problem.displacement)
         u = model.solve(K, f, bcs=[bc])
     times["solve"] = time.perf_counter() - t0
@@ -281,8 +270,6 @@ def cantilever_scene(params: dict, folder) -> dict:
     solution, REFERENCES §7), ``tip_error``, ``ndofs``, ``solve_time_s``.
     Artefact ``u.npy`` (the DOF vector).
     """
-    from pathlib import Path
-
     known = {"method", "nx", "ny", "dmax", "bc", "intorder", "efg_from", "efg_to"}
     unknown = set(params) - known
     if unknown:
