@@ -21,6 +21,8 @@ import time
 import numpy as np
 
 from skfem_efg.files import script_folder
+from skfem_efg.output.vtk import VTKSeries
+from skfem_efg.problems import beam
 
 
 def main(argv=None) -> dict:
@@ -37,16 +39,12 @@ def main(argv=None) -> dict:
     args = ap.parse_args(argv)
     out = script_folder(args.out)
 
-    import matplotlib
+    import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from skfem_efg.problems import beam
-
     speed = args.speed if args.speed in ("constant", "stress") else float(args.speed)
-    from skfem_efg.output.vtk import VTKSeries
-
     kw = dict(nx=38, ny=13, dt_factor=0.1, n_c=100, L_n=500) if args.quick else {}
     frames = 30  # VTU frames over the run
     vtk = []

@@ -22,6 +22,7 @@ import argparse
 import numpy as np
 
 from skfem_efg.files import script_folder
+from skfem_efg.studies import run_id, run_study
 
 K_IC = 0.8e6
 
@@ -59,12 +60,10 @@ def main(argv=None):
     ap.add_argument("--out", default="out/beam_study")
     args = ap.parse_args(argv)
     out = script_folder(args.out)
-    import matplotlib
+    import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from skfem_efg.studies import run_id, run_study
 
     ref, groups = series(args.full)
     unique = {}
@@ -74,7 +73,7 @@ def main(argv=None):
     params = list(unique.values())
     client = cluster = None
     if args.dask:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client, LocalCluster  # optional (the [dask] extra)
 
         cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True)
         client = Client(cluster)

@@ -29,6 +29,7 @@ from skfem_efg.files import script_folder
 from skfem_efg.fracture import stress_intensity
 from skfem_efg.geometry import Crack
 from skfem_efg.output import plots
+from skfem_efg.output.render import render
 from skfem_efg.output.vtk import write_state
 
 MAT = Elastic(1.0, 0.3, plane="strain")
@@ -81,8 +82,6 @@ def main(argv=None):
                       title="inclined crack, FE / EFG / interface borders")
     files = ["plate.pvd", "plate_crack.png"]
     try:
-        from skfem_efg.output.render import render
-
         render(out / "plate_von_mises.png", model, u, "von_mises", window_size=(900, 800),
                view=(-1.6, 1.6, -1.6, 1.6),
                title="von Mises stress near the crack, deformed, crack faces in red")

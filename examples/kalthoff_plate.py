@@ -18,6 +18,7 @@ import argparse
 import json
 
 from skfem_efg.files import script_folder
+from skfem_efg.problems import kalthoff
 
 
 def main(argv=None) -> dict:
@@ -32,12 +33,10 @@ def main(argv=None) -> dict:
     ap.add_argument("--out", default="out/kalthoff")
     args = ap.parse_args(argv)
     out = script_folder(args.out)
-    import matplotlib
+    import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from skfem_efg.problems import kalthoff
 
     n, t_end = (31, 60e-6) if args.quick else (args.nodes, args.t_end)
     prekink = None if args.no_prekink else args.prekink

@@ -26,6 +26,7 @@ Writes ``<out>/study/results.csv``, ``sif_per_parameter.png`` and
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -61,7 +62,7 @@ def make_executor(args):
     """(executor, cleanup): a warmed-up local pool or a Dask LocalCluster
     client; numba's kernels are loaded in every worker before timing."""
     if args.dask:
-        from distributed import Client, LocalCluster
+        from distributed import Client, LocalCluster  # optional (the [dask] extra)
 
         cluster = LocalCluster(n_workers=args.workers, processes=True, threads_per_worker=1,
                                dashboard_address=":0")
@@ -72,8 +73,6 @@ def make_executor(args):
             client.close()
             cluster.close()
         return client, close
-    import multiprocessing
-
     pool = ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("forkserver"),
                                initializer=warm_up)
     for f in [pool.submit(time.sleep, 0.2) for _ in range(args.workers)]:
@@ -83,7 +82,7 @@ def make_executor(args):
 
 def plot_sif(res, ref: dict, groups: dict, path: Path) -> None:
     """Figures 5.4–5.10 analogue: F/F* − 1 per parameter value, one panel per series."""
-    import matplotlib
+    import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -116,7 +115,7 @@ def plot_sif(res, ref: dict, groups: dict, path: Path) -> None:
 
 def plot_time(res, ref: dict, groups: dict, path: Path) -> None:
     """Figure 5.20 analogue: run time of every run normalised by Sim-03."""
-    import matplotlib
+    import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -14,6 +14,7 @@ import argparse
 import json
 
 from skfem_efg.files import script_folder
+from skfem_efg.problems import shear_wall as sw
 
 
 def main(argv=None) -> dict:
@@ -23,12 +24,10 @@ def main(argv=None) -> dict:
     ap.add_argument("--out", default="out/shear_wall")
     args = ap.parse_args(argv)
     out = script_folder(args.out)
-    import matplotlib
+    import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from skfem_efg.problems import shear_wall as sw
 
     heights = (0.0, 0.055, 0.205) if args.quick else (0.0, 0.055, 0.105, 0.155, 0.205, 0.255,
                                                       0.305)

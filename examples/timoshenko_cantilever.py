@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from skfem_efg.files import script_folder, write_atomically
+from skfem_efg.output.plots import error_vs_time
+from skfem_efg.partition import FE
 from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_fe, solve_model
 
 HYBRID = (16.0, 32.0, None, None)  # EFG in the middle third, FE at both ends
@@ -46,8 +48,6 @@ def save_table(rows, path: Path) -> None:
 
 
 def save_plot(rows, path: Path) -> None:
-    from skfem_efg.output.plots import error_vs_time
-
     names = {"FE": "FE (scikit-fem Q4)", "hybrid": "FE|EFG|FE (interface cells)",
              "EFG": "EFG (linear MLS, dmax 3.5)"}
     results, labels = {}, {}
@@ -60,14 +60,25 @@ def save_plot(rows, path: Path) -> None:
                   title="Timoshenko cantilever: error against run time")
 
 
+def vertex_cells(model) -> np.ndarray:
+    """One cell for each mesh vertex, a non-FE one where the vertex has one
+    (the cells ``Model.nodal_values`` evaluates in)."""
+    t = model.mesh.t
+    cells = np.full(model.mesh.nvertices, -1, dtype=np.int64)
+    order = np.argsort(model.partition.kind == FE, kind="stable")[::-1]
+    for i in range(4):
+        cells[t[i, order]] = order
+    return cells
+
+
 def save_vtu(result, problem: Cantilever, path: Path) -> None:
-    import meshio
+    import meshio  # heavy (0.3 s to import): only the VTU file needs it
 
     model = result.basis
     mesh = model.mesh
     x = mesh.p
     u = model.nodal_values(result.u)
-    sigma = model.stress(result.u, x, cells=model._vertex_cells())
+    sigma = model.stress(result.u, x, cells=vertex_cells(model))
     points = np.c_[x.T, np.zeros(mesh.nvertices)]
     out = meshio.Mesh(
         points, [("quad", mesh.t.T)],

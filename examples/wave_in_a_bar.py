@@ -95,7 +95,7 @@ def main(argv=None):
         models[name] = model
         print(f"{name:10} {model.partition.summary():>34} {res.state.step:>5} {lag:13.2f} "
               f"{s[behind].mean() - 1:+11.4f} {react:16.4f} {secs:8.2f}")
-    import matplotlib
+    import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -14,11 +14,12 @@ from pathlib import Path
 import numpy as np
 from numpy import ndarray
 
-from ..files import write_atomically
+from ..files import check_folder, write_atomically
+from .vtk import cavities_of, cavity_outline, cracks_of, region_edges
 
 
 def _figure(size=(6.4, 4.0)):
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # heavy: loaded with the first chart
 
     fig = Figure(figsize=size)
     return fig, fig.add_subplot()
@@ -30,8 +31,6 @@ def save(fig, path: str | Path | None, dpi: int = 120) -> Path | None:
         return None
     path = Path(path)
     fmt = path.suffix.lstrip(".").lower() or "png"
-    from ..files import check_folder
-
     check_folder(path.parent)
     return write_atomically(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
 
@@ -107,9 +106,7 @@ def crack_paths(model, cracks: Sequence | None = None, reference: Mapping | None
     mapping name → (k, 2) polyline (e.g. an experiment's path), dashed;
     view : (x0, x1, y0, y1) window (default: the whole body).
     """
-    from matplotlib.collections import LineCollection
-
-    from .vtk import cavities_of, cavity_outline, cracks_of, region_edges
+    from matplotlib.collections import LineCollection  # heavy, as in _figure
 
     cracks = cracks_of(model) if cracks is None else list(cracks)
     fig, ax = _figure((6.4, 6.4 * max(np.ptp(model.mesh.p[1]), 1e-300)

@@ -16,6 +16,7 @@ import numpy as np
 from numpy import ndarray
 
 from ..files import check_folder, write_atomically
+from ..partition import find_cells
 from .vtk import (
     NodalFields,
     cavities_of,
@@ -32,7 +33,7 @@ def import_pyvista():
     """pyvista set up for off-screen rendering, or an ImportError with the
     install hint."""
     try:
-        import pyvista
+        import pyvista  # optional (the [viz] extra)
     except ImportError as err:
         raise ImportError(f"rendering needs pyvista, which is not installed ({err}); "
                           f"install it with: {INSTALL_HINT}") from None
@@ -43,8 +44,6 @@ def import_pyvista():
 def _deformed(model, u: ndarray, x: ndarray, scale: float) -> ndarray:
     """x + scale·u^h(x) for points (2, n); points outside the mesh (or in
     a cavity) stay where they are."""
-    from ..partition import find_cells
-
     out = x.copy()
     cells = find_cells(model.mesh, x)
     ok = np.nonzero(cells >= 0)[0]

@@ -30,6 +30,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 from numpy import ndarray
+from scipy.sparse import csr_matrix
 
 from ..files import check_folder, write_atomically
 
@@ -98,8 +99,6 @@ class NodalFields:
         self._D = np.array([m.D for m in mats])[model.cell_material[cs]]
         self._nuz = np.array([m.nu if m.plane == "strain" else 0.0
                               for m in mats])[model.cell_material[cs]]
-        from scipy.sparse import csr_matrix
-
         count = np.bincount(vs, minlength=self.vertices.size).astype(float)
         self._avg = csr_matrix((1.0 / count[vs], (vs, np.arange(vs.size))),
                                shape=(self.vertices.size, vs.size))
@@ -181,7 +180,7 @@ def region_edges(model, keep: ndarray) -> ndarray:
 def body_mesh(model, u: ndarray, v: ndarray | None = None, a: ndarray | None = None,
               fields: NodalFields | None = None):
     """meshio.Mesh of the body with the nodal fields (see module docstring)."""
-    import meshio
+    import meshio  # heavy (0.3 s to import): loaded with the first file
 
     u = _check_vector(model, "u", u)
     v = _check_vector(model, "v", v)
@@ -196,7 +195,7 @@ def body_mesh(model, u: ndarray, v: ndarray | None = None, a: ndarray | None = N
 
 def crack_mesh(cracks: Sequence):
     """meshio.Mesh of crack polylines (line cells); None for no cracks."""
-    import meshio
+    import meshio  # heavy (0.3 s to import): loaded with the first file
 
     cracks = list(cracks)
     if not cracks:
@@ -239,7 +238,7 @@ def cavity_outline(cav, n_circle: int = 96) -> list[ndarray]:
 
 def cavity_mesh(cavities: Sequence):
     """meshio.Mesh of cavity outlines (closed line loops); None for none."""
-    import meshio
+    import meshio  # heavy (0.3 s to import): loaded with the first file
 
     loops = [loop for cav in cavities for loop in cavity_outline(cav)]
     if not loops:
@@ -260,7 +259,7 @@ def cavity_mesh(cavities: Sequence):
 
 def write_mesh(path: str | Path, mesh) -> Path:
     """Write a meshio.Mesh as VTU, atomically."""
-    import meshio
+    import meshio  # heavy (0.3 s to import): loaded with the first file
 
     return write_atomically(path, lambda tmp: meshio.write(tmp, mesh, file_format="vtu"))
 

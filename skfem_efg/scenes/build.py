@@ -11,8 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import skfem
 from numpy import ndarray
 
+from ..materials import Elastic
+from ..model import Model
+from ..partition import region_mask
+from ..solvers import timefunctions as tf
 from .schema import SceneError
 
 
@@ -48,10 +53,8 @@ def _graded(a: float, b: float, n: int, ratio: float) -> ndarray:
     return a + (b - a) * x
 
 
-def mesh_of(geom: dict):
+def mesh_of(geom: dict) -> skfem.MeshQuad:
     """A ``skfem.MeshQuad`` with boundaries left, right, bottom, top."""
-    import skfem
-
     if geom.get("x_nodes") is not None:
         x, y = np.array(geom["x_nodes"]), np.array(geom["y_nodes"])
     else:
@@ -66,6 +69,7 @@ def mesh_of(geom: dict):
 
 
 def box_tuple(b: dict) -> tuple:
+    """A scene box table as ``(x0, x1, y0, y1)``, None for an open side."""
     return (b.get("x0"), b.get("x1"), b.get("y0"), b.get("y1"))
 
 
@@ -81,10 +85,8 @@ def _in_box(x: ndarray, b: dict, tol: float) -> ndarray:
     return ok
 
 
-def time_function(t: dict):
+def time_function(t: dict) -> tf.TimeFunction:
     """A TimeFunction from a validated [.time] table."""
-    from ..solvers import timefunctions as tf
-
     v = 1.0 if t.get("value") is None else t["value"]
     kind = t["type"]
     if kind == "constant":
@@ -130,8 +132,6 @@ def _nodes(mesh, item: dict, key: str, source: str) -> ndarray:
 
 
 def _materials(scene: dict, mesh, source: str):
-    from ..materials import Elastic
-
     mats = []
     for i, m in enumerate(scene["materials"]):
         try:
@@ -141,8 +141,6 @@ def _materials(scene: dict, mesh, source: str):
             raise _err(f"materials[{i}]", str(err).removeprefix("Elastic: "), source) from None
     if len(mats) == 1:
         return mats[0]
-    from ..partition import region_mask
-
     masks = [None if m["region"] is None else region_mask(mesh, box_tuple(m["region"]))
              for m in scene["materials"]]
     given = [mk for mk in masks if mk is not None]
@@ -150,33 +148,37 @@ def _materials(scene: dict, mesh, source: str):
     return [(mat, rest if mk is None else mk) for mat, mk in zip(mats, masks)]
 
 
-def build(scene: dict, source: str = "scene") -> Built:
-    """Model, loads and boundary conditions of a validated scene."""
-    mesh = mesh_of(scene["geometry"])
+def _holes(scene: dict, source: str) -> tuple[list, list]:
+    """The scene's cracks and cavities (geometry objects)."""
+    cracks, cavities = [], []
+    if not (scene["cracks"] or scene["cavities"]):
+        return cracks, cavities
+    # geometry loads numba: a scene without cracks or cavities does without it
+    from ..geometry import Circle, Crack, Rectangle
+
+    for i, c in enumerate(scene["cracks"]):
+        try:
+            cracks.append(Crack(np.array(c["points"]), c["tips"], c["name"]))
+        except ValueError as err:
+            raise _err(f"cracks[{i}]", str(err), source) from None
+    for i, c in enumerate(scene["cavities"]):
+        try:
+            cavities.append(Circle(c["cx"], c["cy"], c["r"]) if c["type"] == "circle"
+                            else Rectangle(c["x0"], c["y0"], c["x1"], c["y1"]))
+        except ValueError as err:
+            raise _err(f"cavities[{i}]", str(err), source) from None
+    return cracks, cavities
+
+
+def _model(scene: dict, mesh, cracks: list, cavities: list, source: str) -> Model:
+    """The scene's Model: partition, materials, cracks and cavities."""
     part = scene["partition"]
     efg = part["efg"]
     efg_region = (None if efg == "none" else (None, None, None, None) if efg == "all"
                   else box_tuple(efg))
-    cracks, cavities = [], []
-    if scene["cracks"] or scene["cavities"]:
-        from ..geometry import Circle, Crack, Rectangle
-
-        for i, c in enumerate(scene["cracks"]):
-            try:
-                cracks.append(Crack(np.array(c["points"]), c["tips"], c["name"]))
-            except ValueError as err:
-                raise _err(f"cracks[{i}]", str(err), source) from None
-        for i, c in enumerate(scene["cavities"]):
-            try:
-                cavities.append(Circle(c["cx"], c["cy"], c["r"]) if c["type"] == "circle"
-                                else Rectangle(c["x0"], c["y0"], c["x1"], c["y1"]))
-            except ValueError as err:
-                raise _err(f"cavities[{i}]", str(err), source) from None
     if (cracks or cavities) and efg_region is None:
         raise _err("partition.efg", "cracks and cavities need EFG cells around them; set an "
                                     "EFG box or \"all\"", source)
-    from ..model import Model
-
     fe_edges = part["fe_edges"]
     if fe_edges is not None and "boundary" in fe_edges:
         fe_edges = "boundary"  # the whole boundary of the EFG region
@@ -190,43 +192,54 @@ def build(scene: dict, source: str = "scene") -> Built:
     elif part["enrich"] != "none":
         raise _err("partition.enrich", "enrichment needs cracks", source)
     try:
-        model = Model(mesh, _materials(scene, mesh, source), **kw)
+        return Model(mesh, _materials(scene, mesh, source), **kw)
     except ValueError as err:
         raise _err("partition", str(err), source) from None
+
+
+def _load_vector(model: Model, mesh, ld: dict, key: str, source: str) -> ndarray:
+    """The (N,) vector of one [[loads]] entry (point, traction or pressure)."""
+    try:
+        if ld["type"] == "point":
+            return model.point_load(np.array(ld["point"])[:, None],
+                                    np.array(ld["value"])[:, None])
+        fac = _facets(mesh, ld, key, source)
+        shape = _profile(mesh, fac, ld["profile"])
+        if ld["type"] == "pressure":
+            p = ld["value"]
+            return model.pressure(fac, (lambda x, s=shape, p=p: p * s(x)))
+        t = np.array(ld["value"])
+        return model.traction(fac, (lambda x, s=shape, t=t:
+                                    t.reshape((2,) + (1,) * (x.ndim - 1)) * s(x)))
+    except ValueError as err:
+        raise _err(key, str(err), source) from None
+
+
+def _condition(model: Model, mesh, kind: str, bc: dict, key: str, source: str) -> dict:
+    """One [[supports]] or [[motions]] entry as a dict (name, dofs, ...)."""
+    nodes = _nodes(mesh, bc, key, source)
+    try:
+        dofs = model.dofs(nodes=nodes, components=bc["components"])
+    except ValueError as err:
+        raise _err(key, f"{err}; or set partition.fe_edges", source) from None
+    entry = {"name": bc["name"], "dofs": dofs}
+    if kind == "motions":
+        entry.update(kind=bc["kind"], amplitude=bc["amplitude"], f=time_function(bc["time"]))
+    return entry
+
+
+def build(scene: dict, source: str = "scene") -> Built:
+    """Model, loads and boundary conditions of a validated scene."""
+    mesh = mesh_of(scene["geometry"])
+    cracks, cavities = _holes(scene, source)
+    model = _model(scene, mesh, cracks, cavities, source)
     out = Built(model, mesh, cracks=cracks)
     for i, ld in enumerate(scene["loads"]):
-        key = f"loads[{i}]"
         f = time_function(ld["time"])
-        try:
-            if ld["type"] == "point":
-                vec = model.point_load(np.array(ld["point"])[:, None],
-                                       np.array(ld["value"])[:, None])
-            else:
-                fac = _facets(mesh, ld, key, source)
-                shape = _profile(mesh, fac, ld["profile"])
-                if ld["type"] == "pressure":
-                    p = ld["value"]
-                    vec = model.pressure(fac, (lambda x, s=shape, p=p: p * s(x)))
-                else:
-                    t = np.array(ld["value"])
-                    vec = model.traction(fac, (lambda x, s=shape, t=t:
-                                               t.reshape((2,) + (1,) * (x.ndim - 1)) * s(x)))
-        except ValueError as err:
-            raise _err(key, str(err), source) from None
-        out.loads.append((ld["name"], vec, f))
+        out.loads.append((ld["name"], _load_vector(model, mesh, ld, f"loads[{i}]", source), f))
     for kind in ("supports", "motions"):
         for i, bc in enumerate(scene[kind]):
-            key = f"{kind}[{i}]"
-            nodes = _nodes(mesh, bc, key, source)
-            try:
-                dofs = model.dofs(nodes=nodes, components=bc["components"])
-            except ValueError as err:
-                raise _err(key, f"{err}; or set partition.fe_edges", source) from None
-            entry = {"name": bc["name"], "dofs": dofs}
-            if kind == "motions":
-                entry.update(kind=bc["kind"], amplitude=bc["amplitude"],
-                             f=time_function(bc["time"]))
-            getattr(out, kind).append(entry)
+            getattr(out, kind).append(_condition(model, mesh, kind, bc, f"{kind}[{i}]", source))
     return out
 
 

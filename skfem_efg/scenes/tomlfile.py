@@ -12,21 +12,17 @@ from pathlib import Path
 
 from .schema import SceneError
 
-
-def _toml():
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python 3.10
-        import tomli as tomllib
-    return tomllib
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 
 
 def loads(text: str, source: str = "scene") -> dict:
     """Parse TOML text; SceneError naming the line on a syntax error."""
-    toml = _toml()
     try:
-        return toml.loads(text)
-    except toml.TOMLDecodeError as err:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
         raise SceneError([("", f"not valid TOML: {err}")], source) from None
 
 
