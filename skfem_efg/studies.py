@@ -45,8 +45,17 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import IO, Any
+
+from tqdm.auto import tqdm
 
 from .files import write_atomically
+from .problems import get
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: no study lock
+    fcntl = None
 
 Scene = Callable[[dict, Path], Mapping]
 
@@ -219,7 +228,7 @@ class StudyResult:
             raise KeyError(f"no column {name!r}; have {list(self.rows[0])}")
         return [r.get(name) for r in self.rows]
 
-    def select(self, **params) -> list[dict]:
+    def select(self, **params: Any) -> list[dict]:
         """Rows whose parameters equal the given values."""
         return [r for r in self.rows if all(r.get(k) == v for k, v in params.items())]
 
@@ -261,7 +270,7 @@ def write_table(rows: list[dict], columns: list[str], root: Path) -> tuple[Path,
                 w.writerow({k: ("" if v is None else v) for k, v in r.items()})
 
     path = write_atomically(root / "results.csv", write_csv)
-    try:
+    try:  # optional: the parquet table only
         import pyarrow as pa
         import pyarrow.parquet as pq
     except ImportError:
@@ -306,7 +315,7 @@ def _as_executor(executor, max_workers: int | None):
 
 
 def run_study(scene: Scene | str, params: Iterable[Mapping] | Mapping[str, Iterable],
-              folder: str | Path, executor=None, *, force: bool = False,
+              folder: str | Path, executor: Executor | Any = None, *, force: bool = False,
               retry_failed: bool = True, max_workers: int | None = None,
               progress: bool = True, retries: int = 1, table_every: float = 5.0
               ) -> StudyResult:
@@ -335,8 +344,6 @@ def run_study(scene: Scene | str, params: Iterable[Mapping] | Mapping[str, Itera
     """
     t_start = time.perf_counter()
     if isinstance(scene, str):
-        from .problems import get
-
         scene = get(scene)
     if not callable(scene):
         raise TypeError(f"scene must be a callable or a scene name, got {scene!r}")
@@ -360,13 +367,11 @@ def run_study(scene: Scene | str, params: Iterable[Mapping] | Mapping[str, Itera
         lock.close()  # releases the lock (so does the kernel when the process dies)
 
 
-def _lock(root: Path):
+def _lock(root: Path) -> IO:
     """An exclusive lock on ``root/study.lock``: one process per study
     folder at a time (POSIX; elsewhere no lock)."""
     fh = open(root / "study.lock", "a")
-    try:
-        import fcntl
-    except ImportError:  # not POSIX
+    if fcntl is None:
         return fh
     try:
         fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -376,10 +381,8 @@ def _lock(root: Path):
     return fh
 
 
-def _run_locked(scene, sets, ids, root, executor, force, retry_failed, max_workers, progress,
-                retries, table_every, t_start) -> StudyResult:
-    runs = root / "runs"
-    name = scene_name(scene)
+def _claim_folder(root: Path, name: str, sets: list[dict], force: bool) -> None:
+    """Write ``study.json``; ValueError if the folder holds another scene's study."""
     info = root / "study.json"
     if info.exists() and not force:
         old = json.loads(info.read_text()).get("scene")
@@ -388,10 +391,10 @@ def _run_locked(scene, sets, ids, root, executor, force, retry_failed, max_worke
                              "folder or force=True")
     _write_json(info, {"scene": name, "params": sets})
 
-    param_names: list[str] = []
-    for p in sets:
-        param_names += [k for k in p if k not in param_names]
 
+def _finished_runs(ids: list[str], runs: Path, name: str, force: bool,
+                   retry_failed: bool) -> tuple[dict[str, dict], list[str]]:
+    """(records of the runs to keep, ids of the runs to do)."""
     records: dict[str, dict] = {}
     todo = []
     for rid in ids:
@@ -401,80 +404,152 @@ def _run_locked(scene, sets, ids, root, executor, force, retry_failed, max_worke
             records[rid] = rec
         else:
             todo.append(rid)
-    skipped = len(records)
-    by_id = dict(zip(ids, sets))
+    return records, todo
 
-    def rows():
-        return [_row(records[r], runs / r, root) for r in ids if r in records]
 
-    def table():
-        rs = rows()
-        columns, _ = _columns(rs, param_names)
-        return rs, columns, write_table(rs, columns, root)
+@dataclass
+class _Queue:
+    """Runs still to do: ``todo`` goes out as one batch; ``suspects`` (runs
+    started when a local worker died) go one at a time, each allowed
+    ``retries`` deaths of its worker while running alone."""
 
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
+    todo: list[str]
+    retries: int
+    suspects: list[str] = field(default_factory=list)
+    solo_breaks: dict[str, int] = field(default_factory=dict)
 
-        bar = tqdm(total=len(ids), initial=skipped, desc=Path(root).name, unit="run")
-    failed = sum(r["status"] == "failed" for r in records.values())
-    solo_breaks = dict.fromkeys(todo, 0)
-    suspects: list[str] = []  # started when a local worker died: rerun alone
-    pool, owned = (None, False)
-    last_table = time.monotonic()
-    try:
-        while todo or suspects:
-            if pool is None:
-                pool, owned = _as_executor(executor, max_workers)
-            batch, todo = (todo, []) if todo else ([suspects.pop(0)], [])
-            alone = len(batch) == 1
-            since = time.time() - 0.05  # file times lag the clock by up to a tick
-            futures = {pool.submit(execute, scene, by_id[rid], runs / rid): rid for rid in batch}
-            broken = False
-            for fut in as_completed(futures):
-                rid = futures[fut]
-                try:
-                    rec = fut.result()
-                except BaseException as exc:  # worker died / task not runnable
-                    if isinstance(exc, KeyboardInterrupt):
-                        raise
-                    broken = broken or isinstance(exc, BrokenProcessPool)
-                    rec = read_record(runs / rid) if _fresh(runs / rid / "result.json",
-                                                            since) else None
-                    if rec is None and owned and isinstance(exc, BrokenProcessPool):
-                        if not alone:  # which run killed the worker? rerun suspects alone
-                            started = _fresh(runs / rid / "params.json", since)
-                            (suspects if started else todo).append(rid)
-                            continue
-                        solo_breaks[rid] += 1
-                        if solo_breaks[rid] <= retries:
-                            suspects.append(rid)
-                            continue
+    def __post_init__(self):
+        self.solo_breaks = dict.fromkeys(self.todo, 0)
+
+    def __bool__(self) -> bool:
+        return bool(self.todo or self.suspects)
+
+    def next_batch(self) -> list[str]:
+        batch, self.todo = (self.todo, []) if self.todo else ([self.suspects.pop(0)], [])
+        return batch
+
+    def requeue(self, rid: str, runs: Path, since: float, alone: bool) -> bool:
+        """Queue a run again after its local worker died (False: give up)."""
+        if not alone:  # which run killed the worker? rerun suspects alone
+            started = _fresh(runs / rid / "params.json", since)
+            (self.suspects if started else self.todo).append(rid)
+            return True
+        self.solo_breaks[rid] += 1
+        if self.solo_breaks[rid] <= self.retries:
+            self.suspects.append(rid)
+            return True
+        return False
+
+
+@dataclass
+class _StudyRun:
+    """One :func:`run_study` call inside its locked folder: the records so
+    far, the table written from them, the progress bar."""
+
+    scene: Scene
+    ids: list[str]
+    by_id: dict[str, dict]
+    root: Path
+    param_names: list[str]
+    records: dict[str, dict]
+    bar: Any = None
+    failed: int = 0
+
+    @property
+    def runs(self) -> Path:
+        return self.root / "runs"
+
+    def table(self) -> tuple[list[dict], list[str], tuple[Path, Path | None]]:
+        """Write the table of the finished runs: (rows, columns, paths)."""
+        rs = [_row(self.records[r], self.runs / r, self.root) for r in self.ids
+              if r in self.records]
+        columns, _ = _columns(rs, self.param_names)
+        return rs, columns, write_table(rs, columns, self.root)
+
+    def record(self, rid: str, rec: dict) -> None:
+        self.records[rid] = rec
+        self.failed += rec["status"] == "failed"
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(failed=self.failed, refresh=False)
+
+    def outcome(self, fut, rid: str, queue: _Queue, since: float, alone: bool,
+                owned: bool) -> tuple[dict | None, bool]:
+        """(the run's record, or None when it is queued again; whether its
+        worker pool broke)."""
+        try:
+            return fut.result(), False
+        except BaseException as exc:  # worker died / task not runnable
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            broken = isinstance(exc, BrokenProcessPool)
+            folder = self.runs / rid
+            rec = read_record(folder) if _fresh(folder / "result.json", since) else None
+            if rec is None and owned and broken and queue.requeue(rid, self.runs, since, alone):
+                return None, broken
+            if rec is None:
+                rec = _infrastructure_failure(self.by_id[rid], folder, self.scene, exc,
+                                              queue.solo_breaks.get(rid, 0) or 1)
+            return rec, broken
+
+    def run(self, queue: _Queue, executor: Any, max_workers: int | None,
+            table_every: float) -> None:
+        """Run the queue to its end, rewriting the table at most every
+        ``table_every`` s; a broken local pool is replaced."""
+        pool, owned = (None, False)
+        last_table = time.monotonic()
+        try:
+            while queue:
+                if pool is None:
+                    pool, owned = _as_executor(executor, max_workers)
+                batch = queue.next_batch()
+                since = time.time() - 0.05  # file times lag the clock by up to a tick
+                futures = {pool.submit(execute, self.scene, self.by_id[rid], self.runs / rid): rid
+                           for rid in batch}
+                broken = False
+                for fut in as_completed(futures):
+                    rid = futures[fut]
+                    rec, b = self.outcome(fut, rid, queue, since, len(batch) == 1, owned)
+                    broken = broken or b
                     if rec is None:
-                        rec = _infrastructure_failure(by_id[rid], runs / rid, scene, exc,
-                                                      solo_breaks.get(rid, 0) or 1)
-                records[rid] = rec
-                failed += rec["status"] == "failed"
-                if bar is not None:
-                    bar.update(1)
-                    bar.set_postfix(failed=failed, refresh=False)
-                if time.monotonic() - last_table > table_every:
-                    table()
-                    last_table = time.monotonic()
-            if broken and owned:
+                        continue
+                    self.record(rid, rec)
+                    if time.monotonic() - last_table > table_every:
+                        self.table()
+                        last_table = time.monotonic()
+                if broken and owned:
+                    pool.shutdown(wait=True, cancel_futures=True)
+                    pool = None
+        finally:
+            if owned and pool is not None:
                 pool.shutdown(wait=True, cancel_futures=True)
-                pool = None
+
+
+def _run_locked(scene: Scene, sets: list[dict], ids: list[str], root: Path, executor: Any,
+                force: bool, retry_failed: bool, max_workers: int | None, progress: bool,
+                retries: int, table_every: float, t_start: float) -> StudyResult:
+    name = scene_name(scene)
+    _claim_folder(root, name, sets, force)
+    param_names: list[str] = []
+    for p in sets:
+        param_names += [k for k in p if k not in param_names]
+    records, todo = _finished_runs(ids, root / "runs", name, force, retry_failed)
+    skipped = len(records)
+    study = _StudyRun(scene, ids, dict(zip(ids, sets)), root, param_names, records)
+    if progress:
+        study.bar = tqdm(total=len(ids), initial=skipped, desc=Path(root).name, unit="run")
+    study.failed = sum(r["status"] == "failed" for r in records.values())
+    try:
+        study.run(_Queue(todo, retries), executor, max_workers, table_every)
     except BaseException:
-        if records:
-            table()  # whatever finished is in the table, even on Ctrl-C
+        if study.records:
+            study.table()  # whatever finished is in the table, even on Ctrl-C
         raise
     finally:
-        if bar is not None:
-            bar.close()
-        if owned and pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
-    rs, columns, (csv_path, pq_path) = table()
+        if study.bar is not None:
+            study.bar.close()
+    rs, columns, (csv_path, pq_path) = study.table()
     _, metrics = _columns(rs, param_names)
     return StudyResult(rs, csv_path, pq_path, ran=len(ids) - skipped, skipped=skipped,
-                       failed=failed, wall_time_s=time.perf_counter() - t_start,
+                       failed=study.failed, wall_time_s=time.perf_counter() - t_start,
                        params=param_names, metrics=metrics)

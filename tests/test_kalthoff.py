@@ -34,8 +34,9 @@ def test_kalthoff_31():
 
 def test_kalthoff_31_bare_notch():
     """Without the pre-kink: measured 75.5°; initiation in mode II (K_II −72
-    MPa√m, K_I −30 at 15 µs), at 16.5 µs (before the d/10 segment rule; the
-    path is sensitive to round-off: 74.5–76.1° over sessions 1–4)."""
+    MPa√m, K_I −30 at 15 µs), at 16.5 µs. The path is sensitive to
+    round-off (74.5–76.1° on 31² over summation orders of the stiffness
+    patch, docs/fracture.md), hence the wide bounds."""
     _check(kalthoff.run(n=31, prekink=None), "II")
 
 

@@ -103,7 +103,8 @@ def test_timoshenko_convergence_with_40_percent_perturbed_nodes():
 
 def test_folded_cells_are_refused():
     """40 % random perturbation of 48 × 12 cells folds five cells: a clear
-    error for FE and EFG alike (pure FE used to solve silently)."""
+    error for FE and EFG alike (pure FE included: scikit-fem alone would
+    solve on them)."""
     pb = Cantilever()
     m = pb.mesh(48, 12, perturb=0.4, seed=2)
     with pytest.raises(ValueError, match=r"cells \[72, 205, 309, 547, 548\].*not convex"):
@@ -155,10 +156,10 @@ def williams_patch(n=20, shift=(0.0, 0.0), angle=0.0):
 #   tip on a Gauss point, 20°:          (+2.4 %, +2.6 %) | (+1.9 %, +2.0 %)  1.5 %
 #   tip on a Gauss point, crack along a Gauss-point row:
 #                                       (+1.9 %, +1.3 %) | (+1.6 %, +1.2 %)  1.4 %
-# Before the diffraction fix the last two gave −11.7 % and −14.5 % for K_I. The two
-# tip-on-node rows changed when cells with the tip on their boundary got back the
-# area the fan quadrature had lost (they read (+0.2, −4.9) | (+0.9, −0.6) and
-# (+1.7, −0.3) | (+1.2, +0.6) with it): they now sit with the generic case.
+# The last two rest on diffraction paths to a tip not being tested against the
+# tip's own segment (geometry.crack_diffraction); the tip-on-node rows on the
+# fan of a cell with the tip on its boundary covering the whole cell
+# (bases.cutcells): both sit with the generic case.
 CRACK_CASES = {
     "generic": (dict(n=21), 0.03, 0.02),
     "tip on node, crack on node row": (dict(), 0.03, 0.02),
@@ -183,19 +184,17 @@ def test_crack_tip_on_nodes_and_gauss_points(case):
 
 @pytest.mark.parametrize("offset", [1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1])
 def test_crack_just_off_a_node_row(offset):
-    """Crack ``offset`` h above a node row, tip mid-cell. Before the fix
-    (diffraction paths to the tip tested against the tip's own segment,
-    where round-off at u = 1 decided) K_I erred −19 % / −20 % at 0.003 h /
-    0.01 h and the displacement 6.5 %; now K_I +1.8 … +2.0 %, K_II +3.3 %
-    (d = 3h), displacement 1.3 % at every offset."""
+    """Crack ``offset`` h above a node row, tip mid-cell: diffraction paths
+    to the tip are not tested against the tip's own segment (where
+    round-off at u = 1 would decide), so K_I is +1.8 … +2.0 %, K_II +3.3 %
+    (d = 3h) and the displacement error 1.3 % at every offset."""
     K, eu = williams_patch(shift=(-0.5, -offset))
     assert np.all(abs(K[:, 0]) < 0.025) and np.all(abs(K[:, 1]) < 0.04) and eu < 0.016, (K, eu)
 
 
 def test_tip_on_a_gauss_point_is_stable_under_round_off():
     """Tip exactly on a Gauss point (and on the line node–tip–Gauss point):
-    K changed from −11.7 % to +2.4 % under a 1e-12 h shift before the fix;
-    now identical to 1e-10 under shifts of 1e-12 … 1e-6 h."""
+    K is identical to 1e-10 under shifts of 1e-12 … 1e-6 h."""
     ref, _ = williams_patch(shift=(-G2, -G2), angle=np.radians(20))
     for eps in (1e-12, 1e-9, 1e-6):
         K, _ = williams_patch(shift=(-G2 + eps, -G2 + eps), angle=np.radians(20))
@@ -374,8 +373,8 @@ def test_units_mm_mpa_give_the_same_results_static_and_dynamic(one_thread):
 def test_a_blow_up_never_reaches_a_checkpoint(tmp_path, one_thread):
     """Forced Δt = 1.5 × the limit, finiteness checked every 1000 steps but
     checkpoints every 7: the run stops at the first non-finite checkpoint
-    step and the file holds the last finite state (a NaN state used to be
-    written and resumed)."""
+    step and the file holds the last finite state (a NaN state is never
+    written, so never resumed)."""
     m = skfem.MeshQuad.init_tensor(np.linspace(0, 4, 9), np.linspace(0, 1, 3))
     model = Model(m, Elastic(1.0, 0.3, 1.0))
     clamp = model.dofs(facets=lambda x: np.isclose(x[0], 0))

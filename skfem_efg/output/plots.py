@@ -10,12 +10,18 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
 
 from ..files import check_folder, write_atomically
 from .vtk import cavities_of, cavity_outline, cracks_of, region_edges
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..model import Model
 
 
 def _figure(size=(6.4, 4.0)):
@@ -25,7 +31,7 @@ def _figure(size=(6.4, 4.0)):
     return fig, fig.add_subplot()
 
 
-def save(fig, path: str | Path | None, dpi: int = 120) -> Path | None:
+def save(fig: Figure, path: str | Path | None, dpi: int = 120) -> Path | None:
     """Write a figure atomically (format from the suffix); None: nothing."""
     if path is None:
         return None
@@ -62,8 +68,9 @@ def _finish_time_plot(fig, ax, time_unit: float, ylabel: str, title: str, path):
     return fig
 
 
-def sif_history(times, K: Mapping[str, ndarray], K_Ic: float, path=None, time_unit: float = 1e-6,
-                title: str | None = None):
+def sif_history(times: ndarray, K: Mapping[str, ndarray], K_Ic: float,
+                path: str | Path | None = None, time_unit: float = 1e-6,
+                title: str | None = None) -> Figure:
     """Stress-intensity histories of crack tips normalised by the
     toughness K_Ic.
 
@@ -96,9 +103,9 @@ def _outline_edges(model) -> ndarray:
     return np.stack([mesh.p[:, f[0]].T, mesh.p[:, f[1]].T], axis=1)
 
 
-def crack_paths(model, cracks: Sequence | None = None, reference: Mapping | None = None,
-                path=None, regions: bool = True, title: str | None = None,
-                view: tuple | None = None):
+def crack_paths(model: Model, cracks: Sequence | None = None, reference: Mapping | None = None,
+                path: str | Path | None = None, regions: bool = True, title: str | None = None,
+                view: tuple | None = None) -> Figure:
     """Crack paths on the outline of the model (mesh boundary, cavities and,
     with ``regions``, the FE/EFG/interface borders).
 
@@ -146,8 +153,9 @@ def crack_paths(model, cracks: Sequence | None = None, reference: Mapping | None
     return fig
 
 
-def reactions(histories: Mapping[str, Mapping], path=None, time_unit: float = 1e-6,
-              components: str = "xy", title: str | None = None):
+def reactions(histories: Mapping[str, Mapping], path: str | Path | None = None,
+              time_unit: float = 1e-6, components: str = "xy",
+              title: str | None = None) -> Figure:
     """Reaction forces against time from :class:`ReactionHistory` data
     (mapping name → {"t": (nt,), "force": (nt, 2)}, e.g.
     ``Result.histories`` filtered to reactions)."""
@@ -165,8 +173,8 @@ def reactions(histories: Mapping[str, Mapping], path=None, time_unit: float = 1e
     return _finish_time_plot(fig, ax, time_unit, "reaction force", title or "reactions", path)
 
 
-def energy_balance(history: Mapping, path=None, time_unit: float = 1e-6,
-                   title: str | None = None, ylabel: str = "energy"):
+def energy_balance(history: Mapping, path: str | Path | None = None, time_unit: float = 1e-6,
+                   title: str | None = None, ylabel: str = "energy") -> Figure:
     """Kinetic, strain energy, external work and the balance T + W − W_ext
     from :class:`EnergyHistory` data ({"t", "kinetic", "strain", "work",
     "balance"})."""
@@ -186,9 +194,10 @@ def energy_balance(history: Mapping, path=None, time_unit: float = 1e-6,
     return _finish_time_plot(fig, ax, time_unit, ylabel, title or "energy balance", path)
 
 
-def error_vs_time(results: Mapping[str, tuple], path=None, xlabel: str = "run time [s]",
-                  ylabel: str = "relative error", title: str | None = None,
-                  labels: Mapping[str, Sequence[str]] | None = None):
+def error_vs_time(results: Mapping[str, tuple], path: str | Path | None = None,
+                  xlabel: str = "run time [s]", ylabel: str = "relative error",
+                  title: str | None = None,
+                  labels: Mapping[str, Sequence[str]] | None = None) -> Figure:
     """Error against run time, log–log, one line per method: mapping
     method → (times (k,), errors (k,)); |error| is plotted; labels :
     optional mapping method → k point labels (e.g. grid sizes)."""

@@ -10,7 +10,9 @@ without a display (``pyvista.OFF_SCREEN``).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy import ndarray
@@ -25,11 +27,18 @@ from .vtk import (
     resolve_cracks,
 )
 
+if TYPE_CHECKING:
+    from types import ModuleType
+
+    from ..geometry import Crack
+    from ..model import Model
+    from ..solvers.explicit import Explicit, State
+
 COMPONENTS = ("sigma_xx", "sigma_yy", "sigma_xy", "von_mises")
 INSTALL_HINT = 'pip install "skfem_efg[viz]"'
 
 
-def import_pyvista():
+def import_pyvista() -> ModuleType:
     """pyvista set up for off-screen rendering, or an ImportError with the
     install hint."""
     try:
@@ -95,8 +104,9 @@ def _crack_faces(crack, size: float, n: int = 16) -> list[ndarray]:
     return [x + delta * w * nv, x - delta * w * nv]
 
 
-def render(path: str | Path, model, u: ndarray, component: str = "von_mises",
-           scale: float | None = None, cracks=None, window_size: tuple = (1200, 600),
+def render(path: str | Path, model: Model, u: ndarray, component: str = "von_mises",
+           scale: float | None = None, cracks: Sequence[Crack] | None = None,
+           window_size: tuple = (1200, 600),
            regions: bool = True, cmap: str | None = None, title: str | None = None,
            show_edges: bool = False, view: tuple | None = None,
            clim: tuple | None = None) -> Path:
@@ -213,8 +223,9 @@ class RenderSeries:
     film). ``model`` and ``cracks`` as for :class:`~skfem_efg.output.vtk.VTKSeries`;
     the other arguments go to :func:`render`. pyvista is checked at once."""
 
-    def __init__(self, model, folder, every: int = 1, name: str = "frame", cracks=None,
-                 **render_kw):
+    def __init__(self, model: Model | Callable[[], Model], folder: str | Path, every: int = 1,
+                 name: str = "frame", cracks: Sequence[Crack] | None = None,
+                 **render_kw: Any):
         if int(every) != every or every < 1:
             raise ValueError(f"every must be a positive integer, got {every}")
         import_pyvista()
@@ -227,10 +238,10 @@ class RenderSeries:
         self.files: list = []
         self._t: list = []
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
         self.files, self._t = [], []
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
         model = self._model() if callable(self._model) else self._model
         path = self.folder / f"{self.stem}_{len(self.files):04d}.png"
         kw = dict(self.kw)

@@ -24,8 +24,9 @@ approximation is not defined there); the cavity outline shows the true hole.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -33,6 +34,13 @@ from numpy import ndarray
 from scipy.sparse import csr_matrix
 
 from ..files import check_folder, write_atomically
+
+if TYPE_CHECKING:
+    import meshio
+
+    from ..geometry import Cavity, Crack
+    from ..model import Model
+    from ..solvers.explicit import Explicit, State
 
 REGION_NAMES = {0: "FE", 1: "EFG", 2: "interface"}
 
@@ -42,13 +50,13 @@ REGION_NAMES = {0: "FE", 1: "EFG", 2: "interface"}
 # --------------------------------------------------------------------------
 
 
-def cavities_of(model) -> list:
+def cavities_of(model: Model) -> list[Cavity]:
     """The model's cavities (a list, possibly empty)."""
     disc = getattr(model, "discontinuities", None)
     return list(disc.cavities) if disc is not None else []
 
 
-def cracks_of(model) -> list:
+def cracks_of(model: Model) -> list[Crack]:
     """The model's current cracks: ``model.cracks`` if the model has that
     attribute (a crack-growth driver may keep it), else the cracks it was
     built with."""
@@ -68,7 +76,7 @@ class NodalFields:
     output numbering.
     """
 
-    def __init__(self, model):
+    def __init__(self, model: Model):
         self.model = model
         mesh = model.mesh
         t = mesh.t
@@ -154,7 +162,7 @@ def _check_vector(model, name: str, val) -> ndarray | None:
     return val
 
 
-def region_edges(model, keep: ndarray) -> ndarray:
+def region_edges(model: Model, keep: ndarray) -> ndarray:
     """Mesh facets (2, k) between cells of different kinds, or on the
     boundary of the kept cells."""
     mesh = model.mesh
@@ -177,8 +185,8 @@ def region_edges(model, keep: ndarray) -> ndarray:
 # --------------------------------------------------------------------------
 
 
-def body_mesh(model, u: ndarray, v: ndarray | None = None, a: ndarray | None = None,
-              fields: NodalFields | None = None):
+def body_mesh(model: Model, u: ndarray, v: ndarray | None = None, a: ndarray | None = None,
+              fields: NodalFields | None = None) -> meshio.Mesh:
     """meshio.Mesh of the body with the nodal fields (see module docstring)."""
     import meshio  # heavy (0.3 s to import): loaded with the first file
 
@@ -193,7 +201,7 @@ def body_mesh(model, u: ndarray, v: ndarray | None = None, a: ndarray | None = N
                        cell_data=cell_data)
 
 
-def crack_mesh(cracks: Sequence):
+def crack_mesh(cracks: Sequence[Crack]) -> meshio.Mesh | None:
     """meshio.Mesh of crack polylines (line cells); None for no cracks."""
     import meshio  # heavy (0.3 s to import): loaded with the first file
 
@@ -221,7 +229,7 @@ def crack_mesh(cracks: Sequence):
                        cell_data={"crack": [np.concatenate(ids)]})
 
 
-def cavity_outline(cav, n_circle: int = 96) -> list[ndarray]:
+def cavity_outline(cav: Cavity, n_circle: int = 96) -> list[ndarray]:
     """Closed outlines (k, 2) of a cavity's parts (rectangles, circles)."""
     out = []
     for part in cav.parts():
@@ -236,7 +244,7 @@ def cavity_outline(cav, n_circle: int = 96) -> list[ndarray]:
     return out
 
 
-def cavity_mesh(cavities: Sequence):
+def cavity_mesh(cavities: Sequence[Cavity]) -> meshio.Mesh | None:
     """meshio.Mesh of cavity outlines (closed line loops); None for none."""
     import meshio  # heavy (0.3 s to import): loaded with the first file
 
@@ -257,7 +265,7 @@ def cavity_mesh(cavities: Sequence):
                        cell_data={"cavity": [np.concatenate(ids)]})
 
 
-def write_mesh(path: str | Path, mesh) -> Path:
+def write_mesh(path: str | Path, mesh: meshio.Mesh) -> Path:
     """Write a meshio.Mesh as VTU, atomically."""
     import meshio  # heavy (0.3 s to import): loaded with the first file
 
@@ -281,7 +289,7 @@ def write_pvd(path: str | Path, entries: Sequence[tuple]) -> Path:
 # --------------------------------------------------------------------------
 
 
-def resolve_cracks(model, cracks) -> list:
+def resolve_cracks(model: Model, cracks: Sequence[Crack] | None) -> list[Crack]:
     """The crack list to draw now: ``cracks`` None (the model's), a
     zero-argument callable, or a list."""
     if cracks is None:
@@ -291,8 +299,9 @@ def resolve_cracks(model, cracks) -> list:
     return list(cracks)
 
 
-def write_state(path: str | Path, model, u: ndarray, v: ndarray | None = None,
-                a: ndarray | None = None, cracks=None, time: float = 0.0) -> Path:
+def write_state(path: str | Path, model: Model, u: ndarray, v: ndarray | None = None,
+                a: ndarray | None = None, cracks: Sequence[Crack] | None = None,
+                time: float = 0.0) -> Path:
     """Write one state (e.g. a static solution) for ParaView.
 
     ``path`` names the PVD file (``out/plate.pvd``); beside it go
@@ -337,8 +346,9 @@ class VTKSeries:
     velocities : also write v and a.
     """
 
-    def __init__(self, model, folder: str | Path, every: int = 1, name: str = "state",
-                 cracks=None, velocities: bool = True):
+    def __init__(self, model: Model | Callable[[], Model], folder: str | Path, every: int = 1,
+                 name: str = "state", cracks: Sequence[Crack] | None = None,
+                 velocities: bool = True):
         if int(every) != every or every < 1:
             raise ValueError(f"every must be a positive integer, got {every}")
         if not name or "/" in name or os.sep in name:
@@ -357,7 +367,7 @@ class VTKSeries:
         self._cavities_written = False
 
     @property
-    def model(self):
+    def model(self) -> Model:
         """The current model (the factory's answer if one was given)."""
         return self._model() if callable(self._model) else self._model
 
@@ -365,7 +375,7 @@ class VTKSeries:
     def pvd(self) -> Path:
         return self.folder / f"{self.stem}.pvd"
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
         self.entries, self._steps = [], []
 
     def _nodal_fields(self, model, cracks) -> NodalFields:
@@ -375,7 +385,7 @@ class VTKSeries:
             self._key = key
         return self._fields
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
         model = self.model
         cracks = resolve_cracks(model, self._cracks)
         k = len(self._steps)

@@ -189,7 +189,7 @@ STUDY_PARAMETERS = {"gamma", "speed", "nx", "ny", "dt_factor", "n_c", "L_n", "d_
                     "notch", "beta1", "t_end", "dmax", "efg_gauss", "enrich", "criterion"}
 
 
-def beam_scene(params: dict, folder) -> dict:
+def beam_scene(params: dict, folder: str | Path) -> dict:
     """Study scene (see :mod:`skfem_efg.studies`; the seed's parameter study,
     S5.2): the beam with parameters among ``STUDY_PARAMETERS`` (``notch`` in
     inches; ``dmax``, ``efg_gauss``, ``enrich``, ``criterion`` go to the

@@ -45,9 +45,9 @@ def _enrich(enrich):
     raise ValueError(f"enrich must be None/'linear', 'sqrt-r' or 'fleming', got {enrich!r}")
 
 
-def sent(nx: int, enrich=None, dmax: float = 3.5, alpha: float = 0.5, dfac: float = 3.0,
-         band: float = 0.7, criterion: str = "diffraction", efg_gauss: int = 4,
-         solution: bool = False):
+def sent(nx: int, enrich: str | None = None, dmax: float = 3.5, alpha: float = 0.5,
+         dfac: float = 3.0, band: float = 0.7, criterion: str = "diffraction", efg_gauss: int = 4,
+         solution: bool = False) -> tuple:
     """Build and solve the SENT plate with nx cells across W.
 
     Returns (K_I, run time [s] = build + assembly + solve + K, number of

@@ -40,7 +40,7 @@ def freund_k(t: np.ndarray, sigma: float, material: Elastic) -> np.ndarray:
 
 def build(h: float = 0.1, width: float = 12.0, height: float = 4.0, crack: float = 6.0,
           beta1: float = 0.99, material: Elastic = UNIT, sigma: float = 1.0,
-          enrich: str | None = None):
+          enrich: str | None = None) -> tuple[Model, Explicit, Crack]:
     """(model, solver, crack) of the plate: pure EFG with nodal spacing h, an
     edge crack along mid-height (on a node row when height/h is even,
     between rows when odd), the tension step on top and bottom."""
@@ -56,7 +56,7 @@ def build(h: float = 0.1, width: float = 12.0, height: float = 4.0, crack: float
     return model, Explicit.from_model(model, beta1=beta1, loads=[Load(f, Step())]), c
 
 
-def freund_plate(h: float = 0.1, d_factors=(2.0, 3.0), width: float = 12.0,
+def freund_plate(h: float = 0.1, d_factors: tuple[float, ...] = (2.0, 3.0), width: float = 12.0,
                  height: float = 4.0, crack: float = 6.0, beta1: float = 0.99,
                  material: Elastic = UNIT, sigma: float = 1.0, every: int = 2,
                  enrich: str | None = None) -> dict:

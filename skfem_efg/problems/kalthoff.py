@@ -43,7 +43,7 @@ def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_I
           ramp: float = 1e-6, dt_factor: float = 0.1, n_c: int = 10, L_n: int = 20,
           d_factor: float = 2.0, speed: str | float = "stress", beta1: float = 0.99,
           material: Elastic = STEEL, K_Ic: float = K_IC, prekink: float | None = PREKINK,
-          model_options: dict | None = None):
+          model_options: dict | None = None) -> tuple[Model, Explicit, CrackGrowth]:
     """(model, solver, growth) of the plate on n × n nodes (n odd or even; the
     notch line must fall between node rows). ``prekink``: the angle (degrees
     from the notch, towards the unimpacted side) of a first crack segment one

@@ -19,6 +19,7 @@ a vertical bottom-centre crack and a horizontal crack at 205 mm at 0.5 c_s.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 import skfem
@@ -52,8 +53,9 @@ def _cracks(heights, length=0.01):
     return out
 
 
-def build(cracks, nx: int = 62, ny: int = 42, sigma0: float = SIGMA0, t1: float = T1,
-          dt_factor: float = 0.1, beta1: float = 0.99):
+def build(cracks: list[Crack], nx: int = 62, ny: int = 42, sigma0: float = SIGMA0,
+          t1: float = T1, dt_factor: float = 0.1,
+          beta1: float = 0.99) -> tuple[Model, Explicit]:
     """(model, solver) of the wall with the given cracks."""
     mesh = skfem.MeshQuad.init_tensor(np.linspace(0, WIDTH, nx), np.linspace(0, HEIGHT, ny))
     dy = HEIGHT / (ny - 1)
@@ -82,8 +84,8 @@ def build(cracks, nx: int = 62, ny: int = 42, sigma0: float = SIGMA0, t1: float 
     return model, solver
 
 
-def precrack_scan(heights=(0.0, 0.055, 0.105, 0.155, 0.205, 0.255, 0.305),
-                  t_end: float = 0.3e-3, every: int = 20, **kw) -> dict:
+def precrack_scan(heights: tuple[float, ...] = (0.0, 0.055, 0.105, 0.155, 0.205, 0.255, 0.305),
+                  t_end: float = 0.3e-3, every: int = 20, **kw: Any) -> dict:
     """K_I/K_Ic histories of 10 mm pre-cracks at the mid-plane, all in one
     model (stationary; far enough apart for their J-domains), and which one
     reaches K_Ic first, and when."""
@@ -105,7 +107,7 @@ def precrack_scan(heights=(0.0, 0.055, 0.105, 0.155, 0.205, 0.255, 0.305),
 
 
 def run(t_end: float = 0.4e-3, speed_fraction: float = 0.5, n_c: int = 20, L_n: int = 40,
-        horizontal: float = 0.205, vertical: float = 0.025, **kw) -> dict:
+        horizontal: float = 0.205, vertical: float = 0.025, **kw: Any) -> dict:
     """Experiment I growth: a vertical crack from the bottom centre and a
     horizontal 10 mm crack at ``horizontal`` (m), constant speed
     ``speed_fraction`` × c_s. Returns the paths, SIF histories and stops."""

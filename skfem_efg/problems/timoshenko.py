@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import skfem
@@ -83,7 +84,7 @@ class Cantilever:
     def tip_deflection(self) -> float:
         return float(self.displacement(np.array([self.L, 0.0]))[1])
 
-    def mesh(self, nx: int, ny: int, perturb: float = 0.0, seed: int = 0):
+    def mesh(self, nx: int, ny: int, perturb: float = 0.0, seed: int = 0) -> skfem.MeshQuad:
         """nx × ny Q4 cells with boundaries 'left', 'right'; ``perturb``
         moves interior nodes randomly by up to that fraction of the spacing."""
         if nx < 1 or ny < 1:
@@ -136,7 +137,7 @@ def _energy_terms(basis, u: ndarray, problem: Cantilever) -> tuple[float, float]
             float(np.einsum("igq,ij,jgq,gq->", e, D, e, basis.dx)))
 
 
-def energy_error(basis, u: ndarray, problem: Cantilever) -> float:
+def energy_error(basis: skfem.AbstractBasis, u: ndarray, problem: Cantilever) -> float:
     """Relative energy-norm error of u on ``basis`` (FE or EFG) against the
     exact strain, with the basis's own quadrature."""
     num, den = _energy_terms(basis, u, problem)
@@ -144,7 +145,7 @@ def energy_error(basis, u: ndarray, problem: Cantilever) -> float:
 
 
 def solve_fe(nx: int, ny: int, problem: Cantilever = Cantilever(), intorder: int = 2,
-             error_intorder: int = 7, mesh=None) -> Result:
+             error_intorder: int = 7, mesh: skfem.MeshQuad | None = None) -> Result:
     """scikit-fem Q4 run: exact u at the left nodes, exact traction on the right."""
     mat = problem.material
     m = problem.mesh(nx, ny) if mesh is None else mesh
@@ -179,7 +180,8 @@ def _tip(basis, u, problem):
 
 def solve_efg(nx: int, ny: int, problem: Cantilever = Cantilever(), bc: str = "lagrange",
               dmax: float = 3.5, intorder: int = 7, weight: str = "cubic-tensor",
-              fast: bool = True, factor: float | None = None, mesh=None) -> Result:
+              fast: bool = True, factor: float | None = None,
+              mesh: skfem.MeshQuad | None = None) -> Result:
     """Pure-EFG run: exact u on x = 0 by ``bc`` ("lagrange", "nitsche",
     "penalty"), exact traction on x = L, background cells = the Q4 mesh."""
     # the EFG modules load numba: the FE runs of this module do without them
@@ -216,7 +218,8 @@ def solve_efg(nx: int, ny: int, problem: Cantilever = Cantilever(), bc: str = "l
                   abs(tip / problem.tip_deflection - 1), times)
 
 
-def model_energy_error(model, u: ndarray, problem: Cantilever, fe_intorder: int = 7) -> float:
+def model_energy_error(model: Model, u: ndarray, problem: Cantilever,
+                       fe_intorder: int = 7) -> float:
     """Relative energy-norm error of a :class:`~skfem_efg.Model` solution,
     summed over its FE (re-integrated at ``fe_intorder``), EFG and interface
     cells."""
@@ -228,8 +231,9 @@ def model_energy_error(model, u: ndarray, problem: Cantilever, fe_intorder: int 
     return float(np.sqrt(num / den))
 
 
-def solve_model(nx: int, ny: int, efg, problem: Cantilever = Cantilever(), ramp: str = "linear",
-                dmax: float = 3.5, mesh=None, **model_kw) -> Result:
+def solve_model(nx: int, ny: int, efg: Any, problem: Cantilever = Cantilever(),
+                ramp: str = "linear", dmax: float = 3.5, mesh: skfem.MeshQuad | None = None,
+                **model_kw: Any) -> Result:
     """A :class:`~skfem_efg.Model` run (any partition): exact u on x = 0 (at
     the nodes where they are FE nodes, else by Lagrange multipliers on the
     EFG edge), exact traction on x = L through :meth:`Model.traction`."""
@@ -258,7 +262,7 @@ def solve_model(nx: int, ny: int, efg, problem: Cantilever = Cantilever(), ramp:
     return r
 
 
-def cantilever_scene(params: dict, folder) -> dict:
+def cantilever_scene(params: dict, folder: str | Path) -> dict:
     """Study scene (see :mod:`skfem_efg.studies`): the default cantilever
     with parameters ``method`` ("FE", "EFG" or "hybrid"; default "EFG"),
     ``nx`` (cells along L, required), ``ny`` (cells across D, default

@@ -42,12 +42,17 @@ class SceneError(ValueError):
 # value kinds: each returns (value, None) or (None, why)
 # --------------------------------------------------------------------------
 
+#: what a value kind returns: (value, None) or (None, why)
+Checked = tuple[Any, str | None]
+#: a value kind
+Check = Callable[[Any], Checked]
+
 
 def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def number(v):
+def number(v: Any) -> Checked:
     if not _is_number(v):
         return None, f"must be a number, got {_show(v)}"
     if not math.isfinite(v):
@@ -55,21 +60,21 @@ def number(v):
     return float(v), None
 
 
-def positive(v):
+def positive(v: Any) -> Checked:
     x, why = number(v)
     if why:
         return None, why
     return (x, None) if x > 0 else (None, f"must be positive, got {v}")
 
 
-def nonneg(v):
+def nonneg(v: Any) -> Checked:
     x, why = number(v)
     if why:
         return None, why
     return (x, None) if x >= 0 else (None, f"must be zero or positive, got {v}")
 
 
-def integer(lo: int = 1):
+def integer(lo: int = 1) -> Check:
     def check(v):
         if isinstance(v, bool) or not isinstance(v, int):
             return None, f"must be an integer, got {_show(v)}"
@@ -79,15 +84,15 @@ def integer(lo: int = 1):
     return check
 
 
-def string(v):
+def string(v: Any) -> Checked:
     return (v, None) if isinstance(v, str) else (None, f"must be a string, got {_show(v)}")
 
 
-def boolean(v):
+def boolean(v: Any) -> Checked:
     return (v, None) if isinstance(v, bool) else (None, f"must be true or false, got {_show(v)}")
 
 
-def one_of(*choices):
+def one_of(*choices: str) -> Check:
     def check(v):
         if not isinstance(v, str):
             return None, f"must be one of {list(choices)}, got {_show(v)}"
@@ -96,7 +101,7 @@ def one_of(*choices):
     return check
 
 
-def numbers(n: int | None = None, min_len: int = 1, increasing: bool = False):
+def numbers(n: int | None = None, min_len: int = 1, increasing: bool = False) -> Check:
     def check(v):
         if not isinstance(v, list) or not all(_is_number(x) for x in v):
             return None, f"must be an array of numbers, got {_show(v)}"
@@ -113,7 +118,7 @@ def numbers(n: int | None = None, min_len: int = 1, increasing: bool = False):
     return check
 
 
-def points(min_len: int = 1):
+def points(min_len: int = 1) -> Check:
     def check(v):
         if not (isinstance(v, list) and v and all(
                 isinstance(p, list) and len(p) == 2 and all(_is_number(x) for x in p)
@@ -128,7 +133,7 @@ def points(min_len: int = 1):
     return check
 
 
-def strings(choices: tuple | None = None):
+def strings(choices: tuple | None = None) -> Check:
     def check(v):
         if isinstance(v, str):
             v = [v]
@@ -287,7 +292,7 @@ def _partition_extra(t, path):
     return out
 
 
-def efg_region(v):
+def efg_region(v: Any) -> Checked:
     if isinstance(v, str):
         return (v, None) if v in ("all", "none") else (
             None, f"must be \"all\", \"none\" or a box table {{x0 = ..., x1 = ...}}, got {v!r}")
@@ -350,7 +355,7 @@ def _load_extra(t, path):
     return out
 
 
-def number_or_pair(v):
+def number_or_pair(v: Any) -> Checked:
     if _is_number(v):
         return number(v)
     return numbers(2)(v)
@@ -494,7 +499,7 @@ REPORT = Table({
     "reference_name": Key(string, "reference", "where the reference comes from"),
 }, doc="results printed and written to report.csv (static runs)", extra=_report_extra)
 
-def speed_value(v):
+def speed_value(v: Any) -> Checked:
     """A crack speed: a positive number (m/s) or "stress" (S3.65)."""
     if v == "stress":
         return v, None
