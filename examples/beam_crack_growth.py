@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -25,43 +26,15 @@ from skfem_efg.output.vtk import VTKSeries
 from skfem_efg.problems import beam
 
 
-def main(argv=None) -> dict:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--gamma", type=float, default=0.672, help="notch offset (fraction of the "
-                    "half span)")
-    ap.add_argument("--speed", default="constant", help="constant, stress, or m/s")
-    ap.add_argument("--t-end", type=float, default=1.5e-3, help="simulated time (s)")
-    ap.add_argument("--quick", action="store_true",
-                    help="38 × 13 nodes, Δt = Δt_crit/10 (a few seconds)")
-    ap.add_argument("--out", default="out/beam", help="output folder")
-    ap.add_argument("--progress", action="store_true", help="show a progress bar")
-    args = ap.parse_args(argv)
-    out = script_folder(args.out)
-
+def plot(r: dict, gamma: float, path: Path) -> None:
+    """SIFs, crack paths, reactions and crack speeds of a run in one PNG."""
     import matplotlib  # heavy: only the charts need it
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    speed = args.speed if args.speed in ("constant", "stress") else float(args.speed)
-    kw = dict(nx=38, ny=13, dt_factor=0.1, n_c=100, L_n=500) if args.quick else {}
-    frames = 30  # VTU frames over the run
-    vtk = []
-
-    def add_vtk(setup):
-        steps = int(np.ceil(args.t_end / setup.solver.dt))
-        vtk.append(VTKSeries(setup.model, out / "vtk", every=max(1, steps // frames),
-                             name="beam"))
-        return vtk
-
-    t0 = time.perf_counter()
-    r = beam.run(gamma=args.gamma, speed=speed, t_end=args.t_end, progress=args.progress,
-                 recorders=add_vtk, **kw)
-    wall = time.perf_counter() - t0
     s, tips = r["sif"], r["tips"]
     tms = s["t"] * 1e6
-
     fig, ax = plt.subplots(2, 2, figsize=(11, 7))
     for k, (name, _) in enumerate(tips):
         ax[0, 0].plot(tms, s["KI"][:, k] / beam.K_IC, label=f"{name} K_I")
@@ -79,7 +52,7 @@ def main(argv=None) -> dict:
         ax[0, 1].annotate(name, pts[0] * 1e3, textcoords="offset points", xytext=(0, -12),
                           ha="center", fontsize=8)
     ax[0, 1].set(aspect="equal", xlabel="x (mm)", ylabel="y (mm)",
-                 title=f"crack paths, γ = {args.gamma}")
+                 title=f"crack paths, γ = {gamma}")
     ld = r["load"]
     ax[1, 0].plot(ld["t"] * 1e6, -ld["force"][:, 1], label="load point")
     sp = r["supports"]
@@ -89,8 +62,41 @@ def main(argv=None) -> dict:
     ax[1, 1].set(xlabel="t (µs)", ylabel="v (m/s)", title="crack speed")
     ax[1, 1].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out / "beam.png", dpi=110)
+    fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--gamma", type=float, default=0.672, help="notch offset (fraction of the "
+                    "half span)")
+    ap.add_argument("--speed", default="constant", help="constant, stress, or m/s")
+    ap.add_argument("--t-end", type=float, default=1.5e-3, help="simulated time (s)")
+    ap.add_argument("--quick", action="store_true",
+                    help="38 × 13 nodes, Δt = Δt_crit/10 (a few seconds)")
+    ap.add_argument("--out", default="out/beam", help="output folder")
+    ap.add_argument("--progress", action="store_true", help="show a progress bar")
+    args = ap.parse_args(argv)
+    out = script_folder(args.out)
+
+    speed = args.speed if args.speed in ("constant", "stress") else float(args.speed)
+    kw = dict(nx=38, ny=13, dt_factor=0.1, n_c=100, L_n=500) if args.quick else {}
+    frames = 30  # VTU frames over the run
+    vtk = []
+
+    def add_vtk(setup):
+        steps = int(np.ceil(args.t_end / setup.solver.dt))
+        vtk.append(VTKSeries(setup.model, out / "vtk", every=max(1, steps // frames),
+                             name="beam"))
+        return vtk
+
+    t0 = time.perf_counter()
+    r = beam.run(gamma=args.gamma, speed=speed, t_end=args.t_end, progress=args.progress,
+                 recorders=add_vtk, **kw)
+    wall = time.perf_counter() - t0
+
+    plot(r, args.gamma, out / "beam.png")
 
     summary = {"gamma": args.gamma, "speed": str(speed), "grew": r["grew"],
                "grown_mm": {k: v * 1e3 for k, v in r["grown"].items()},
