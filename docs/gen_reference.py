@@ -36,9 +36,11 @@ MODULES = [
     ("Plots", "skfem_efg.output.plots"),
     ("Scene schema", "skfem_efg.scenes.schema"),
     ("Scene runs", "skfem_efg.scenes.run"),
+    ("Scene overrides", "skfem_efg.scenes.overrides"),
     ("Built-in scenes", "skfem_efg.scenes.builtin"),
     ("Study problems", "skfem_efg.problems"),
     ("Timoshenko problem", "skfem_efg.problems.timoshenko"),
+    ("Edge-crack problem", "skfem_efg.problems.edge_crack"),
     ("Command line", "skfem_efg.cli"),
     ("Files", "skfem_efg.files"),
 ]
