@@ -102,7 +102,7 @@ class Dirichlet:
     def _scale(self) -> ndarray:
         """D₁₁/h per facet."""
         d11 = 1.0 if self.D is None else float(self.D[0, 0])
-        return d11 / self.fb._h
+        return d11 / self.fb.h
 
     def _element_arrays(self):
         """V (nf, nb, 2, nq): vector value of each local DOF (2k + c) at the

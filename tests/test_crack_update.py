@@ -217,7 +217,7 @@ def test_recut_cells_are_overwritten_in_place():
 
 
 def test_with_functions_and_overwrite_check_their_input():
-    from skfem_efg.bases.efg import overwrite, subset, with_functions
+    from skfem_efg.bases.subsets import overwrite, subset, with_functions
 
     model = Model(_mesh(16), MAT, efg=_efg,
                   cracks=[Crack(np.array([[0.5, 0.0], [0.5, 0.1]]), tips="end", name="c")])

@@ -7,10 +7,11 @@ import skfem
 from conftest import grid
 
 from skfem_efg import Dirichlet, EFGBasis, Elastic, Model
+from skfem_efg.bases.visibility import blocked
 from skfem_efg.fracture import equivalent_k, kink_angle, stress_intensity
 from skfem_efg.fracture.fields import williams_displacement, williams_gradient, williams_stress
 from skfem_efg.fracture.interaction import Domain, Samples, interaction_integrals
-from skfem_efg.geometry import Circle, Crack, Rectangle, Union, blocked
+from skfem_efg.geometry import Circle, Crack, Rectangle, Union
 from skfem_efg.scenes.edge_crack import F_STAR, sent, tada_F
 
 STRAIN = Elastic(1.0, 0.3, plane="strain")
@@ -153,7 +154,7 @@ def test_sqrt_r_basis_reproduces_sqrt_r(criterion):
     rng = np.random.default_rng(1)
     x = np.array([rng.uniform(-0.2, 0.2, 300), rng.uniform(-0.2, 0.2, 300)])
     x = x[:, np.abs(x[1]) > 1e-3]
-    d = b._mls_at(x)
+    d = b.mls_at(x)
     S = np.where(d.nbr >= 0, np.sqrt(np.hypot(*m.p))[np.maximum(d.nbr, 0)], 0.0)
     r = np.hypot(*x)
     assert abs(d.phi[:, :, 0].sum(axis=1) - 1).max() < 1e-13
@@ -391,7 +392,8 @@ def test_degenerate_cells_are_refused():
 def test_diffraction_weights_are_continuous_around_the_tip():
     """f → 1 where the blocked segment grazes the tip; f = 0 where a
     segment without a tip blocks; f = ((s₁+s₂)/s₀)^λ and its gradient by FD."""
-    from skfem_efg.geometry import crack_diffraction, crack_segment_table
+    from skfem_efg.bases.visibility import crack_diffraction
+    from skfem_efg.geometry import crack_segment_table
 
     c = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
     table = crack_segment_table([c])

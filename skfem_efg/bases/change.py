@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 from numpy import ndarray
 
-from ..geometry import _listed, _meets, _pair_factor, _sides
+from .visibility import listed_segments, pair_factor, segment_meets, segment_sides
 
 
 @njit(cache=True, inline="always")
@@ -56,7 +56,7 @@ def _watched_cross(ix, iy, x, y, table, ids, ns, sn, sp, k, q, watch):
     segments)."""
     for t in range(ns):
         s = ids[t]
-        if watch[s] and sn[k, t] != sp[q, t] and _meets(ix, iy, x, y, table[s]):
+        if watch[s] and sn[k, t] != sp[q, t] and segment_meets(ix, iy, x, y, table[s]):
             return True
     return False
 
@@ -70,16 +70,16 @@ def _weights_change(nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new, 
     for g in prange(ng):
         io = np.empty(t_old.shape[0], dtype=np.int64)
         jn = np.empty(t_new.shape[0], dtype=np.int64)
-        no = _listed(over_old, g, io)
-        nn = _listed(over_new, g, jn)
+        no = listed_segments(over_old, g, io)
+        nn = listed_segments(over_new, g, jn)
         if no + nn == 0:
             continue
         so = np.empty((nmax, no), dtype=np.int8)  # sides of the listed segments
         po = np.empty((nq, no), dtype=np.int8)
         sn = np.empty((nmax, nn), dtype=np.int8)
         pn = np.empty((nq, nn), dtype=np.int8)
-        nk = _sides(nodes_x, xq, nbr, t_old, io, no, g, so, po)
-        _sides(nodes_x, xq, nbr, t_new, jn, nn, g, sn, pn)
+        nk = segment_sides(nodes_x, xq, nbr, t_old, io, no, g, so, po)
+        segment_sides(nodes_x, xq, nbr, t_new, jn, nn, g, sn, pn)
         for k in range(nk):
             if out[g]:
                 break
@@ -95,8 +95,8 @@ def _weights_change(nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new, 
                         or _watched_cross(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q,
                                           watch_new)):
                     continue  # the same segments block it (or none): same factor
-                fo = _pair_factor(ix, iy, x, y, t_old, io, no, so, po, k, q, diffraction, lam)
-                fn = _pair_factor(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q, diffraction, lam)
+                fo = pair_factor(ix, iy, x, y, t_old, io, no, so, po, k, q, diffraction, lam)
+                fn = pair_factor(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q, diffraction, lam)
                 if fo[0] == fn[0] and fo[1] == fn[1] and fo[2] == fn[2]:
                     continue
                 wo = _no_weight(fo[0], x - ix, y - iy, isupp[i, 0], isupp[i, 1], wkind)

@@ -176,7 +176,7 @@ def _strictly_inside(poly: ndarray, x: ndarray, tol: float) -> bool:
     return True
 
 
-def _near_rows(poly: ndarray, table: ndarray, slo: ndarray, shi: ndarray) -> ndarray:
+def near_rows(poly: ndarray, table: ndarray, slo: ndarray, shi: ndarray) -> ndarray:
     """The crack segments (rows of the table) whose boxes meet the cell's."""
     lo, hi = poly.min(axis=0), poly.max(axis=0)
     pad = 1e-9 * (hi - lo).max()
@@ -296,7 +296,7 @@ def cut_cell_quadrature(mesh, cells: ndarray, table: ndarray, n: int = 4):
     keys, rules, todo = [], [], []
     for g, c in enumerate(cells):
         poly = mesh.p[:, mesh.t[:, c]].T
-        rows = _near_rows(poly, table, slo, shi)
+        rows = near_rows(poly, table, slo, shi)
         key = (poly.tobytes(), rows.tobytes(), n)
         keys.append(key)
         hit = _REFERENCE.get(key)

@@ -11,16 +11,11 @@ from __future__ import annotations
 import numpy as np
 from numpy import ndarray
 
-from ..geometry import (
-    Cavity,
-    Crack,
-    crack_factors,
-    crack_segment_table,
-    cracks_overlap,
-)
+from ..geometry import Cavity, Crack, crack_segment_table, cracks_overlap
 from .nodes import GroupMask
+from .visibility import crack_factors
 
-RAMPS = ("linear", "quintic")
+ENRICHMENT_RAMPS = ("linear", "quintic")  # blend of the enriched basis from r₁ to r₂
 
 
 def _bbox(cav: Cavity) -> ndarray:
@@ -72,8 +67,8 @@ class Discontinuities:
                                      f"{self.cracks[j].name!r} overlap")
         if enrich not in (None, "sqrt-r", "fleming"):
             raise ValueError(f"enrich must be None, 'sqrt-r' or 'fleming', got {enrich!r}")
-        if ramp not in RAMPS:
-            raise ValueError(f"enrichment ramp must be one of {RAMPS}, got {ramp!r}")
+        if ramp not in ENRICHMENT_RAMPS:
+            raise ValueError(f"enrichment ramp must be one of {ENRICHMENT_RAMPS}, got {ramp!r}")
         if enrich_radius is not None:
             r1, r2 = (float(v) for v in enrich_radius)
             if not (0 <= r1 < r2):

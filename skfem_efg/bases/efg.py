@@ -6,36 +6,38 @@ boundary facets of those cells. Global DOFs are scikit-fem's numbering for
 ``ElementVector(ElementQuad1())`` on the whole mesh (DOFs 2i, 2i+1 of mesh
 vertex i), so FE and EFG matrices add up.
 
-Truth is kept in compact scalar arrays per group (cell or facet):
-``nbr`` (ng, nmax) node indices, ``phi`` (ng, nmax, nq) and ``dphi``
-(2, ng, nmax, nq). scikit-fem's ``basis`` sequence (one vector
-``DiscreteField`` per local DOF, local DOF 2k + c = component c of node
-``nbr[:, k]``) is built lazily on access; padded local DOFs point at a real
-DOF of the cell and are exactly zero, so they add no sparsity.
+Both keep their shape functions in compact arrays per group (cell or
+facet), with scikit-fem's view built lazily
+(:class:`~skfem_efg.bases.compact.CompactBasis`); the cut-cell surgery of
+a crack update lives in :mod:`skfem_efg.bases.subsets`.
 """
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 from numpy import ndarray
-from scipy.sparse import coo_matrix
-from skfem import ElementQuad1, ElementVector
-from skfem.assembly.basis import AbstractBasis
+from scipy.sparse import coo_matrix, csr_matrix
+from skfem import ElementQuad1, ElementVector, MeshQuad
 from skfem.element import DiscreteField
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
+from ..materials import Elastic
 from ..partition import as_points, check_mesh, find_cells
+from .compact import CompactBasis
+from .discontinuity import Discontinuities
 from .nodes import MLSData, NodeCloud
 
 DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
 
 
-def _normalize_elements(mesh, elements) -> ndarray:
+def _normalize_elements(mesh, elements: Any) -> ndarray:
+    """Sorted cell indices (int64) of ``elements`` (None: all cells; a
+    boolean mask, indices, a callable on centroids or a subdomain name)."""
     if elements is None:
         return np.arange(mesh.nelements, dtype=np.int64)
     if isinstance(elements, ndarray) and elements.dtype == bool:
@@ -60,120 +62,7 @@ def _normalize_elements(mesh, elements) -> ndarray:
     return np.asarray(idx, dtype=np.int64)
 
 
-class _LazyBasis(Sequence):
-    """scikit-fem's ``basis``: item j is ``(DiscreteField,)`` of local DOF j,
-    value (2, ng, nq), grad (2, 2, ng, nq); built on access."""
-
-    def __init__(self, data: MLSData):
-        self._data = data
-        self._n = 2 * data.nbr.shape[1]
-        self._get = lru_cache(maxsize=4)(self._build)
-
-    def __len__(self) -> int:
-        return self._n
-
-    def __getitem__(self, j):
-        if isinstance(j, slice):
-            return [self[i] for i in range(*j.indices(self._n))]
-        if j < 0:
-            j += self._n
-        if not 0 <= j < self._n:
-            raise IndexError(j)
-        return self._get(j)
-
-    def _build(self, j: int):
-        k, c = divmod(j, 2)
-        phi, dphi = self._data.phi, self._data.dphi
-        ng, _, nq = phi.shape
-        value = np.zeros((2, ng, nq))
-        grad = np.zeros((2, 2, ng, nq))
-        value[c] = phi[:, k, :]
-        grad[c, 0] = dphi[0, :, k, :]
-        grad[c, 1] = dphi[1, :, k, :]
-        return (DiscreteField(value, grad),)
-
-
-class _EFGCommon(AbstractBasis):
-    """Shared machinery of the cell and facet bases."""
-
-    mls: MLSData
-    cloud: NodeCloud
-
-    def _setup_dofs(self) -> None:
-        self.__dict__.pop("_element_dofs", None)  # built when first asked for
-        self.Nbfun = 2 * self.mls.nbr.shape[1]
-        self.basis = _LazyBasis(self.mls)
-
-    @property
-    def element_dofs(self) -> ndarray:
-        """(Nbfun, ng) DOFs of each group's nodes (padding: the first node's,
-        with zero functions), scikit-fem's layout."""
-        ed = self.__dict__.get("_element_dofs")
-        if ed is None:
-            nbr = self.mls.nbr
-            first = np.where(nbr[:, :1] >= 0, nbr[:, :1], 0)
-            filled = np.where(nbr >= 0, nbr, first)
-            ed = np.empty((2 * nbr.shape[1], nbr.shape[0]), dtype=np.int64)
-            ed[0::2] = 2 * filled.T
-            ed[1::2] = 2 * filled.T + 1
-            self._element_dofs = ed
-        return ed
-
-    def refresh(self) -> None:
-        """Forget ``basis`` items built from shape functions that were since
-        overwritten in place (same neighbours, so the DOFs stay)."""
-        self.basis = _LazyBasis(self.mls)
-
-    # compact arrays ------------------------------------------------------
-    @property
-    def nbr(self) -> ndarray:
-        """(ng, nmax) mesh-vertex indices of each group's nodes, -1 padded."""
-        return self.mls.nbr
-
-    @property
-    def nnb(self) -> ndarray:
-        return self.mls.nnb
-
-    @property
-    def phi(self) -> ndarray:
-        """(ng, nmax, nq) shape-function values."""
-        return self.mls.phi
-
-    @property
-    def dphi(self) -> ndarray:
-        """(2, ng, nmax, nq) shape-function gradients."""
-        return self.mls.dphi
-
-    @property
-    def nodes(self) -> ndarray:
-        """Mesh-vertex indices of the nodes carrying EFG functions."""
-        return self.cloud.index
-
-    def global_coordinates(self) -> DiscreteField:
-        return DiscreteField(np.ascontiguousarray(self.xq.transpose(2, 0, 1)))
-
-    def mesh_parameters(self) -> DiscreteField:
-        return DiscreteField(np.broadcast_to(self._h[:, None], self.dx.shape).copy())
-
-    def interpolate(self, w: ndarray) -> DiscreteField:
-        """Values (2, ng, nq) and gradients (2, 2, ng, nq) of the vector field
-        with DOF vector w at the quadrature points."""
-        w = np.asarray(w)
-        if w.shape[0] != self.N:
-            raise ValueError(f"DOF vector has length {w.shape[0]}, expected {self.N}")
-        nbr = self.mls.nbr
-        valid = nbr >= 0
-        ui = np.where(valid[None], w[2 * np.maximum(nbr, 0)[None] + np.arange(2)[:, None, None]],
-                      0.0)  # (2, ng, nmax)
-        value = np.einsum("cgk,gkq->cgq", ui, self.mls.phi)
-        grad = np.einsum("cgk,dgkq->cdgq", ui, self.mls.dphi)
-        return DiscreteField(value, grad)
-
-    def zeros(self, dtype=None) -> ndarray:
-        return np.zeros(self.N, dtype=dtype)
-
-
-class EFGBasis(_EFGCommon):
+class EFGBasis(CompactBasis):
     """EFG basis over all or some cells of a ``skfem.MeshQuad``.
 
     Parameters
@@ -193,14 +82,26 @@ class EFGBasis(_EFGCommon):
         ``elements``).
     support : optional (2, nvertices) nodal spacings c_I.
     cond_max : largest accepted condition estimate of the moment matrix.
+    discontinuities : a :class:`~skfem_efg.bases.discontinuity.Discontinuities`,
+        or give ``cracks``, ``cavities`` and ``enrich`` to build one.
+    cloud : a :class:`~skfem_efg.bases.nodes.NodeCloud` to share (its nodes
+        and supports replace ``nodes``, ``dmax``, ``weight``, ``support``).
+
+    Examples
+    --------
+    >>> import numpy as np, skfem, skfem_efg
+    >>> b = skfem_efg.EFGBasis(skfem.MeshQuad.init_tensor(*2 * [np.linspace(0, 1, 5)]))
+    >>> print(np.unique(np.round(b.phi.sum(axis=1), 12)))  # partition of unity
+    [1.]
     """
 
-    def __init__(self, mesh, elements: Any = None, dmax: float = 3.5,
+    def __init__(self, mesh: MeshQuad, elements: Any = None, dmax: float = 3.5,
                  intorder: int | None = None,
                  quadrature: tuple[ndarray, ndarray] | None = None,
                  weight: str = "cubic-tensor", basis: str = "linear",
                  nodes: ndarray | None = None, support: ndarray | None = None,
-                 cond_max: float = 1e12, discontinuities=None, cracks=(), cavities=(),
+                 cond_max: float = 1e12, discontinuities: Discontinuities | None = None,
+                 cracks: Sequence = (), cavities: Sequence = (),
                  enrich: str | None = None, cloud: NodeCloud | None = None):
         check_mesh(mesh)
         elem = ElementVector(ElementQuad1())
@@ -209,8 +110,6 @@ class EFGBasis(_EFGCommon):
         self.tind = _normalize_elements(mesh, elements)
         self.nelems = len(self.tind)
         if discontinuities is None and (cracks or cavities or enrich):
-            from .discontinuity import Discontinuities
-
             discontinuities = Discontinuities(cracks, cavities, enrich=enrich)
         self.disc = discontinuities
         if cloud is None:
@@ -240,22 +139,21 @@ class EFGBasis(_EFGCommon):
             raise ValueError(f"cells {bad[:10].tolist()} are inverted or degenerate")
         self.dx = np.abs(detDF) * np.broadcast_to(self.W, (self.nelems, self.W.shape[-1]))
         self.xq = np.ascontiguousarray(self.mapping.F(self.X, tind=self.tind).transpose(1, 2, 0))
-        self._h = np.sqrt(self.dx.sum(axis=1))
+        self.h = np.sqrt(self.dx.sum(axis=1))
         if self.disc is not None and self.disc.cavities:
             self.dx = self.dx * self.disc.active(self.xq)  # points in cavities drop out
-        self.mls = self._shape(self.xq, self.tind, self.X, where="cell")
+        self.mls = self.shape_functions(self.xq, self.tind, self.X, where="cell")
         if self.disc is not None and self.disc.cavities:
             self._drop_unseen_nodes()
-        self._setup_dofs()
+        self.setup_dofs()
 
     def on_cells(self, elements: ndarray, quadrature: tuple[ndarray, ndarray],
-                 discontinuities=None, cloud: NodeCloud | None = None) -> EFGBasis:
+                 discontinuities: Discontinuities | None = None,
+                 cloud: NodeCloud | None = None) -> EFGBasis:
         """This basis (same mesh and options; its nodes or ``cloud``) on other
         cells with a per-cell rule (X (2, ng, nq), W (ng, nq)) and the given
         discontinuities: what a crack update builds for newly cut cells,
         without scikit-fem's set-up of a new basis."""
-        import copy
-
         out = copy.copy(self)
         if cloud is not None:
             out.cloud = cloud
@@ -280,15 +178,19 @@ class EFGBasis(_EFGCommon):
             support[:, c.index] = c.supp.T / c.dmax
             self.cloud = NodeCloud(self.mesh, c.index[keep], dmax=c.dmax, weight=c.weight,
                                    support=support)
-            self.mls = self._shape(self.xq, self.tind, self.X, where="cell")
+            self.mls = self.shape_functions(self.xq, self.tind, self.X, where="cell")
 
-    def _shape(self, xq: ndarray, cells: ndarray, X: ndarray, where: str,
-               known: ndarray | None = None) -> MLSData:
-        """Shape functions at points xq (ng, nq, 2) of ``cells`` (reference
-        coordinates X, (2, nq) or (2, ng, nq)): linear MLS, cut by cracks
-        and cavities, blended with the enriched basis near tips; the
-        interface basis blends FE functions in here. ``known``: neighbour
-        lists from an earlier evaluation at the same points."""
+    def shape_functions(self, xq: ndarray, cells: ndarray, X: ndarray, where: str,
+                        known: ndarray | None = None) -> MLSData:
+        """Shape functions at points xq (ng, nq, 2) of ``cells`` (ng,).
+
+        X : the points' reference coordinates, (2, nq) or (2, ng, nq).
+        where : what the groups are ("cell", "facet", "probe point"), for
+        error messages. known : neighbour lists (ng, nmax) from an earlier
+        evaluation at the same points (skips the search). Returns the
+        linear MLS functions, cut by cracks and cavities and blended with
+        the enriched basis near tips (the interface basis blends FE
+        functions in as well)."""
         disc = self.disc
         if disc is None:
             return self.cloud.evaluate(xq, basis=self.mls_basis, cond_max=self.cond_max,
@@ -324,7 +226,8 @@ class EFGBasis(_EFGCommon):
                                   + gR[:, :, None, :] * (e.phi - pl)[None])
         return lin
 
-    def default_parameters(self):
+    def default_parameters(self) -> dict:
+        """scikit-fem's form parameters ``x`` and ``h``."""
         return {"x": self.global_coordinates(), "h": self.mesh_parameters()}
 
     def __repr__(self):
@@ -335,7 +238,7 @@ class EFGBasis(_EFGCommon):
     # ------------------------------------------------------------------
     # evaluation at arbitrary points
     # ------------------------------------------------------------------
-    def _points(self, x: ndarray) -> ndarray:
+    def _points(self, x: ndarray) -> tuple[ndarray, ndarray]:
         x = as_points(x, "probe points")
         cells = self.find_cells(x)
         inside = np.isin(cells, self.tind)
@@ -350,14 +253,16 @@ class EFGBasis(_EFGCommon):
         """Mesh cell containing each point (2, n); -1 outside the mesh."""
         return find_cells(self.mesh, x)
 
-    def _mls_at(self, x: ndarray, cells: ndarray | None = None) -> MLSData:
+    def mls_at(self, x: ndarray, cells: ndarray | None = None) -> MLSData:
+        """Shape functions at single points x (2, n) (in ``cells`` (n,), found
+        when not given): an MLSData of n groups of one point."""
         pts = np.ascontiguousarray(x.T[:, None, :])
         if cells is None:
             cells = self.find_cells(x)
         X = self.mapping.invF(x[:, :, None], tind=cells)
-        return self._shape(pts, cells, X, where="probe point")
+        return self.shape_functions(pts, cells, X, where="probe point")
 
-    def _probe_matrix(self, d: MLSData, vals: ndarray, n: int):
+    def _probe_matrix(self, d: MLSData, vals: ndarray, n: int) -> csr_matrix:
         nbr = d.nbr
         valid = nbr >= 0
         p, k = np.nonzero(valid)
@@ -367,17 +272,17 @@ class EFGBasis(_EFGCommon):
         cols = np.concatenate([2 * node, 2 * node + 1])
         return coo_matrix((np.concatenate([v, v]), (rows, cols)), shape=(2 * n, self.N)).tocsr()
 
-    def probes(self, x: ndarray):
+    def probes(self, x: ndarray) -> csr_matrix:
         """Sparse (2n, N) matrix P with (P @ u)[c·n + i] = u_c(x[:, i]),
         ordered like scikit-fem's ``CellBasis.probes`` for vector elements."""
         x, cells = self._points(x)
-        d = self._mls_at(x, cells)
+        d = self.mls_at(x, cells)
         return self._probe_matrix(d, d.phi, x.shape[1])
 
-    def gradient_probes(self, x: ndarray):
+    def gradient_probes(self, x: ndarray) -> tuple[csr_matrix, csr_matrix]:
         """(Px, Py): sparse (2n, N) matrices giving ∂u_c/∂x and ∂u_c/∂y at x."""
         x, cells = self._points(x)
-        d = self._mls_at(x, cells)
+        d = self.mls_at(x, cells)
         n = x.shape[1]
         return self._probe_matrix(d, d.dphi[0], n), self._probe_matrix(d, d.dphi[1], n)
 
@@ -396,7 +301,7 @@ class EFGBasis(_EFGCommon):
         g = self.gradient(u, x)
         return np.array([g[0, 0], g[1, 1], g[0, 1] + g[1, 0]])
 
-    def stress(self, u: ndarray, x: ndarray, material) -> ndarray:
+    def stress(self, u: ndarray, x: ndarray, material: Elastic) -> ndarray:
         """Voigt stress [σ_xx, σ_yy, σ_xy] at points x (2, n) → (3, n)."""
         return material.D @ self.strain(u, x)
 
@@ -410,7 +315,7 @@ class EFGBasis(_EFGCommon):
         return EFGFacetBasis(self, facets=facets, intorder=intorder)
 
 
-class EFGFacetBasis(_EFGCommon):
+class EFGFacetBasis(CompactBasis):
     """EFG shape functions on boundary facets of an :class:`EFGBasis`'s cells,
     for tractions and boundary conditions.
 
@@ -429,7 +334,7 @@ class EFGFacetBasis(_EFGCommon):
     """
 
     def __init__(self, efg: EFGBasis, facets: Any = None, intorder: int | None = None,
-                 cells: ndarray | None = None):
+                 cells: ndarray | None = None) -> None:
         mesh = efg.mesh
         self.efg = efg
         self.cloud = efg.cloud
@@ -475,7 +380,7 @@ class EFGFacetBasis(_EFGCommon):
         self.s = np.ascontiguousarray(s)
         self.xq = np.ascontiguousarray(p0.T[:, None, :] + s[..., None] * t.T[:, None, :])
         self.dx = length[:, None] * np.broadcast_to(self.W, s.shape)
-        self._h = length
+        self.h = length
         n = np.array([t[1], -t[0]]) / length
         centroid = mesh.p[:, mesh.t[:, self.tind]].mean(axis=1)
         mid = 0.5 * (p0 + p1)
@@ -484,8 +389,8 @@ class EFGFacetBasis(_EFGCommon):
         self.normals = DiscreteField(np.ascontiguousarray(
             np.broadcast_to(n[:, :, None], (2, self.nelems, s.shape[1]))))
         Xref = self.mapping.invF(self.xq.transpose(2, 0, 1), tind=self.tind)
-        self.mls = efg._shape(self.xq, self.tind, Xref, where="facet")
-        self._setup_dofs()
+        self.mls = efg.shape_functions(self.xq, self.tind, Xref, where="facet")
+        self.setup_dofs()
 
     @staticmethod
     def _cell_order(efg: EFGBasis) -> int:
@@ -494,140 +399,11 @@ class EFGFacetBasis(_EFGCommon):
         npts = int(round(np.sqrt(efg.X.shape[1])))
         return 2 * npts - 1
 
-    def default_parameters(self):
+    def default_parameters(self) -> dict:
+        """scikit-fem's form parameters ``x``, ``h`` and the normals ``n``."""
         return {"x": self.global_coordinates(), "h": self.mesh_parameters(),
                 "n": self.normals}
 
     def __repr__(self):
         return (f"<skfem_efg EFGFacetBasis: {self.nelems} facets, {self.N} DOFs, "
                 f"Nbfun {self.Nbfun}, {self.X.shape[1]} points/facet>")
-
-
-def _pad_to(a: ndarray, axis: int, n: int, fill) -> ndarray:
-    if a.shape[axis] == n:
-        return a
-    width = [(0, 0)] * a.ndim
-    width[axis] = (0, n - a.shape[axis])
-    return np.pad(a, width, constant_values=fill)
-
-
-def _pad_points(a: ndarray, axis: int, nq: int) -> ndarray:
-    """``a`` padded along its point axis to nq points with copies of the
-    first point (zero-weight padding of per-cell rules)."""
-    m = a.shape[axis]
-    if m == nq:
-        return a
-    idx = np.arange(nq)
-    idx[m:] = 0
-    return np.take(a, idx, axis=axis)
-
-
-def subset(basis: EFGBasis, pos: ndarray) -> EFGBasis:
-    """The cells at positions ``pos`` of ``basis.tind`` as a basis of their
-    own (arrays copied; same nodes, quadrature and discontinuities)."""
-    import copy
-
-    pos = np.asarray(pos, dtype=np.int64)
-    out = copy.copy(basis)
-    out.tind = basis.tind[pos]
-    out.nelems = pos.size
-    out.dx = basis.dx[pos]
-    out.xq = basis.xq[pos]
-    out._h = basis._h[pos]
-    if basis.X.ndim == 3:  # per-cell quadrature
-        out.X = basis.X[:, pos]
-        out.W = basis.W[pos]
-    m = basis.mls
-    out.mls = MLSData(m.nbr[pos], m.nnb[pos], m.phi[pos], m.dphi[:, pos])
-    out._setup_dofs()
-    return out
-
-
-def with_functions(basis: EFGBasis, phi: ndarray, dphi: ndarray) -> EFGBasis:
-    """``basis`` with other shape functions at the same points and nodes:
-    phi (ng, w, nq), dphi (2, ng, w, nq) for its first w neighbour slots
-    (any further slots must be empty, −1); arrays not copied."""
-    import copy
-
-    w = phi.shape[1]
-    if phi.shape != (basis.nelems, w, basis.dx.shape[1]) or dphi.shape != (2,) + phi.shape:
-        raise ValueError(f"functions of shape {phi.shape}, {dphi.shape} do not fit "
-                         f"{basis.nelems} cells of {basis.dx.shape[1]} points")
-    if w < basis.nbr.shape[1] and np.any(basis.nbr[:, w:] >= 0):
-        raise ValueError(f"the cells have more than {w} neighbours")
-    out = copy.copy(basis)
-    out.mls = MLSData(basis.nbr[:, :w], basis.nnb, phi, dphi)
-    out._setup_dofs()
-    return out
-
-
-def overwrite(basis: EFGBasis, pos: ndarray, source: EFGBasis) -> bool:
-    """Put the cells of ``source`` (per-cell rules) in place of those at
-    positions ``pos`` of ``basis`` (the same cells, in order), padded as
-    :func:`concatenate` pads (zero-weight copies of the first point, −1
-    nodes); False, and ``basis`` untouched, when they do not fit its point
-    and node counts. A crack update that only re-cuts cells so costs the
-    changed cells, not a copy of the whole cut part."""
-    nq, nmax = basis.dx.shape[1], basis.nbr.shape[1]
-    m, k = source.dx.shape[1], source.nbr.shape[1]
-    if (basis.X.ndim != 3 or source.X.ndim != 3 or m > nq or k > nmax
-            or not np.array_equal(basis.tind[pos], source.tind)):
-        return False
-
-    def q(a, axis):
-        return _pad_points(a, axis, nq)
-
-    basis.dx[pos] = _pad_to(source.dx, 1, nq, 0.0)
-    basis.xq[pos] = q(source.xq, 1)
-    basis._h[pos] = source._h
-    basis.X[:, pos] = q(source.X, 2)
-    basis.W[pos] = _pad_to(source.W, 1, nq, 0.0)
-    mls = basis.mls
-    mls.nbr[pos] = _pad_to(source.nbr, 1, nmax, -1)
-    mls.nnb[pos] = source.nnb
-    mls.phi[pos] = _pad_to(q(source.phi, 2), 1, nmax, 0.0)
-    mls.dphi[:, pos] = _pad_to(q(source.dphi, 3), 2, nmax, 0.0)
-    basis._setup_dofs()
-    return True
-
-
-def concatenate(bases: list) -> EFGBasis:
-    """One basis over the cells of several (same nodes and discontinuities;
-    all with the same Gauss rule, or all with per-cell rules, which are
-    padded with zero-weight copies of a point); cells sorted by index."""
-    import copy
-
-    bases = [b for b in bases if b is not None and b.nelems]
-    if not bases:
-        return None
-    if len(bases) == 1:
-        return bases[0]
-    per_cell = bases[0].X.ndim == 3
-    if any((b.X.ndim == 3) != per_cell for b in bases):
-        raise ValueError("cannot join bases with shared and per-cell quadrature")
-    nq = max(b.dx.shape[1] for b in bases)
-    nmax = max(b.nbr.shape[1] for b in bases)
-
-    def qpad(a, axis):
-        return _pad_points(a, axis, nq)
-
-    tind = np.concatenate([b.tind for b in bases])
-    order = np.argsort(tind, kind="stable")
-    out = copy.copy(bases[0])
-    out.tind = tind[order]
-    out.nelems = tind.size
-    out.dx = np.concatenate([_pad_to(b.dx, 1, nq, 0.0) for b in bases])[order]
-    out.xq = np.concatenate([qpad(b.xq, 1) for b in bases])[order]
-    out._h = np.concatenate([b._h for b in bases])[order]
-    if per_cell:
-        out.X = np.concatenate([qpad(b.X, 2) for b in bases], axis=1)[:, order]
-        out.W = np.concatenate([_pad_to(b.W, 1, nq, 0.0) for b in bases])[order]
-    nbr = np.concatenate([_pad_to(b.nbr, 1, nmax, -1) for b in bases])[order]
-    nnb = np.concatenate([b.nnb for b in bases])[order]
-    phi = np.concatenate([_pad_to(qpad(b.phi, 2), 1, nmax, 0.0) for b in bases])[order]
-    dphi = np.concatenate([_pad_to(qpad(b.dphi, 3), 2, nmax, 0.0) for b in bases],
-                          axis=1)[:, order]
-    out.mls = MLSData(np.ascontiguousarray(nbr), nnb, np.ascontiguousarray(phi),
-                      np.ascontiguousarray(dphi))
-    out._setup_dofs()
-    return out

@@ -18,12 +18,13 @@ from typing import Any
 
 import numpy as np
 from numpy import ndarray
-from skfem import ElementQuad1
+from skfem import ElementQuad1, MeshQuad
 
+from .discontinuity import Discontinuities
 from .efg import EFGBasis
 from .nodes import MLSData, NodeCloud
 
-RAMPS = ("linear", "cubic")
+INTERFACE_RAMPS = ("linear", "cubic")  # R, or 3R² − 2R³ (C¹ across the interfaces)
 
 
 def merge_lists(a: ndarray, b: ndarray, big: int) -> tuple[ndarray, ndarray, ndarray]:
@@ -72,12 +73,12 @@ class InterfaceBasis(EFGBasis):
     lumped mass, probes) works unchanged.
     """
 
-    def __init__(self, mesh, elements: Any, fe_node: ndarray, cloud: NodeCloud,
+    def __init__(self, mesh: MeshQuad, elements: Any, fe_node: ndarray, cloud: NodeCloud,
                  ramp: str = "linear", intorder: int | None = None,
                  quadrature: tuple[ndarray, ndarray] | None = None, cond_max: float = 1e12,
-                 discontinuities=None):
-        if ramp not in RAMPS:
-            raise ValueError(f"ramp must be one of {RAMPS}, got {ramp!r}")
+                 discontinuities: Discontinuities | None = None) -> None:
+        if ramp not in INTERFACE_RAMPS:
+            raise ValueError(f"ramp must be one of {INTERFACE_RAMPS}, got {ramp!r}")
         fe_node = np.asarray(fe_node, dtype=bool)
         if fe_node.shape != (mesh.nvertices,):
             raise ValueError(f"fe_node must have shape ({mesh.nvertices},), got {fe_node.shape}")
@@ -109,9 +110,13 @@ class InterfaceBasis(EFGBasis):
             R = 3.0 * R * R - 2.0 * R**3
         return N, dN, R, dR
 
-    def _shape(self, xq: ndarray, cells: ndarray, X: ndarray, where: str,
-               known: ndarray | None = None) -> MLSData:
-        e = super()._shape(xq, cells, X, where)  # (``known`` is the merged list: not used)
+    def shape_functions(self, xq: ndarray, cells: ndarray, X: ndarray, where: str,
+                        known: ndarray | None = None) -> MLSData:
+        """The hybrid functions (1 − R) N^FE + R φ at points xq (ng, nq, 2) of
+        ``cells``, on the union of each cell's vertices and EFG neighbours
+        (arguments as :meth:`EFGBasis.shape_functions`; ``known`` is the
+        merged list here, not used)."""
+        e = super().shape_functions(xq, cells, X, where)
         N, dN, R, dR = self.ramp_at(cells, X)
         fe = self.mesh.t[:, cells].T.astype(np.int64)  # (ng, 4)
         nbr, pe, pf = merge_lists(e.nbr, fe, self.mesh.nvertices)

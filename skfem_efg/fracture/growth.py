@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy import ndarray
 
-from ..geometry import Crack, _segments_cross
+from ..geometry import Crack, segments_cross
 from .criterion import equivalent_k, kink_angle
 from .interaction import stress_intensity
 
@@ -289,7 +289,7 @@ class CrackGrowth:
             if name == tip.crack:  # all but the segment(s) at this tip
                 segs = segs[:-2] if tip.which == "end" else segs[2:]
             for a, b in segs:
-                if _segments_cross(old, new, a, b):
+                if segments_cross(old, new, a, b):
                     return f"it reached crack {name!r} near ({new[0]:.4g}, {new[1]:.4g})"
         return ""
 

@@ -1,0 +1,147 @@
+"""The compact arrays of an EFG basis and scikit-fem's view of them.
+
+Truth is kept in compact scalar arrays per group (cell or facet):
+``nbr`` (ng, nmax) node indices, ``phi`` (ng, nmax, nq) and ``dphi``
+(2, ng, nmax, nq) (an :class:`~skfem_efg.bases.nodes.MLSData`).
+scikit-fem's ``basis`` sequence (one vector ``DiscreteField`` per local
+DOF, local DOF 2k + c = component c of node ``nbr[:, k]``) is built lazily
+on access; padded local DOFs point at a real DOF of the cell and are
+exactly zero, so they add no sparsity.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import lru_cache
+
+import numpy as np
+from numpy import ndarray
+from skfem.assembly.basis import AbstractBasis
+from skfem.element import DiscreteField
+
+from .nodes import MLSData, NodeCloud
+
+
+class _LazyBasis(Sequence):
+    """scikit-fem's ``basis``: item j is ``(DiscreteField,)`` of local DOF j,
+    value (2, ng, nq), grad (2, 2, ng, nq); built on access."""
+
+    def __init__(self, data: MLSData):
+        self._data = data
+        self._n = 2 * data.nbr.shape[1]
+        self._get = lru_cache(maxsize=4)(self._build)
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __getitem__(self, j):
+        if isinstance(j, slice):
+            return [self[i] for i in range(*j.indices(self._n))]
+        if j < 0:
+            j += self._n
+        if not 0 <= j < self._n:
+            raise IndexError(j)
+        return self._get(j)
+
+    def _build(self, j: int):
+        k, c = divmod(j, 2)
+        phi, dphi = self._data.phi, self._data.dphi
+        ng, _, nq = phi.shape
+        value = np.zeros((2, ng, nq))
+        grad = np.zeros((2, 2, ng, nq))
+        value[c] = phi[:, k, :]
+        grad[c, 0] = dphi[0, :, k, :]
+        grad[c, 1] = dphi[1, :, k, :]
+        return (DiscreteField(value, grad),)
+
+
+class CompactBasis(AbstractBasis):
+    """What the EFG cell and facet bases share: the compact arrays ``mls``,
+    the node cloud, the points ``xq`` (ng, nq, 2), the weights ``dx`` (ng, nq)
+    and the group sizes ``h`` (ng,) (√area of a cell, length of a facet),
+    with scikit-fem's DOF layout and ``basis`` sequence built from them."""
+
+    mls: MLSData
+    cloud: NodeCloud
+    xq: ndarray
+    dx: ndarray
+    h: ndarray
+
+    def setup_dofs(self) -> None:
+        """Rebuild ``Nbfun`` and the lazy ``basis`` after ``mls`` changed
+        (element DOFs are rebuilt when next asked for)."""
+        self.__dict__.pop("_element_dofs", None)  # built when first asked for
+        self.Nbfun = 2 * self.mls.nbr.shape[1]
+        self.basis = _LazyBasis(self.mls)
+
+    @property
+    def element_dofs(self) -> ndarray:
+        """(Nbfun, ng) DOFs of each group's nodes (padding: the first node's,
+        with zero functions), scikit-fem's layout."""
+        ed = self.__dict__.get("_element_dofs")
+        if ed is None:
+            nbr = self.mls.nbr
+            first = np.where(nbr[:, :1] >= 0, nbr[:, :1], 0)
+            filled = np.where(nbr >= 0, nbr, first)
+            ed = np.empty((2 * nbr.shape[1], nbr.shape[0]), dtype=np.int64)
+            ed[0::2] = 2 * filled.T
+            ed[1::2] = 2 * filled.T + 1
+            self._element_dofs = ed
+        return ed
+
+    def refresh(self) -> None:
+        """Forget ``basis`` items built from shape functions that were since
+        overwritten in place (same neighbours, so the DOFs stay)."""
+        self.basis = _LazyBasis(self.mls)
+
+    # compact arrays ------------------------------------------------------
+    @property
+    def nbr(self) -> ndarray:
+        """(ng, nmax) mesh-vertex indices of each group's nodes, -1 padded."""
+        return self.mls.nbr
+
+    @property
+    def nnb(self) -> ndarray:
+        """(ng,) number of nodes of each group."""
+        return self.mls.nnb
+
+    @property
+    def phi(self) -> ndarray:
+        """(ng, nmax, nq) shape-function values."""
+        return self.mls.phi
+
+    @property
+    def dphi(self) -> ndarray:
+        """(2, ng, nmax, nq) shape-function gradients."""
+        return self.mls.dphi
+
+    @property
+    def nodes(self) -> ndarray:
+        """Mesh-vertex indices of the nodes carrying EFG functions."""
+        return self.cloud.index
+
+    def global_coordinates(self) -> DiscreteField:
+        """The points as scikit-fem's ``x``, (2, ng, nq)."""
+        return DiscreteField(np.ascontiguousarray(self.xq.transpose(2, 0, 1)))
+
+    def mesh_parameters(self) -> DiscreteField:
+        """The group sizes as scikit-fem's ``h``, (ng, nq)."""
+        return DiscreteField(np.broadcast_to(self.h[:, None], self.dx.shape).copy())
+
+    def interpolate(self, w: ndarray) -> DiscreteField:
+        """Values (2, ng, nq) and gradients (2, 2, ng, nq) of the vector field
+        with DOF vector w at the quadrature points."""
+        w = np.asarray(w)
+        if w.shape[0] != self.N:
+            raise ValueError(f"DOF vector has length {w.shape[0]}, expected {self.N}")
+        nbr = self.mls.nbr
+        valid = nbr >= 0
+        ui = np.where(valid[None], w[2 * np.maximum(nbr, 0)[None] + np.arange(2)[:, None, None]],
+                      0.0)  # (2, ng, nmax)
+        value = np.einsum("cgk,gkq->cgq", ui, self.mls.phi)
+        grad = np.einsum("cgk,dgkq->cdgq", ui, self.mls.dphi)
+        return DiscreteField(value, grad)
+
+    def zeros(self, dtype: type | None = None) -> ndarray:
+        """A zero DOF vector (N,)."""
+        return np.zeros(self.N, dtype=dtype)
