@@ -86,9 +86,9 @@ def main(argv=None):
         cond = np.zeros((ng, nq))
         seen = np.zeros((ng, nq), np.int32)
         status = np.zeros((ng, nq), np.int8)
-        mls._shape_general(points, c.x, c.supp, nbr, nnb, rho, 0, 0, 3,
-                           np.zeros(points.shape[:2] + (3,)), mask, np.full(ng, -1), phi, dphi[0],
-                           dphi[1], cond, seen, status)
+        mls.general.shape_general(points, c.x, c.supp, nbr, nnb, rho, 0, 0, 3,
+                                  np.zeros(points.shape[:2] + (3,)), mask, np.full(ng, -1), phi,
+                                  dphi[0], dphi[1], cond, seen, status)
         return phi
 
     linear(pts, nbr_p, nnb_p, rho_p)

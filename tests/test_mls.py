@@ -6,6 +6,7 @@ from conftest import grid
 
 from skfem_efg import EFGBasis, mls
 from skfem_efg.bases.nodes import NodeCloud
+from skfem_efg.mls.weights import spline, spline_branchless
 
 WEIGHTS = sorted(mls.WEIGHTS)
 
@@ -67,8 +68,8 @@ def test_probes_match_cell_values():
 @pytest.mark.parametrize("quartic", [False, True])
 def test_spline_weights(quartic):
     r = np.linspace(0, 1.2, 2401)
-    w = np.array([mls._spline(t, quartic)[0] for t in r])
-    dw = np.array([mls._spline(t, quartic)[1] for t in r])
+    w = np.array([spline(t, quartic)[0] for t in r])
+    dw = np.array([spline(t, quartic)[1] for t in r])
     assert w[0] == pytest.approx(1.0 if quartic else 2 / 3)
     assert np.all(w[r >= 1] == 0) and np.all(dw[r >= 1] == 0)
     assert np.all(np.diff(w[r <= 1]) < 0)  # monotone decreasing
@@ -77,11 +78,11 @@ def test_spline_weights(quartic):
     assert abs(fd[inner] - dw[inner]).max() < 1e-5
     # C1 (cubic: C2) at the joint r = 1/2 and at r = 1
     for t in (0.5, 1.0):
-        lo, hi = mls._spline(t - 1e-9, quartic), mls._spline(min(t + 1e-9, 1.5), quartic)
+        lo, hi = spline(t - 1e-9, quartic), spline(min(t + 1e-9, 1.5), quartic)
         assert abs(lo[0] - hi[0]) < 1e-8 and abs(lo[1] - hi[1]) < 1e-7
     # the branch-free version used in the linear kernel agrees
     for t in r[r <= 1]:
-        assert np.allclose(mls._spline_branchless(t, quartic), mls._spline(t, quartic),
+        assert np.allclose(spline_branchless(t, quartic), spline(t, quartic),
                            rtol=0, atol=1e-14)  # round-off: other operation order
 
 

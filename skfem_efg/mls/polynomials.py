@@ -1,0 +1,96 @@
+"""The MLS polynomial bases p̂(z) at a point x̄ and their gradients.
+
+Kinds (:data:`skfem_efg.mls.codes.BASES`): 0 linear [1, x, y] (m = 3),
+1 "sqrt-r" [1, x, y, √r] (m = 4, S2.59), 2 "fleming", the 7-term intrinsic
+basis that spans the Williams near-tip field. The basis is shifted to x̄
+and scaled by rho (p̂ = T p with a constant invertible T), so the moment
+matrix stays O(1). ``tip`` is (x_t, y_t, α), the crack tip and angle.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from numpy import ndarray
+
+
+@njit(cache=True, inline="always")
+def _fleming_terms(zx, zy, tx, ty, ca, sa, out, k0):
+    """The four √r terms at z in the crack frame (x₁ along the crack)."""
+    ex = zx - tx
+    ey = zy - ty
+    x1 = ca * ex + sa * ey
+    x2 = -sa * ex + ca * ey
+    r = np.sqrt(x1 * x1 + x2 * x2)
+    th = np.arctan2(x2, x1)
+    sr = np.sqrt(r)
+    c2 = np.cos(0.5 * th)
+    s2 = np.sin(0.5 * th)
+    st = np.sin(th)
+    out[k0] = sr * c2
+    out[k0 + 1] = sr * s2
+    out[k0 + 2] = sr * s2 * st
+    out[k0 + 3] = sr * c2 * st
+
+
+@njit(cache=True)
+def fill_basis(zx: float, zy: float, x0: float, y0: float, rho: float, bkind: int,
+               tip: ndarray, out: ndarray) -> None:
+    """p̂(z) into out[:m] (without subtracting the value at x̄ for √r terms)."""
+    out[0] = 1.0
+    out[1] = (zx - x0) / rho
+    out[2] = (zy - y0) / rho
+    if bkind == 1:
+        ex = zx - tip[0]
+        ey = zy - tip[1]
+        out[3] = np.sqrt(np.sqrt(ex * ex + ey * ey) / rho)
+    elif bkind == 2:
+        _fleming_terms(zx, zy, tip[0], tip[1], np.cos(tip[2]), np.sin(tip[2]), out, 3)
+        s = 1.0 / np.sqrt(rho)
+        for k in range(3, 7):
+            out[k] *= s
+
+
+@njit(cache=True)
+def basis_gradient(x0: float, y0: float, rho: float, bkind: int, tip: ndarray, gx: ndarray,
+                   gy: ndarray) -> bool:
+    """∇p̂ at z = x̄ into gx[:m], gy[:m]; returns False at a crack tip."""
+    gx[0] = 0.0
+    gy[0] = 0.0
+    gx[1] = 1.0 / rho
+    gy[1] = 0.0
+    gx[2] = 0.0
+    gy[2] = 1.0 / rho
+    if bkind == 0:
+        return True
+    ex = x0 - tip[0]
+    ey = y0 - tip[1]
+    r = np.sqrt(ex * ex + ey * ey)
+    if r <= 1e-14 * rho:
+        return False
+    if bkind == 1:
+        # d/dz sqrt(r/rho) = (z - tip) / (2 r^{3/2} sqrt(rho))
+        c = 1.0 / (2.0 * r * np.sqrt(r) * np.sqrt(rho))
+        gx[3] = c * ex
+        gy[3] = c * ey
+        return True
+    ca = np.cos(tip[2])
+    sa = np.sin(tip[2])
+    x1 = ca * ex + sa * ey
+    x2 = -sa * ex + ca * ey
+    th = np.arctan2(x2, x1)
+    sr = np.sqrt(r)
+    c2 = np.cos(0.5 * th)
+    s2 = np.sin(0.5 * th)
+    ct = np.cos(th)
+    st = np.sin(th)
+    # g(θ) and g'(θ) of the four terms √r g(θ)
+    g = (c2, s2, s2 * st, c2 * st)
+    dg = (-0.5 * s2, 0.5 * c2, 0.5 * c2 * st + s2 * ct, -0.5 * s2 * st + c2 * ct)
+    s = 1.0 / np.sqrt(rho)
+    for k in range(4):
+        d1 = (ct * g[k] - 2.0 * st * dg[k]) / (2.0 * sr)  # ∂/∂x₁
+        d2 = (st * g[k] + 2.0 * ct * dg[k]) / (2.0 * sr)  # ∂/∂x₂
+        gx[3 + k] = s * (ca * d1 - sa * d2)
+        gy[3 + k] = s * (sa * d1 + ca * d2)
+    return True
