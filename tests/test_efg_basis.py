@@ -215,3 +215,14 @@ def test_partial_basis_leaves_other_dofs_empty():
 def test_bad_input(make, word):
     with pytest.raises(ValueError, match=word):
         make()
+
+
+def test_docstring_example():
+    import doctest
+
+    import skfem_efg.bases.efg as module
+
+    finder, runner = doctest.DocTestFinder(), doctest.DocTestRunner()
+    for test in finder.find(module.EFGBasis, "EFGBasis", globs={}):
+        runner.run(test)
+    assert runner.summarize(verbose=False).failed == 0

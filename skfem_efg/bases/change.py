@@ -24,6 +24,8 @@ import numpy as np
 from numba import njit, prange
 from numpy import ndarray
 
+from .discontinuity import Discontinuities
+from .nodes import NodeCloud
 from .visibility import listed_segments, pair_factor, segment_meets, segment_sides
 
 
@@ -111,7 +113,8 @@ def _rows(table: ndarray) -> set:
     return {r.tobytes() for r in table}
 
 
-def weights_change(cloud, coords: ndarray, xq: ndarray, nbr: ndarray, old, new) -> ndarray:
+def weights_change(cloud: NodeCloud, coords: ndarray, xq: ndarray, nbr: ndarray,
+                   old: Discontinuities, new: Discontinuities) -> ndarray:
     """(ng,) bool: True where some weight of the groups of points xq
     (ng, nq, 2) to their nodes nbr (ng, nmax, mesh-vertex numbers, −1
     padded) differs between the Discontinuities ``old`` and ``new`` (same

@@ -19,6 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 from numpy import ndarray
+from skfem import Mesh
 
 
 def _clip_segment(poly: ndarray, a: ndarray, b: ndarray):
@@ -205,7 +206,7 @@ def _is_cut(poly: ndarray, rows: ndarray) -> bool:
 _CUT: OrderedDict = OrderedDict()  # (cell polygon, nearby segments) -> cut?
 
 
-def cells_cut(mesh, cells: ndarray, table: ndarray) -> ndarray:
+def cells_cut(mesh: Mesh, cells: ndarray, table: ndarray) -> ndarray:
     """The cells (of ``cells``) whose interior a crack segment meets
     (cached per cell and nearby segments: a growing crack asks again and
     again about the same cells)."""
@@ -284,12 +285,13 @@ def _map_back(mesh, mapping, x: ndarray, cells: ndarray):
 _REFERENCE: OrderedDict = OrderedDict()  # (cell polygon, segments, n) -> X (2, m), W (m,)
 
 
-def cut_cell_quadrature(mesh, cells: ndarray, table: ndarray, n: int = 4):
+def cut_cell_quadrature(mesh: Mesh, cells: ndarray, table: ndarray,
+                        n: int = 4) -> tuple[ndarray, ndarray]:
     """Reference points X (2, ng, nq) and weights W (ng, nq) for cut cells:
     physical Duffy points on the triangles of each cell, mapped back, with
     W = w_phys / |det DF| so that |det DF| W are the physical weights
     (cached per cell and nearby segments, mapped back once)."""
-    mapping = mesh._mapping()
+    mapping = mesh._mapping()  # scikit-fem's cached isoparametric mapping of the mesh
     slo = np.minimum(table[:, 0:2], table[:, 2:4])
     shi = np.maximum(table[:, 0:2], table[:, 2:4])
     cells = np.asarray(cells, dtype=np.int64)

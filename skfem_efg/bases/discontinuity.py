@@ -8,6 +8,8 @@ imports this module or :mod:`skfem_efg.geometry`.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
 from numpy import ndarray
 
@@ -48,7 +50,8 @@ class Discontinuities:
     "visibility" or "none".
     """
 
-    def __init__(self, cracks=(), cavities=(), enrich: str | None = None,
+    def __init__(self, cracks: Sequence[Crack] = (), cavities: Sequence[Cavity] = (),
+                 enrich: str | None = None,
                  enrich_radius: tuple[float, float] | None = None, ramp: str = "quintic",
                  criterion: str = "diffraction", power: float = 2.0,
                  cavity_criterion: str = "auto"):
@@ -117,7 +120,7 @@ class Discontinuities:
         """(ng, nq) False at quadrature points inside cavities."""
         return ~self.inside_cavity(np.moveaxis(xq, -1, 0))
 
-    def mask_fn(self, coords: ndarray, reach: float):
+    def mask_fn(self, coords: ndarray, reach: float) -> Callable[[ndarray, ndarray], GroupMask]:
         """Visibility of nodes (global indices into ``coords`` (nvertices, 2))
         from points, as the ``mask_fn`` of :meth:`NodeCloud.evaluate`."""
         table = self.table
@@ -162,12 +165,14 @@ class Discontinuities:
 
     # --------------------------------------------------------------
     def radius(self, support: float) -> tuple[float, float]:
+        """(r₁, r₂) of the enrichment blend, by default r₂ = 2·support (the
+        largest support half-width near the tip), r₁ = r₂/2."""
         if self.enrich_radius is not None:
             return self.enrich_radius
         r2 = 2.0 * support
         return 0.5 * r2, r2
 
-    def nearest_tip(self, xq: ndarray):
+    def nearest_tip(self, xq: ndarray) -> tuple[ndarray, ndarray, ndarray]:
         """Distance r (ng, nq), its gradient (2, ng, nq) and the tip data
         (x_t, y_t, angle) (ng, nq, 3) of the nearest tip."""
         d = xq[..., None, :] - self.tips[None, None, :, :2]  # (ng, nq, ntips, 2)
@@ -179,7 +184,7 @@ class Discontinuities:
             grad = np.where(r[None] > 0, np.moveaxis(e, -1, 0) / r[None], 0.0)
         return r, grad, self.tips[k]
 
-    def ramp_of(self, r: ndarray, r1: float, r2: float):
+    def ramp_of(self, r: ndarray, r1: float, r2: float) -> tuple[ndarray, ndarray]:
         """R(r) and dR/dr: 1 inside r₁, 0 beyond r₂ (S2.61)."""
         xi = np.clip((r - r1) / (r2 - r1), 0.0, 1.0)
         inside = (r > r1) & (r < r2)

@@ -8,17 +8,21 @@ sizes d_max·c_I (S2.8), the neighbour search and the error reporting.
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy import ndarray
+from scipy.spatial import cKDTree
+from skfem import Mesh
 
 from .. import mls
+from ..threads import threads_for
 
 DMAX_WARN = 4.5  # above this d_max a UserWarning states the neighbour count
 
 
-def nodal_spacing(mesh) -> ndarray:
+def nodal_spacing(mesh: Mesh) -> ndarray:
     """(2, nvertices) spacings (c_x, c_y) of every mesh node: the largest
     x- and y-extent of the mesh edges meeting at the node (for a regular
     grid, the grid spacings; S2.8)."""
@@ -128,10 +132,9 @@ class NodeCloud:
         return float(np.mean(counts))
 
     @property
-    def tree(self):
+    def tree(self) -> cKDTree:
+        """KD-tree of the node coordinates (built on first use)."""
         if self._tree is None:
-            from scipy.spatial import cKDTree
-
             self._tree = cKDTree(self.x)
         return self._tree
 
@@ -157,8 +160,8 @@ class NodeCloud:
                                      self.wkind)
 
     def evaluate(self, xq: ndarray, basis: str = "linear", tips: ndarray | None = None,
-                 mask_fn=None, cond_max: float = 1e12, where: str = "point group",
-                 require: bool = True, active: ndarray | None = None,
+                 mask_fn: Callable | None = None, cond_max: float = 1e12,
+                 where: str = "point group", require: bool = True, active: ndarray | None = None,
                  allow_tip: bool = False, known: ndarray | None = None) -> MLSData:
         """MLS shape functions at points xq (ng, nq, 2).
 
@@ -178,8 +181,6 @@ class NodeCloud:
         xq = np.ascontiguousarray(xq, dtype=float)
         if xq.ndim != 3 or xq.shape[2] != 2:
             raise ValueError(f"points must have shape (ngroups, npoints, 2), got {xq.shape}")
-        from ..threads import threads_for
-
         with threads_for(xq.shape[0] * xq.shape[1] // 16):  # in 4×4-point cells
             return self._evaluate(xq, basis, tips, mask_fn, cond_max, where, require, active,
                                   allow_tip, known)
