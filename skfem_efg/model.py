@@ -187,7 +187,7 @@ def _unchanged_cut_cells(cut_part, pos: ndarray, cut: ndarray, old, new) -> ndar
     at those points for the ``old`` and ``new`` discontinuities: their
     functions stay, so they are not rebuilt."""
     from .bases.change import weights_change
-    from .bases.cutcells import _near_rows
+    from .bases.cutcells import near_rows
 
     if not pos.size or not _comparable(old, new):
         return np.zeros(0, dtype=np.int64)
@@ -197,7 +197,7 @@ def _unchanged_cut_cells(cut_part, pos: ndarray, cut: ndarray, old, new) -> ndar
     keep = []
     for k in pos[np.isin(cut_part.tind[pos], cut)]:
         poly = mesh.p[:, mesh.t[:, cut_part.tind[k]]].T
-        a, b = (_near_rows(poly, *tb) for tb in bounds)
+        a, b = (near_rows(poly, *tb) for tb in bounds)
         if a.shape == b.shape and np.array_equal(a, b):
             keep.append(k)
     if not keep:
@@ -407,7 +407,8 @@ class Model:
             return self._update_cracks(old, new, cells, K, m, inplace)
 
     def _update_cracks(self, old, new, cells, K, m, inplace):
-        from .bases.efg import EFGBasis, concatenate, overwrite, subset, with_functions
+        from .bases.efg import EFGBasis
+        from .bases.subsets import concatenate, overwrite, subset, with_functions
 
         saved = self.discontinuities
         self.discontinuities = new
@@ -468,7 +469,7 @@ class Model:
                 if p_in.size:
                     X = efg.X if efg.X.ndim == 2 else efg.X[:, p_in]
                     w = int(efg.mls.nnb[p_in].max())
-                    d = efg._shape(efg.xq[p_in], efg.tind[p_in], X, where="cell",
+                    d = efg.shape_functions(efg.xq[p_in], efg.tind[p_in], X, where="cell",
                                    known=efg.mls.nbr[p_in, :w])
                     if not np.array_equal(d.nbr, efg.mls.nbr[p_in, :w]):
                         raise RuntimeError("neighbour lists changed with the cracks")
@@ -504,7 +505,7 @@ class Model:
                     undo.append(lambda b=before, p=pi: _put_back(itf, p, b))
                     itf.disc = new
                     X = itf.X if itf.X.ndim == 2 else itf.X[:, pi]
-                    d = itf._shape(itf.xq[pi], itf.tind[pi], X, where="cell")
+                    d = itf.shape_functions(itf.xq[pi], itf.tind[pi], X, where="cell")
                     w = d.nbr.shape[1]
                     if not np.array_equal(d.nbr, itf.mls.nbr[pi, :w]):
                         raise RuntimeError("interface neighbour lists changed with the cracks")
@@ -1018,7 +1019,7 @@ class Model:
         for kind, basis in ((EFG, efg), (INTERFACE, self.interface)):
             sel = np.nonzero(kinds == kind)[0]
             if sel.size:
-                d = basis._mls_at(x[:, sel], cells[sel])
+                d = basis.mls_at(x[:, sel], cells[sel])
                 valid = d.nbr >= 0
                 p, k = np.nonzero(valid)
                 pts.append(sel[p])
