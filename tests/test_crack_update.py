@@ -74,7 +74,7 @@ def test_update_without_the_model_pattern():
     c1 = Crack(np.array([[0.5, 0.0], [0.5, 0.12]]), tips="end", name="c")
     model = Model(_mesh(), MAT, efg=_efg, cracks=[c0])
     K = model.stiffness()
-    model._pattern = None
+    model.cache.pattern = None
     _check(model, [c1], K, None)
 
 
@@ -177,13 +177,13 @@ def test_changed_points_stay_near_the_growing_tip():
     (new) point once marked the first (the mouth) as a neighbour, and the
     cells round the mouth were rebuilt at every update."""
     from skfem_efg.bases.discontinuity import Discontinuities
-    from skfem_efg.model import _crack_difference, _unique_points
+    from skfem_efg.model.cracks import crack_difference, unique_points
 
     h = 0.1
     old = [Crack(np.array([[0.5, 0.0], [0.5, 0.3]]), tips="end", name="c")]
     for pts in ([[0.5, 0.0], [0.5, 0.4]], [[0.5, 0.0], [0.5, 0.3], [0.55, 0.4]]):
         new = [Crack(np.array(pts), tips="end", name="c")]
-        x = _unique_points(_crack_difference(old, new, 0.25 * h))
+        x = unique_points(crack_difference(old, new, 0.25 * h))
         assert x.size and x[1].min() >= 0.3 - 0.25 * h - 1e-12, x
         model = Model(_mesh(), MAT, efg=_efg, cracks=old)
         cells = model.affected_cells(model.discontinuities, Discontinuities(new))
@@ -197,7 +197,7 @@ def test_recut_cells_are_overwritten_in_place():
     arrays (no copy of the whole part) and its cells carry the points,
     weights and functions of a fresh build's, bit for bit but for padding;
     K and m stay equal to a fresh build's."""
-    from skfem_efg.model import _same_cell
+    from skfem_efg.model.sieve import same_cell
 
     h = 1 / 32
     x0 = 0.5 + 0.3 * h
@@ -212,7 +212,7 @@ def test_recut_cells_are_overwritten_in_place():
         kept += model.efg_cut is cut
         fresh = Model(model.mesh, MAT, efg=_efg, cracks=cracks).efg_cut
         assert np.array_equal(model.efg_cut.tind, fresh.tind)
-        assert all(_same_cell(model.efg_cut, i, fresh, i) for i in range(fresh.nelems))
+        assert all(same_cell(model.efg_cut, i, fresh, i) for i in range(fresh.nelems))
     assert kept >= 2
 
 

@@ -238,7 +238,8 @@ def test_pure_fe_model_leaves_out_mls():
             "P = md.probes(np.array([[0.3], [0.4]])); md.nodal_values(np.zeros(md.N))\n"
             "f = md.traction(lambda x: x[0] == 1, (1.0, 0.0))\n"
             "bad = [k for k in sys.modules if k == 'numba' or k.startswith('skfem_efg.mls')"
-            " or k.startswith('skfem_efg.bases') or k.startswith('skfem_efg.assembly')]\n"
+            " or (k.startswith('skfem_efg.bases.') and k != 'skfem_efg.bases.q1')"
+            " or k.startswith('skfem_efg.assembly')]\n"
             "assert not bad, bad\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr

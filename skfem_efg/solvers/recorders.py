@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy import ndarray
 
+from ..partition import as_points
+
 QUANTITIES = ("u", "v", "a", "sigma")
 
 
@@ -58,7 +60,7 @@ class PointHistory(_Recorder):
         bad = [q for q in quantities if q not in QUANTITIES]
         if bad:
             raise ValueError(f"unknown quantities {bad}; choose from {QUANTITIES}")
-        x = model._check_points(points)
+        x = as_points(points)
         cells = model.find_cells(x)
         self.points = x
         self.quantities = tuple(quantities)

@@ -1,0 +1,86 @@
+"""The EFG side of a model: construction of its meshfree bases, and the
+numba-bearing names the façade uses (assembly pattern, lumping, facet
+bases, the crack update).
+
+:class:`~skfem_efg.model.Model` imports this module only through
+``core._efg_side()``, the lazy numba boundary of the package: a pure-FE
+model never loads it.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy import ndarray
+
+from ..assembly import Pattern, lumped_mass
+from ..bases.cutcells import cells_cut, cut_cell_quadrature
+from ..bases.discontinuity import Discontinuities
+from ..bases.efg import EFGBasis, EFGFacetBasis
+from ..bases.interface import InterfaceBasis
+from ..bases.nodes import NodeCloud
+from ..partition import EFG, INTERFACE, Partition
+from .crack_update import CrackUpdate
+from .options import CrackOptions, EFGOptions
+
+__all__ = ["CrackUpdate", "EFGFacetBasis", "EFGParts", "Pattern", "build_efg_parts",
+           "discontinuities", "lumped_mass"]
+
+
+class EFGParts(NamedTuple):
+    """The meshfree parts of a model (None where empty)."""
+
+    cloud: NodeCloud
+    efg: EFGBasis | None
+    efg_cut: EFGBasis | None
+    interface: InterfaceBasis | None
+
+
+def discontinuities(cracks, cavities, options: CrackOptions) -> Discontinuities:
+    """The :class:`Discontinuities` of a model's cracks and cavities."""
+    return Discontinuities(cracks, cavities, **options.discontinuity_keywords())
+
+
+def _efg_cells(mesh, cells: ndarray, cloud: NodeCloud, disc, options: EFGOptions,
+               quadrature: tuple[ndarray, ndarray]):
+    """(cloud, uncut part, cut part) of the EFG cells ``cells``: the cells
+    a crack cuts get triangles on each side."""
+    cut = np.zeros(0, dtype=np.int64)
+    if disc is not None and disc.cracks:
+        cut = cells_cut(mesh, cells, disc.table)
+    uncut = np.setdiff1d(cells, cut)
+    efg = efg_cut = None
+    if uncut.size:
+        efg = EFGBasis(mesh, elements=uncut, cloud=cloud, quadrature=quadrature,
+                       cond_max=options.cond_max, discontinuities=disc)
+        cloud = efg.cloud  # cavities may have removed unseen nodes
+    if cut.size:
+        efg_cut = EFGBasis(mesh, elements=cut, cloud=cloud,
+                           quadrature=cut_cell_quadrature(mesh, cut, disc.table, options.gauss),
+                           cond_max=options.cond_max, discontinuities=disc)
+    return cloud, efg, efg_cut
+
+
+def build_efg_parts(mesh, partition: Partition, disc, options: EFGOptions,
+                    quadrature: tuple[ndarray, ndarray]) -> EFGParts:
+    """Node cloud, EFG (uncut, cut) and interface bases of a partition
+    with discontinuities ``disc`` (or None) and the EFG Gauss rule
+    ``quadrature`` (X (2, nq), W (nq,))."""
+    kind = partition.kind
+    nodes = np.nonzero(partition.efg_node)[0]
+    if disc is not None and disc.cavities:
+        nodes = nodes[~disc.inside_cavity(mesh.p[:, nodes])]
+    cloud = NodeCloud(mesh, nodes, dmax=options.dmax, weight=options.weight,
+                      support=options.support)
+    efg = efg_cut = interface = None
+    if np.any(kind == EFG):
+        cloud, efg, efg_cut = _efg_cells(mesh, partition.cells(EFG), cloud, disc, options,
+                                         quadrature)
+    if np.any(kind == INTERFACE):
+        interface = InterfaceBasis(mesh, partition.cells(INTERFACE), partition.fe_node, cloud,
+                                   ramp=options.ramp, quadrature=quadrature,
+                                   cond_max=options.cond_max,
+                                   discontinuities=disc if disc is not None
+                                   and disc.cracks else None)
+    return EFGParts(cloud, efg, efg_cut, interface)

@@ -1,0 +1,129 @@
+"""Option groups of a :class:`~skfem_efg.model.Model`.
+
+Three frozen values replace the flat keyword list: :class:`FEOptions` (FE
+cells), :class:`EFGOptions` (EFG and interface cells) and
+:class:`CrackOptions` (cracks and cavities). ``Model`` takes them as
+``fe_options=``, ``efg_options=``, ``crack_options=``, and still takes
+every field under its flat keyword (``dmax=``, ``efg_gauss=``,
+``enrich=``, ... see :data:`KEYWORDS`), which overrides the group's value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from numpy import ndarray
+
+from ..selective import check_fe_integration
+
+LUMPINGS = ("rowsum", "hrz")
+
+
+@dataclass(frozen=True)
+class FEOptions:
+    """FE cells.
+
+    gauss : Gauss points per direction (2; 1 warns: one point needs
+        hourglass control).
+    integration : "full" (every term with gauss², the default) or
+        "selective" (the λ term at one point, see :mod:`skfem_efg.selective`).
+    """
+
+    gauss: int = 2
+    integration: str = "full"
+
+    def __post_init__(self):
+        check_fe_integration(self.integration, self.gauss)
+
+
+@dataclass(frozen=True)
+class EFGOptions:
+    """EFG and interface cells.
+
+    dmax, weight, support : EFG supports (see :class:`~skfem_efg.EFGBasis`);
+        support (nnodes, 2) or None.
+    gauss : Gauss points per direction in EFG/interface cells (4).
+    cond_max : largest accepted condition number of a moment matrix.
+    lumping : lumped mass: "rowsum" (S2.35) or "hrz" (cell-wise diagonal
+        scaling: positive with enriched bases).
+    ramp : "linear" or "cubic" interface ramp.
+    """
+
+    dmax: float = 3.5
+    weight: str = "cubic-tensor"
+    support: ndarray | None = field(default=None, compare=False)
+    gauss: int = 4
+    cond_max: float = 1e12
+    lumping: str = "rowsum"
+    ramp: str = "linear"
+
+    def __post_init__(self):
+        if self.lumping not in LUMPINGS:
+            raise ValueError(f"lumping must be 'rowsum' or 'hrz', got {self.lumping!r}")
+
+
+@dataclass(frozen=True)
+class CrackOptions:
+    """Cracks and cavities (see :class:`~skfem_efg.bases.discontinuity.Discontinuities`).
+
+    enrich : None, "sqrt-r" or "fleming" tip enrichment.
+    enrich_radius : (r₁, r₂) of the enrichment ramp, or None (from the supports).
+    enrich_ramp : the enrichment ramp ("quintic").
+    criterion : "diffraction" (or "visibility") for the weights at cracks.
+    cavity_criterion : "auto" or a criterion for the cavities.
+    """
+
+    enrich: str | None = None
+    enrich_radius: tuple | None = None
+    enrich_ramp: str = "quintic"
+    criterion: str = "diffraction"
+    cavity_criterion: str = "auto"
+
+    def discontinuity_keywords(self) -> dict:
+        """The keywords of ``Discontinuities(...)`` these options give."""
+        return dict(enrich=self.enrich, enrich_radius=self.enrich_radius, ramp=self.enrich_ramp,
+                    criterion=self.criterion, cavity_criterion=self.cavity_criterion)
+
+
+#: flat ``Model`` keyword -> (option group, field)
+KEYWORDS = {
+    "fe_gauss": ("fe", "gauss"), "fe_integration": ("fe", "integration"),
+    "dmax": ("efg", "dmax"), "weight": ("efg", "weight"), "support": ("efg", "support"),
+    "efg_gauss": ("efg", "gauss"), "cond_max": ("efg", "cond_max"),
+    "lumping": ("efg", "lumping"), "ramp": ("efg", "ramp"),
+    "enrich": ("crack", "enrich"), "enrich_radius": ("crack", "enrich_radius"),
+    "enrich_ramp": ("crack", "enrich_ramp"), "criterion": ("crack", "criterion"),
+    "cavity_criterion": ("crack", "cavity_criterion"),
+}
+
+
+@dataclass(frozen=True)
+class Options:
+    """The three groups of one model."""
+
+    fe: FEOptions
+    efg: EFGOptions
+    crack: CrackOptions
+
+
+def gather_options(keywords: dict[str, Any], fe: FEOptions | None = None,
+                   efg: EFGOptions | None = None,
+                   crack: CrackOptions | None = None) -> Options:
+    """The option groups (defaults where None) with the flat ``keywords``
+    (names of :data:`KEYWORDS`) put in; TypeError for any other name."""
+    groups = {"fe": fe or FEOptions(), "efg": efg or EFGOptions(),
+              "crack": crack or CrackOptions()}
+    expected = {"fe": FEOptions, "efg": EFGOptions, "crack": CrackOptions}
+    for key, value in groups.items():
+        if not isinstance(value, expected[key]):
+            raise TypeError(f"{key}_options must be a {expected[key].__name__}, "
+                            f"got {type(value).__name__}")
+    changes: dict[str, dict] = {"fe": {}, "efg": {}, "crack": {}}
+    for name, value in keywords.items():
+        if name not in KEYWORDS:
+            raise TypeError(f"Model() got an unexpected keyword argument {name!r}")
+        group, attr = KEYWORDS[name]
+        changes[group][attr] = value
+    return Options(**{k: replace(v, **changes[k]) if changes[k] else v
+                      for k, v in groups.items()})
