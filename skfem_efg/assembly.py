@@ -7,7 +7,8 @@ goes straight into CSR with a precomputed node-pair pattern; numba kernels
 compute each cell's node-pair integrals G_ab = ∫ φ_I,a φ_J,b dΩ and
 each thread adds only the rows it owns, so there are no races.
 
-All matrices are per unit thickness, like scikit-fem's forms.
+The numba kernels themselves are in :mod:`skfem_efg.kernels`. All matrices
+are per unit thickness, like scikit-fem's forms.
 """
 
 from __future__ import annotations
@@ -15,10 +16,21 @@ from __future__ import annotations
 from typing import Union
 
 import numpy as np
-from numba import get_num_threads, njit, prange
+from numba import get_num_threads
 from numpy import ndarray
 from scipy.sparse import csr_matrix
+from skfem import BilinearForm, LinearForm, asm
+from skfem.helpers import dot
+from skfem.models.elasticity import linear_elasticity
 
+from .kernels import (
+    fill_dof_cols,
+    mass_kernel,
+    node_graph,
+    pairs_in_graph,
+    scatter_pairs,
+    stiffness_kernel,
+)
 from .materials import Elastic
 
 
@@ -49,46 +61,7 @@ def node_pattern(nbr: ndarray, nvertices: int) -> tuple[ndarray, ndarray]:
     order = np.argsort(nodes, kind="stable")
     cptr = np.zeros(nvertices + 1, dtype=np.int64)
     np.cumsum(np.bincount(nodes, minlength=nvertices), out=cptr[1:])
-    return _node_graph(nbr, cptr, g[order].astype(np.int64), nvertices, get_num_threads())
-
-
-@njit(cache=True, parallel=True)
-def _node_graph(nbr, cptr, cells, nvert, nthreads):
-    """Rows of the node graph from node → cell lists (cptr, cells)."""
-    counts = np.zeros(nvert, dtype=np.int64)
-    chunk = (nvert + nthreads - 1) // nthreads
-    for th in prange(nthreads):
-        mark = np.full(nvert, -1, dtype=np.int64)
-        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
-            c = 0
-            for t in range(cptr[i], cptr[i + 1]):
-                row = nbr[cells[t]]
-                for j in row:
-                    if j < 0:
-                        break
-                    if mark[j] != i:
-                        mark[j] = i
-                        c += 1
-            counts[i] = c
-    ptr = np.zeros(nvert + 1, dtype=np.int64)
-    for i in range(nvert):
-        ptr[i + 1] = ptr[i] + counts[i]
-    idx = np.empty(ptr[nvert], dtype=np.int64)
-    for th in prange(nthreads):
-        mark = np.full(nvert, -1, dtype=np.int64)
-        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
-            o = ptr[i]
-            for t in range(cptr[i], cptr[i + 1]):
-                row = nbr[cells[t]]
-                for j in row:
-                    if j < 0:
-                        break
-                    if mark[j] != i:
-                        mark[j] = i
-                        idx[o] = j
-                        o += 1
-            idx[ptr[i]:ptr[i + 1]] = np.sort(idx[ptr[i]:ptr[i + 1]])
-    return ptr, idx
+    return node_graph(nbr, cptr, g[order].astype(np.int64), nvertices, get_num_threads())
 
 
 def csr_pattern(basis) -> tuple[ndarray, ndarray, ndarray, ndarray]:
@@ -115,129 +88,10 @@ def dof_pattern(nptr: ndarray, nidx: ndarray) -> tuple[ndarray, ndarray]:
     cols[0::2] = 2 * nidx
     cols[1::2] = 2 * nidx + 1
     out = np.empty(4 * nidx.size, dtype=np.int32 if 4 * nidx.size < 2**31 else np.int64)
-    _fill_dof_cols(nptr, cols, out)  # each node row's columns, twice
+    fill_dof_cols(nptr, cols, out)  # each node row's columns, twice
     if out.dtype == np.int32:
         dptr = dptr.astype(np.int32)
     return dptr, out
-
-
-@njit(cache=True)
-def _fill_dof_cols(nptr, cols, out):
-    nn = nptr.size - 1
-    for i in range(nn):
-        a0 = nptr[i]
-        L = nptr[i + 1] - a0
-        base = 4 * a0
-        for a in range(2):
-            for t in range(2 * L):
-                out[base + 2 * a * L + t] = cols[2 * a0 + t]
-
-
-@njit(cache=True)
-def _pairs_in_graph(nbr, nptr, nidx, nvert):
-    mark = np.full(nvert, -1, dtype=np.int64)
-    for g in range(nbr.shape[0]):
-        for a in range(nbr.shape[1]):
-            i = nbr[g, a]
-            if i < 0:
-                break
-            for s in range(nptr[i], nptr[i + 1]):
-                mark[nidx[s]] = g * nvert + i
-            for b in range(nbr.shape[1]):
-                j = nbr[g, b]
-                if j < 0:
-                    break
-                if mark[j] != g * nvert + i:
-                    return False
-    return True
-
-
-@njit(cache=True, inline="always")
-def _owns_a_row(nbr, c, n, th, nthreads):
-    """True if thread th owns one of cell c's node rows (I % nthreads)."""
-    for i in range(n):
-        if nbr[c, i] % nthreads == th:
-            return True
-    return False
-
-
-@njit(cache=True, inline="always")
-def _mark_row(mypos, nptr, nidx, I):
-    """mypos[J] = position of J in node row I; returns (row start, length)."""
-    r0 = nptr[I]
-    L = nptr[I + 1] - r0
-    for s in range(r0, r0 + L):
-        mypos[nidx[s]] = s - r0
-    return r0, L
-
-
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def _stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
-    """Add ∫ B_Iᵀ D B_J dΩ of every cell into CSR ``data``.
-
-    Thread th owns the node rows I with I % nthreads == th and computes, for
-    each cell, the full rows i of the node-pair integrals
-    G_ab[i, j] = Σ_q φ_i,a φ_j,b dx_q (vectorised over j), then adds the
-    2×2 blocks D-weighted into its own rows: no races, no scratch per cell
-    beyond (nq, nmax) arrays."""
-    ng = nbr.shape[0]
-    nmax = nbr.shape[1]
-    nq = dx.shape[1]
-    for th in prange(nthreads):
-        mypos = np.zeros(nvert, dtype=np.int64)
-        BX = np.empty((nq, nmax))
-        BY = np.empty((nq, nmax))
-        WX = np.empty((nq, nmax))
-        WY = np.empty((nq, nmax))
-        gxx = np.empty(nmax)
-        gxy = np.empty(nmax)
-        gyx = np.empty(nmax)
-        gyy = np.empty(nmax)
-        for c in range(ng):
-            n = nnb[c]
-            if not _owns_a_row(nbr, c, n, th, nthreads):
-                continue
-            for q in range(nq):
-                w = dx[c, q]
-                for j in range(n):
-                    bx = dphi[0, c, j, q]
-                    by = dphi[1, c, j, q]
-                    BX[q, j] = bx
-                    BY[q, j] = by
-                    WX[q, j] = bx * w
-                    WY[q, j] = by * w
-            d = D[c]
-            for i in range(n):
-                I = nbr[c, i]
-                if I % nthreads != th:
-                    continue
-                for j in range(n):
-                    gxx[j] = 0.0
-                    gxy[j] = 0.0
-                    gyx[j] = 0.0
-                    gyy[j] = 0.0
-                for q in range(nq):
-                    ax = WX[q, i]
-                    ay = WY[q, i]
-                    for j in range(n):
-                        gxx[j] += ax * BX[q, j]
-                        gxy[j] += ax * BY[q, j]
-                        gyx[j] += ay * BX[q, j]
-                        gyy[j] += ay * BY[q, j]
-                r0, L = _mark_row(mypos, nptr, nidx, I)
-                base = 4 * r0
-                for j in range(n):
-                    k = mypos[nbr[c, j]]
-                    o0 = base + 2 * k
-                    o1 = base + 2 * L + 2 * k
-                    data[o0] += (d[0, 0] * gxx[j] + d[0, 2] * gxy[j] + d[2, 0] * gyx[j]
-                                 + d[2, 2] * gyy[j])
-                    data[o0 + 1] += (d[0, 1] * gxy[j] + d[0, 2] * gxx[j] + d[2, 1] * gyy[j]
-                                     + d[2, 2] * gyx[j])
-                    data[o1] += (d[1, 0] * gyx[j] + d[1, 2] * gyy[j] + d[2, 0] * gxx[j]
-                                 + d[2, 2] * gxy[j])
-                    data[o1 + 1] += (d[1, 1] * gyy[j] + d[1, 2] * gyx[j] + d[2, 1] * gxy[j]
-                                     + d[2, 2] * gxx[j])
 
 
 _SMALL_GEMM = 1 << 18  # m·n·k up to which OpenBLAS multiplies on one thread
@@ -262,112 +116,14 @@ def pair_integrals(dphi: ndarray, dx: ndarray, out: ndarray | None = None) -> nd
     return out
 
 
-@njit(cache=True)
-def _scatter_pairs(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos):
-    """data += the D-weighted blocks of G − H (H only if ``use_h``) of cells
-    c0 … c0 + len(G) − 1 (rows of nbr, nnb, D) into CSR ``data``. The
-    cells' node rows are visited in node order, so a row shared by several
-    cells is located once."""
-    nmax = nbr.shape[1]
-    ng = G.shape[0]
-    cnt = 0
-    for r in range(ng):
-        cnt += nnb[c0 + r]
-    node = np.empty(cnt, dtype=np.int64)
-    cell = np.empty(cnt, dtype=np.int64)
-    place = np.empty(cnt, dtype=np.int64)
-    t = 0
-    for r in range(ng):
-        for i in range(nnb[c0 + r]):
-            node[t] = nbr[c0 + r, i]
-            cell[t] = r
-            place[t] = i
-            t += 1
-    kxx = np.empty(nmax)
-    kxy = np.empty(nmax)
-    kyx = np.empty(nmax)
-    kyy = np.empty(nmax)
-    prev = -1
-    base = 0
-    L = 0
-    for t in np.argsort(node, kind="mergesort"):
-        if node[t] != prev:
-            prev = node[t]
-            r0, L = _mark_row(mypos, nptr, nidx, prev)
-            base = 4 * r0
-        r = cell[t]
-        i = place[t]
-        c = c0 + r
-        n = nnb[c]
-        d = D[c]
-        for j in range(n):  # the blocks of row i, then into the CSR row
-            gxx = G[r, 2 * i, 2 * j]
-            gxy = G[r, 2 * i, 2 * j + 1]
-            gyx = G[r, 2 * i + 1, 2 * j]
-            gyy = G[r, 2 * i + 1, 2 * j + 1]
-            if use_h:
-                gxx -= H[r, 2 * i, 2 * j]
-                gxy -= H[r, 2 * i, 2 * j + 1]
-                gyx -= H[r, 2 * i + 1, 2 * j]
-                gyy -= H[r, 2 * i + 1, 2 * j + 1]
-            kxx[j] = d[0, 0] * gxx + d[0, 2] * gxy + d[2, 0] * gyx + d[2, 2] * gyy
-            kxy[j] = d[0, 1] * gxy + d[0, 2] * gxx + d[2, 1] * gyy + d[2, 2] * gyx
-            kyx[j] = d[1, 0] * gyx + d[1, 2] * gyy + d[2, 0] * gxx + d[2, 2] * gxy
-            kyy[j] = d[1, 1] * gyy + d[1, 2] * gyx + d[2, 1] * gxy + d[2, 2] * gxx
-        for j in range(n):
-            k = mypos[nbr[c, j]]
-            o0 = base + 2 * k
-            o1 = base + 2 * L + 2 * k
-            data[o0] += kxx[j]
-            data[o0 + 1] += kxy[j]
-            data[o1] += kyx[j]
-            data[o1 + 1] += kyy[j]
-
-
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def _mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
-    """Add ∫ρ φ_I φ_J dΩ into both diagonal component blocks of CSR ``data``
-    (``dxr`` = ρ·dx per point); rows owned per thread as in the stiffness."""
-    ng = nbr.shape[0]
-    nmax = nbr.shape[1]
-    nq = dxr.shape[1]
-    for th in prange(nthreads):
-        mypos = np.zeros(nvert, dtype=np.int64)
-        B = np.empty((nq, nmax))
-        g = np.empty(nmax)
-        for c in range(ng):
-            n = nnb[c]
-            if not _owns_a_row(nbr, c, n, th, nthreads):
-                continue
-            for q in range(nq):
-                for j in range(n):
-                    B[q, j] = phi[c, j, q]
-            for i in range(n):
-                I = nbr[c, i]
-                if I % nthreads != th:
-                    continue
-                for j in range(n):
-                    g[j] = 0.0
-                for q in range(nq):
-                    a = B[q, i] * dxr[c, q]
-                    for j in range(n):
-                        g[j] += a * B[q, j]
-                r0, L = _mark_row(mypos, nptr, nidx, I)
-                base = 4 * r0
-                for j in range(n):
-                    k = mypos[nbr[c, j]]
-                    data[base + 2 * k] += g[j]
-                    data[base + 2 * L + 2 * k + 1] += g[j]
-
-
-def consistent_mass(basis, rho) -> csr_matrix:
+def consistent_mass(basis, rho: float | ndarray) -> csr_matrix:
     """Consistent mass ∫ρ u·v of an EFG or interface basis (N, N) CSR, by
     the numba kernel (equal to scikit-fem's vector mass form to round-off).
     rho: scalar or one value per cell."""
     rho_c = np.broadcast_to(np.asarray(rho, dtype=float), (basis.nelems,))
     nptr, nidx, dptr, dcols = csr_pattern(basis)
     data = np.zeros(dcols.size)
-    _mass_kernel(np.ascontiguousarray(basis.phi), np.ascontiguousarray(basis.dx * rho_c[:, None]),
+    mass_kernel(np.ascontiguousarray(basis.phi), np.ascontiguousarray(basis.dx * rho_c[:, None]),
                  basis.nbr, basis.nnb, nptr, nidx, basis.mesh.nvertices, get_num_threads(), data)
     return csr_matrix((data, dcols, dptr), shape=(basis.N, basis.N))
 
@@ -384,12 +140,10 @@ def stiffness(basis, material: Union[Elastic, ndarray], fast: bool | None = None
         D = _D_per_cell(material, basis.nelems)
         nptr, nidx, dptr, dcols = csr_pattern(basis)
         data = np.zeros(dcols.size)
-        _stiffness_kernel(np.ascontiguousarray(basis.dphi), np.ascontiguousarray(basis.dx),
+        stiffness_kernel(np.ascontiguousarray(basis.dphi), np.ascontiguousarray(basis.dx),
                           basis.nbr, basis.nnb, D, nptr, nidx, basis.mesh.nvertices,
                           get_num_threads(), data)
         return csr_matrix((data, dcols, dptr), shape=(basis.N, basis.N))
-    from skfem import asm
-
     return asm(voigt_elasticity(material), basis)
 
 
@@ -424,10 +178,10 @@ class Pattern:
     def contains(self, nbr: ndarray) -> bool:
         """Whether every node pair of every group of ``nbr`` (ng, nmax) is in
         the pattern (so that its integrals can be added in place)."""
-        return bool(_pairs_in_graph(np.ascontiguousarray(nbr, dtype=np.int64), self.nptr,
+        return bool(pairs_in_graph(np.ascontiguousarray(nbr, dtype=np.int64), self.nptr,
                                     self.nidx, self.nvertices))
 
-    def fits(self, K) -> bool:
+    def fits(self, K: csr_matrix) -> bool:
         """Whether the CSR matrix K has exactly this pattern."""
         if K.shape != (self.N, self.N):
             return False
@@ -442,15 +196,17 @@ class Pattern:
             self._remember(K)
         return ok
 
-    def add_stiffness(self, data, dphi, dx, nbr, nnb, D) -> None:
+    def add_stiffness(self, data: ndarray, dphi: ndarray, dx: ndarray, nbr: ndarray,
+                      nnb: ndarray, D: ndarray) -> None:
         """Add ∫BᵀDB of one part: dphi (2, ng, nmax, nq), dx (ng, nq),
         nbr (ng, nmax), nnb (ng,), D (ng, 3, 3)."""
-        _stiffness_kernel(np.ascontiguousarray(dphi), np.ascontiguousarray(dx),
+        stiffness_kernel(np.ascontiguousarray(dphi), np.ascontiguousarray(dx),
                           np.ascontiguousarray(nbr, dtype=np.int64),
                           np.ascontiguousarray(nnb, dtype=np.int64), np.ascontiguousarray(D),
                           self.nptr, self.nidx, self.nvertices, get_num_threads(), data)
 
-    def add_change(self, data, nbr, nnb, D, new=None, old=None, chunk: int = 16) -> None:
+    def add_change(self, data: ndarray, nbr: ndarray, nnb: ndarray, D: ndarray,
+                   new: tuple | None = None, old: tuple | None = None, chunk: int = 16) -> None:
         """data += Σ_c K_c(new) − K_c(old) over cells with node lists nbr
         (ng, nmax), counts nnb (ng,) and D (ng, 3, 3); ``new``, ``old``: the
         cells' (dphi (2, ng, nmax, nq), dx (ng, nq)) after and before a change
@@ -475,23 +231,21 @@ class Pattern:
             part = [None if f is None else
                     pair_integrals(f[0][:, c0:c1, :nmax], f[1][c0:c1], out=buf[:c1 - c0])
                     for f, buf in zip((new, old), bufs)]
-            _scatter_pairs(part[0], part[0] if part[1] is None else part[1], part[1] is not None,
+            scatter_pairs(part[0], part[0] if part[1] is None else part[1], part[1] is not None,
                            D, nbr, nnb, c0, self.nptr, self.nidx, data, mypos)
 
-    def add_mass(self, data, phi, dx, nbr, nnb, rho) -> None:
+    def add_mass(self, data: ndarray, phi: ndarray, dx: ndarray, nbr: ndarray, nnb: ndarray,
+                 rho: ndarray) -> None:
         """Add ∫ρ u·v of one part (rho per cell)."""
-        _mass_kernel(np.ascontiguousarray(phi), np.ascontiguousarray(dx * rho[:, None]),
+        mass_kernel(np.ascontiguousarray(phi), np.ascontiguousarray(dx * rho[:, None]),
                      np.ascontiguousarray(nbr, dtype=np.int64),
                      np.ascontiguousarray(nnb, dtype=np.int64), self.nptr, self.nidx,
                      self.nvertices, get_num_threads(), data)
 
 
-def voigt_elasticity(material):
+def voigt_elasticity(material: Elastic | ndarray) -> BilinearForm:
     """scikit-fem bilinear form ∫ ε(v)ᵀ D ε(u) with Voigt D (isotropic
     materials use scikit-fem's own ``linear_elasticity``)."""
-    from skfem import BilinearForm
-    from skfem.models.elasticity import linear_elasticity
-
     if isinstance(material, Elastic):
         return linear_elasticity(material.lam, material.mu)
     D = np.asarray(material, dtype=float)
@@ -546,8 +300,6 @@ def lumped_mass(basis, rho: Union[float, ndarray], check: bool = True,
         used[basis.nbr[valid]] = True
         used = np.repeat(used, 2)
     else:
-        from skfem import LinearForm, asm
-
         # Σ_J ∫ρ N_I N_J = ∫ρ N_I for each component (the N_J sum to one)
         rho_q = np.broadcast_to(np.asarray(rho, float).reshape(-1, 1), basis.dx.shape).copy()
         m = asm(LinearForm(lambda v, w: w.rho * (v[0] + v[1])), basis, rho=rho_q)
@@ -560,15 +312,13 @@ def lumped_mass(basis, rho: Union[float, ndarray], check: bool = True,
     return m
 
 
-def mass(basis, rho: Union[float, ndarray] = 1.0, lumped: bool = False, fast: bool | None = None):
+def mass(basis, rho: Union[float, ndarray] = 1.0, lumped: bool = False,
+         fast: bool | None = None) -> ndarray | csr_matrix:
     """Mass matrix ∫ρ u·v: lumped (N,) vector or consistent (N, N) CSR
     (numba kernel for EFG bases unless ``fast=False``)."""
     if lumped:
         return lumped_mass(basis, rho)
     if _is_efg(basis) and fast is not False:
         return consistent_mass(basis, rho)
-    from skfem import BilinearForm, asm
-    from skfem.helpers import dot
-
     rho_q = np.broadcast_to(np.asarray(rho, float).reshape(-1, 1), basis.dx.shape).copy()
     return asm(BilinearForm(lambda u, v, w: w.rho * dot(u, v)), basis, rho=rho_q)

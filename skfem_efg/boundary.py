@@ -21,7 +21,7 @@ P selects the constrained components. Matrices are per unit thickness.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Union
+from typing import Any, Union
 
 import numpy as np
 from numpy import ndarray
@@ -60,8 +60,8 @@ class Dirichlet:
     factor : dimensionless β or α factor (see module doc).
     """
 
-    def __init__(self, facets, value: Value = 0.0, components="xy", method: str = "lagrange",
-                 material=None, factor: float | None = None):
+    def __init__(self, facets: Any, value: Value = 0.0, components: Any = "xy",
+                 method: str = "lagrange", material: Any = None, factor: float | None = None):
         if method not in METHODS:
             raise ValueError(f"unknown method {method!r}; choose one of {METHODS}")
         if not hasattr(facets, "normals") or not hasattr(facets, "mls"):

@@ -16,7 +16,7 @@ PLANES = ("stress", "strain")
 def _rayleigh_speed(c_d: float, c_s: float) -> float:
     """Exact Rayleigh wave speed: the root in (0, c_s) of
     (2 - c²/c_s²)² - 4 √(1 - c²/c_d²) √(1 - c²/c_s²) = 0."""
-    from scipy.optimize import brentq
+    from scipy.optimize import brentq  # lazy: ``import skfem_efg`` stays light; only c_R needs it
 
     k = (c_s / c_d) ** 2
 

@@ -13,10 +13,13 @@ and which carry EFG shape functions. Regions are given as
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy import ndarray
+from skfem import MeshQuad1, MeshQuad2
 
 FE, EFG, INTERFACE = 0, 1, 2
 KIND_NAMES = {FE: "FE", EFG: "EFG", INTERFACE: "interface"}
@@ -25,8 +28,6 @@ KIND_NAMES = {FE: "FE", EFG: "EFG", INTERFACE: "interface"}
 def check_mesh(mesh) -> None:
     """Raise ValueError unless ``mesh`` is a bilinear quad mesh with finite
     coordinates."""
-    from skfem import MeshQuad1, MeshQuad2
-
     if not isinstance(mesh, MeshQuad1) or isinstance(mesh, MeshQuad2):
         raise ValueError(f"EFG bases and models need a skfem.MeshQuad (bilinear quads), got "
                          f"{type(mesh).__name__}")
@@ -65,7 +66,7 @@ def gauss_quadrature(n: int) -> tuple[ndarray, ndarray]:
     return X, np.outer(w, w).ravel()
 
 
-def as_points(x, what: str = "points") -> ndarray:
+def as_points(x: Any, what: str = "points") -> ndarray:
     """Points as a float (2, n) array; ValueError for other shapes or
     non-finite coordinates (naming the columns)."""
     x = np.asarray(x, dtype=float)
@@ -83,8 +84,6 @@ _FINDERS: dict = {}  # id(mesh) -> (weak reference, finder): building one costs 
 
 
 def _finder(mesh):
-    import weakref
-
     hit = _FINDERS.get(id(mesh))
     if hit is not None and hit[0]() is mesh:
         return hit[1]
@@ -109,7 +108,7 @@ def find_cells(mesh, x: ndarray) -> ndarray:
         return out
 
 
-def region_mask(mesh, spec, name: str = "region") -> ndarray:
+def region_mask(mesh, spec: Any, name: str = "region") -> ndarray:
     """Boolean (ncells,) mask of the cells a region spec selects."""
     n = mesh.nelements
     if spec is None:
@@ -149,7 +148,7 @@ def region_mask(mesh, spec, name: str = "region") -> ndarray:
                      f"mask, cell indices, a callable on centroids or a box (x0, x1, y0, y1)")
 
 
-def facets_of(mesh, spec, name: str = "facets", boundary_only: bool = False) -> ndarray:
+def facets_of(mesh, spec: Any, name: str = "facets", boundary_only: bool = False) -> ndarray:
     """Facet indices from a boundary name, a callable on facet midpoints
     (restricted to boundary facets with ``boundary_only``), an index array
     or a list of those."""
@@ -199,7 +198,8 @@ class Partition:
         return ", ".join(counts) + " cells"
 
 
-def partition(mesh, efg=None, interface="auto", fe_edges=None) -> Partition:
+def partition(mesh, efg: Any = None, interface: Any = "auto",
+              fe_edges: Any = None) -> Partition:
     """Classify the cells of ``mesh``.
 
     efg : region of EFG cells (None: pure FE).

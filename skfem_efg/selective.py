@@ -16,6 +16,9 @@ and both terms integrate constant strains exactly, so the patch test holds.
 from __future__ import annotations
 
 import numpy as np
+import skfem
+from skfem import BilinearForm
+from skfem.helpers import ddot, div, sym_grad
 
 FE_INTEGRATIONS = ("full", "selective")
 
@@ -30,11 +33,8 @@ def check_fe_integration(value: str, fe_gauss: int) -> str:
     return value
 
 
-def volumetric_form(lam: float):
+def volumetric_form(lam: float) -> BilinearForm:
     """scikit-fem bilinear form ∫ λ div u div v (vector bases)."""
-    from skfem import BilinearForm
-    from skfem.helpers import div
-
     @BilinearForm
     def form(u, v, w):
         return lam * div(u) * div(v)
@@ -42,11 +42,8 @@ def volumetric_form(lam: float):
     return form
 
 
-def deviatoric_form(mu: float):
+def deviatoric_form(mu: float) -> BilinearForm:
     """scikit-fem bilinear form ∫ 2μ ε(u):ε(v) (vector bases)."""
-    from skfem import BilinearForm
-    from skfem.helpers import ddot, sym_grad
-
     @BilinearForm
     def form(u, v, w):
         return 2.0 * mu * ddot(sym_grad(u), sym_grad(v))
@@ -54,17 +51,16 @@ def deviatoric_form(mu: float):
     return form
 
 
-def one_point_basis(basis):
+def one_point_basis(basis: skfem.CellBasis) -> skfem.CellBasis:
     """The same element on the same cells as ``basis``, with one Gauss point
     per cell (the cell centre)."""
-    import skfem
-
     X = np.full((basis.mesh.dim(), 1), 0.5)  # centre of the unit square
     W = np.array([1.0])
     return skfem.Basis(basis.mesh, basis.elem, elements=basis.tind, quadrature=(X, W))
 
 
-def selective_elasticity(basis, lam: float, mu: float, reduced=None):
+def selective_elasticity(basis: skfem.CellBasis, lam: float, mu: float,
+                         reduced: skfem.CellBasis | None = None):
     """Stiffness (N, N) of plane elasticity on a scikit-fem vector Q4 basis
     with the λ term at one Gauss point per cell and the μ term on ``basis``.
 
@@ -72,8 +68,6 @@ def selective_elasticity(basis, lam: float, mu: float, reduced=None):
     reduced : a one-point basis to reuse (built by :func:`one_point_basis`
     otherwise).
     """
-    import skfem
-
     for name, val in (("lam", lam), ("mu", mu)):
         if not np.isfinite(val):
             raise ValueError(f"{name} must be finite, got {val}")
@@ -87,7 +81,7 @@ def selective_elasticity(basis, lam: float, mu: float, reduced=None):
     return skfem.asm(deviatoric_form(mu), basis) + skfem.asm(volumetric_form(lam), red)
 
 
-def split_D(D):
+def split_D(D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Voigt (…, 3, 3) isotropic D → (volumetric λ m mᵀ, deviatoric rest)."""
     lam = D[..., 0, 1]
     vol = np.zeros_like(D)

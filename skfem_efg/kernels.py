@@ -1,0 +1,266 @@
+"""numba kernels of the assembly (:mod:`skfem_efg.assembly` holds the
+Python side): the node graph of a CSR pattern, the row-owned stiffness and
+mass kernels (each thread adds only the rows it owns, so there are no
+races) and the scatter of BLAS pair integrals into CSR data.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True)
+def node_graph(nbr, cptr, cells, nvert, nthreads):
+    """Rows of the node graph from node → cell lists (cptr, cells)."""
+    counts = np.zeros(nvert, dtype=np.int64)
+    chunk = (nvert + nthreads - 1) // nthreads
+    for th in prange(nthreads):
+        mark = np.full(nvert, -1, dtype=np.int64)
+        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
+            c = 0
+            for t in range(cptr[i], cptr[i + 1]):
+                row = nbr[cells[t]]
+                for j in row:
+                    if j < 0:
+                        break
+                    if mark[j] != i:
+                        mark[j] = i
+                        c += 1
+            counts[i] = c
+    ptr = np.zeros(nvert + 1, dtype=np.int64)
+    for i in range(nvert):
+        ptr[i + 1] = ptr[i] + counts[i]
+    idx = np.empty(ptr[nvert], dtype=np.int64)
+    for th in prange(nthreads):
+        mark = np.full(nvert, -1, dtype=np.int64)
+        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
+            o = ptr[i]
+            for t in range(cptr[i], cptr[i + 1]):
+                row = nbr[cells[t]]
+                for j in row:
+                    if j < 0:
+                        break
+                    if mark[j] != i:
+                        mark[j] = i
+                        idx[o] = j
+                        o += 1
+            idx[ptr[i]:ptr[i + 1]] = np.sort(idx[ptr[i]:ptr[i + 1]])
+    return ptr, idx
+
+
+@njit(cache=True)
+def fill_dof_cols(nptr, cols, out):
+    nn = nptr.size - 1
+    for i in range(nn):
+        a0 = nptr[i]
+        L = nptr[i + 1] - a0
+        base = 4 * a0
+        for a in range(2):
+            for t in range(2 * L):
+                out[base + 2 * a * L + t] = cols[2 * a0 + t]
+
+
+@njit(cache=True)
+def pairs_in_graph(nbr, nptr, nidx, nvert):
+    mark = np.full(nvert, -1, dtype=np.int64)
+    for g in range(nbr.shape[0]):
+        for a in range(nbr.shape[1]):
+            i = nbr[g, a]
+            if i < 0:
+                break
+            for s in range(nptr[i], nptr[i + 1]):
+                mark[nidx[s]] = g * nvert + i
+            for b in range(nbr.shape[1]):
+                j = nbr[g, b]
+                if j < 0:
+                    break
+                if mark[j] != g * nvert + i:
+                    return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def owns_a_row(nbr, c, n, th, nthreads):
+    """True if thread th owns one of cell c's node rows (I % nthreads)."""
+    for i in range(n):
+        if nbr[c, i] % nthreads == th:
+            return True
+    return False
+
+
+@njit(cache=True, inline="always")
+def mark_row(mypos, nptr, nidx, I):
+    """mypos[J] = position of J in node row I; returns (row start, length)."""
+    r0 = nptr[I]
+    L = nptr[I + 1] - r0
+    for s in range(r0, r0 + L):
+        mypos[nidx[s]] = s - r0
+    return r0, L
+
+
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
+def stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
+    """Add ∫ B_Iᵀ D B_J dΩ of every cell into CSR ``data``.
+
+    Thread th owns the node rows I with I % nthreads == th and computes, for
+    each cell, the full rows i of the node-pair integrals
+    G_ab[i, j] = Σ_q φ_i,a φ_j,b dx_q (vectorised over j), then adds the
+    2×2 blocks D-weighted into its own rows: no races, no scratch per cell
+    beyond (nq, nmax) arrays."""
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = dx.shape[1]
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        BX = np.empty((nq, nmax))
+        BY = np.empty((nq, nmax))
+        WX = np.empty((nq, nmax))
+        WY = np.empty((nq, nmax))
+        gxx = np.empty(nmax)
+        gxy = np.empty(nmax)
+        gyx = np.empty(nmax)
+        gyy = np.empty(nmax)
+        for c in range(ng):
+            n = nnb[c]
+            if not owns_a_row(nbr, c, n, th, nthreads):
+                continue
+            for q in range(nq):
+                w = dx[c, q]
+                for j in range(n):
+                    bx = dphi[0, c, j, q]
+                    by = dphi[1, c, j, q]
+                    BX[q, j] = bx
+                    BY[q, j] = by
+                    WX[q, j] = bx * w
+                    WY[q, j] = by * w
+            d = D[c]
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for j in range(n):
+                    gxx[j] = 0.0
+                    gxy[j] = 0.0
+                    gyx[j] = 0.0
+                    gyy[j] = 0.0
+                for q in range(nq):
+                    ax = WX[q, i]
+                    ay = WY[q, i]
+                    for j in range(n):
+                        gxx[j] += ax * BX[q, j]
+                        gxy[j] += ax * BY[q, j]
+                        gyx[j] += ay * BX[q, j]
+                        gyy[j] += ay * BY[q, j]
+                r0, L = mark_row(mypos, nptr, nidx, I)
+                base = 4 * r0
+                for j in range(n):
+                    k = mypos[nbr[c, j]]
+                    o0 = base + 2 * k
+                    o1 = base + 2 * L + 2 * k
+                    data[o0] += (d[0, 0] * gxx[j] + d[0, 2] * gxy[j] + d[2, 0] * gyx[j]
+                                 + d[2, 2] * gyy[j])
+                    data[o0 + 1] += (d[0, 1] * gxy[j] + d[0, 2] * gxx[j] + d[2, 1] * gyy[j]
+                                     + d[2, 2] * gyx[j])
+                    data[o1] += (d[1, 0] * gyx[j] + d[1, 2] * gyy[j] + d[2, 0] * gxx[j]
+                                 + d[2, 2] * gxy[j])
+                    data[o1 + 1] += (d[1, 1] * gyy[j] + d[1, 2] * gyx[j] + d[2, 1] * gxy[j]
+                                     + d[2, 2] * gxx[j])
+
+
+@njit(cache=True)
+def scatter_pairs(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos):
+    """data += the D-weighted blocks of G − H (H only if ``use_h``) of cells
+    c0 … c0 + len(G) − 1 (rows of nbr, nnb, D) into CSR ``data``. The
+    cells' node rows are visited in node order, so a row shared by several
+    cells is located once."""
+    nmax = nbr.shape[1]
+    ng = G.shape[0]
+    cnt = 0
+    for r in range(ng):
+        cnt += nnb[c0 + r]
+    node = np.empty(cnt, dtype=np.int64)
+    cell = np.empty(cnt, dtype=np.int64)
+    place = np.empty(cnt, dtype=np.int64)
+    t = 0
+    for r in range(ng):
+        for i in range(nnb[c0 + r]):
+            node[t] = nbr[c0 + r, i]
+            cell[t] = r
+            place[t] = i
+            t += 1
+    kxx = np.empty(nmax)
+    kxy = np.empty(nmax)
+    kyx = np.empty(nmax)
+    kyy = np.empty(nmax)
+    prev = -1
+    base = 0
+    L = 0
+    for t in np.argsort(node, kind="mergesort"):
+        if node[t] != prev:
+            prev = node[t]
+            r0, L = mark_row(mypos, nptr, nidx, prev)
+            base = 4 * r0
+        r = cell[t]
+        i = place[t]
+        c = c0 + r
+        n = nnb[c]
+        d = D[c]
+        for j in range(n):  # the blocks of row i, then into the CSR row
+            gxx = G[r, 2 * i, 2 * j]
+            gxy = G[r, 2 * i, 2 * j + 1]
+            gyx = G[r, 2 * i + 1, 2 * j]
+            gyy = G[r, 2 * i + 1, 2 * j + 1]
+            if use_h:
+                gxx -= H[r, 2 * i, 2 * j]
+                gxy -= H[r, 2 * i, 2 * j + 1]
+                gyx -= H[r, 2 * i + 1, 2 * j]
+                gyy -= H[r, 2 * i + 1, 2 * j + 1]
+            kxx[j] = d[0, 0] * gxx + d[0, 2] * gxy + d[2, 0] * gyx + d[2, 2] * gyy
+            kxy[j] = d[0, 1] * gxy + d[0, 2] * gxx + d[2, 1] * gyy + d[2, 2] * gyx
+            kyx[j] = d[1, 0] * gyx + d[1, 2] * gyy + d[2, 0] * gxx + d[2, 2] * gxy
+            kyy[j] = d[1, 1] * gyy + d[1, 2] * gyx + d[2, 1] * gxy + d[2, 2] * gxx
+        for j in range(n):
+            k = mypos[nbr[c, j]]
+            o0 = base + 2 * k
+            o1 = base + 2 * L + 2 * k
+            data[o0] += kxx[j]
+            data[o0 + 1] += kxy[j]
+            data[o1] += kyx[j]
+            data[o1 + 1] += kyy[j]
+
+
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
+def mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
+    """Add ∫ρ φ_I φ_J dΩ into both diagonal component blocks of CSR ``data``
+    (``dxr`` = ρ·dx per point); rows owned per thread as in the stiffness."""
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = dxr.shape[1]
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        B = np.empty((nq, nmax))
+        g = np.empty(nmax)
+        for c in range(ng):
+            n = nnb[c]
+            if not owns_a_row(nbr, c, n, th, nthreads):
+                continue
+            for q in range(nq):
+                for j in range(n):
+                    B[q, j] = phi[c, j, q]
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for j in range(n):
+                    g[j] = 0.0
+                for q in range(nq):
+                    a = B[q, i] * dxr[c, q]
+                    for j in range(n):
+                        g[j] += a * B[q, j]
+                r0, L = mark_row(mypos, nptr, nidx, I)
+                base = 4 * r0
+                for j in range(n):
+                    k = mypos[nbr[c, j]]
+                    data[base + 2 * k] += g[j]
+                    data[base + 2 * L + 2 * k + 1] += g[j]
