@@ -6,7 +6,12 @@ import pytest
 import skfem
 
 from skfem_efg import Elastic, Model
-from skfem_efg.geometry import Crack
+from skfem_efg.assembly import Pattern
+from skfem_efg.bases.discontinuity import Discontinuities
+from skfem_efg.bases.efg import EFGBasis, overwrite, subset, with_functions
+from skfem_efg.geometry import Crack, Rectangle
+from skfem_efg.model.cracks import crack_difference, unique_points
+from skfem_efg.model.sieve import same_cell
 
 MAT = Elastic(E=30e9, nu=0.2, rho=2400.0, plane="stress")
 
@@ -124,8 +129,6 @@ def test_a_change_of_cells_goes_in_as_one_difference():
     """Pattern.add_change (BLAS pair integrals, one pass): the new cells
     alone give the row kernel's K, the old ones alone its negative, and a
     (new, old) pair of the same cells the difference, each to round-off."""
-    from skfem_efg.assembly import Pattern
-
     c0 = Crack(np.array([[0.5, 0.0], [0.5, 0.1]]), tips="end", name="c")
     c1 = Crack(np.array([[0.5, 0.0], [0.5, 0.12]]), tips="end", name="c")
     a, b = (Model(_mesh(16), MAT, efg=_efg, cracks=[c]).efg for c in (c0, c1))
@@ -155,8 +158,6 @@ def test_updates_with_visibility_and_a_cavity(kw):
     segments that differ): with the visibility criterion and next to a
     slender cavity (which cuts weights too) K and m still equal a fresh
     build after each of three advances."""
-    from skfem_efg.geometry import Rectangle
-
     kw = dict(kw)
     if kw.get("cavities") == "slot":
         kw["cavities"] = [Rectangle(0.56, 0.05, 0.58, 0.2)]  # beside the path, 2/3 cell wide
@@ -176,9 +177,6 @@ def test_changed_points_stay_near_the_growing_tip():
     it), not its mouth. The samples of a polyline are no ring: the last
     (new) point once marked the first (the mouth) as a neighbour, and the
     cells round the mouth were rebuilt at every update."""
-    from skfem_efg.bases.discontinuity import Discontinuities
-    from skfem_efg.model.cracks import crack_difference, unique_points
-
     h = 0.1
     old = [Crack(np.array([[0.5, 0.0], [0.5, 0.3]]), tips="end", name="c")]
     for pts in ([[0.5, 0.0], [0.5, 0.4]], [[0.5, 0.0], [0.5, 0.3], [0.55, 0.4]]):
@@ -197,8 +195,6 @@ def test_recut_cells_are_overwritten_in_place():
     arrays (no copy of the whole part) and its cells carry the points,
     weights and functions of a fresh build's, bit for bit but for padding;
     K and m stay equal to a fresh build's."""
-    from skfem_efg.model.sieve import same_cell
-
     h = 1 / 32
     x0 = 0.5 + 0.3 * h
     model = Model(_mesh(), MAT, efg=_efg,
@@ -217,8 +213,6 @@ def test_recut_cells_are_overwritten_in_place():
 
 
 def test_with_functions_and_overwrite_check_their_input():
-    from skfem_efg.bases.efg import overwrite, subset, with_functions
-
     model = Model(_mesh(16), MAT, efg=_efg,
                   cracks=[Crack(np.array([[0.5, 0.0], [0.5, 0.1]]), tips="end", name="c")])
     part = subset(model.efg, np.arange(3))
@@ -238,8 +232,6 @@ def test_a_failing_update_leaves_the_model_as_it_was(monkeypatch):
     """An update whose cut-cell evaluation fails (after the live cells were
     already rewritten) undoes its writes: the model's own K and cracks are
     those before it, and the next update equals a fresh build."""
-    from skfem_efg.bases.efg import EFGBasis
-
     h = 1 / 32
     x0 = 0.5 + 0.3 * h
     first = [Crack(np.array([[x0, 0.0], [x0, 0.1]]), tips="end", name="c")]

@@ -1,5 +1,6 @@
 """FE–EFG coupling: partitions, interface cells, Model assembly and loads."""
 
+import doctest
 import subprocess
 import sys
 
@@ -10,9 +11,11 @@ from conftest import grid
 from skfem import asm
 from skfem.models.elasticity import linear_elasticity
 
+import skfem_efg.model as model_package
 from skfem_efg import Elastic, InterfaceBasis, Model
 from skfem_efg.assembly import consistent_mass, lumped_mass, stiffness
 from skfem_efg.bases.nodes import NodeCloud
+from skfem_efg.geometry import Crack
 from skfem_efg.partition import EFG, FE, INTERFACE, partition
 
 MAT = Elastic(1.0, 0.3, 2.0)
@@ -337,3 +340,31 @@ def test_scikit_fem_condense_and_enforce_on_model_dofs():
     assert abs(u - u2).max() < 1e-12
     pts = np.array([[0.3, 1.0, 1.7], [0.5, 0.5, 0.5]])
     assert abs(model.displacement(u, pts) - linear(pts)).max() < 1e-4 * 3e-3
+
+
+def test_model_docstring_example():
+    """The three-line example of Model's docstring runs as printed."""
+    finder = doctest.DocTestFinder(recurse=False)
+    runner = doctest.DocTestRunner()
+    for test in finder.find(model_package.Model, "Model", globs={}):
+        runner.run(test)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0 and result.attempted == 3
+
+
+def test_option_groups_and_flat_keywords_agree():
+    """EFGOptions/CrackOptions give the model the flat keywords give; a flat
+    keyword overrides its group; an unknown keyword is a TypeError."""
+    m = grid(8, 4)
+    crack = Crack(np.array([[1.05, 0.0], [1.05, 0.4]]), tips="end", name="c")
+    efg = (0.5, 1.5, None, None)
+    flat = Model(m, MAT, efg=efg, cracks=[crack], dmax=3.0, efg_gauss=3, criterion="visibility")
+    grouped = Model(m, MAT, efg=efg, cracks=[crack],
+                    efg_options=model_package.EFGOptions(dmax=3.0, gauss=3),
+                    crack_options=model_package.CrackOptions(criterion="visibility"))
+    assert flat.options == grouped.options
+    assert abs(flat.stiffness() - grouped.stiffness()).max() == 0
+    mixed = Model(m, MAT, efg=efg, efg_options=model_package.EFGOptions(dmax=3.0), dmax=2.5)
+    assert mixed.options.efg.dmax == 2.5
+    with pytest.raises(TypeError, match="unexpected keyword argument 'dmaxx'"):
+        Model(m, MAT, dmaxx=3.0)

@@ -118,6 +118,7 @@ class Model:
     Examples
     --------
     >>> import skfem
+    >>> from skfem_efg import Elastic, Model
     >>> Model(skfem.MeshQuad.init_tensor([0.0, 1.0, 2.0], [0.0, 1.0]), Elastic(E=1.0, nu=0.3))
     <skfem_efg Model: 2 FE, 0 EFG, 0 interface cells, 12 DOFs, 1 material(s)>
     """
