@@ -27,7 +27,9 @@ class FEOptions:
     gauss : Gauss points per direction (2; 1 warns: one point needs
         hourglass control).
     integration : "full" (every term with gauss², the default) or
-        "selective" (the λ term at one point, see :mod:`skfem_efg.selective`).
+        "selective": the λ (volumetric) term of FE cells at one Gauss point,
+        the μ term at gauss² (no volumetric locking as ν → 0.5; see
+        :mod:`skfem_efg.selective`). EFG and interface cells are unchanged.
     """
 
     gauss: int = 2
