@@ -20,17 +20,18 @@ from typing import Any
 
 import numpy as np
 from numpy import ndarray
-from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse import csr_matrix
 from skfem import ElementQuad1, ElementVector, MeshQuad
 from skfem.element import DiscreteField
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
 from ..materials import Elastic
-from ..partition import as_points, check_mesh, find_cells
+from ..partition import as_points, check_mesh, facet_normals, find_cells
 from .compact import CompactBasis
 from .discontinuity import Discontinuities
 from .nodes import MLSData, NodeCloud
+from .q1 import probe_matrix
 
 DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
 
@@ -263,14 +264,8 @@ class EFGBasis(CompactBasis):
         return self.shape_functions(pts, cells, X, where="probe point")
 
     def _probe_matrix(self, d: MLSData, vals: ndarray, n: int) -> csr_matrix:
-        nbr = d.nbr
-        valid = nbr >= 0
-        p, k = np.nonzero(valid)
-        node = nbr[p, k]
-        v = vals[p, k, 0]
-        rows = np.concatenate([p, n + p])
-        cols = np.concatenate([2 * node, 2 * node + 1])
-        return coo_matrix((np.concatenate([v, v]), (rows, cols)), shape=(2 * n, self.N)).tocsr()
+        p, k = np.nonzero(d.nbr >= 0)
+        return probe_matrix(p, d.nbr[p, k], vals[p, k, 0], n, self.N)
 
     def probes(self, x: ndarray) -> csr_matrix:
         """Sparse (2n, N) matrix P with (P @ u)[c·n + i] = u_c(x[:, i]),
@@ -381,11 +376,7 @@ class EFGFacetBasis(CompactBasis):
         self.xq = np.ascontiguousarray(p0.T[:, None, :] + s[..., None] * t.T[:, None, :])
         self.dx = length[:, None] * np.broadcast_to(self.W, s.shape)
         self.h = length
-        n = np.array([t[1], -t[0]]) / length
-        centroid = mesh.p[:, mesh.t[:, self.tind]].mean(axis=1)
-        mid = 0.5 * (p0 + p1)
-        flip = ((mid - centroid) * n).sum(axis=0) < 0
-        n[:, flip] *= -1
+        n = facet_normals(mesh, self.find, self.tind)
         self.normals = DiscreteField(np.ascontiguousarray(
             np.broadcast_to(n[:, :, None], (2, self.nelems, s.shape[1]))))
         Xref = self.mapping.invF(self.xq.transpose(2, 0, 1), tind=self.tind)

@@ -18,11 +18,12 @@ from typing import Any
 
 import numpy as np
 from numpy import ndarray
-from skfem import ElementQuad1, MeshQuad
+from skfem import MeshQuad
 
 from .discontinuity import Discontinuities
 from .efg import EFGBasis
 from .nodes import MLSData, NodeCloud
+from .q1 import q1_functions
 
 INTERFACE_RAMPS = ("linear", "cubic")  # R, or 3R² − 2R³ (C¹ across the interfaces)
 
@@ -84,7 +85,6 @@ class InterfaceBasis(EFGBasis):
             raise ValueError(f"fe_node must have shape ({mesh.nvertices},), got {fe_node.shape}")
         self.ramp = ramp
         self.fe_node = fe_node
-        self._fe_elem = ElementQuad1()
         super().__init__(mesh, elements=elements, intorder=intorder, quadrature=quadrature,
                          cond_max=cond_max, cloud=cloud, discontinuities=discontinuities)
         nfe = fe_node[mesh.t[:, self.tind]].sum(axis=0)
@@ -95,13 +95,7 @@ class InterfaceBasis(EFGBasis):
     def ramp_at(self, cells: ndarray, X: ndarray) -> tuple[ndarray, ndarray, ndarray, ndarray]:
         """FE functions and ramp at reference points X of ``cells``:
         (N (ng, 4, nq), ∇N (2, ng, 4, nq), R (ng, nq), ∇R (2, ng, nq))."""
-        N, dN = [], []
-        for i in range(4):
-            (f,) = self._fe_elem.gbasis(self.mapping, X, i, tind=cells)
-            N.append(np.asarray(f))
-            dN.append(np.asarray(f.grad))
-        N = np.stack(N, axis=1)
-        dN = np.stack(dN, axis=2)
+        N, dN = q1_functions(self.mapping, X, cells)
         nonfe = ~self.fe_node[self.mesh.t[:, cells]].T  # (ng, 4)
         R = np.einsum("gk,gkq->gq", nonfe, N)
         dR = np.einsum("gk,dgkq->dgq", nonfe, dN)
