@@ -13,6 +13,7 @@ are per unit thickness, like scikit-fem's forms.
 
 from __future__ import annotations
 
+import weakref
 from typing import Union
 
 import numpy as np
@@ -64,15 +65,20 @@ def node_pattern(nbr: ndarray, nvertices: int) -> tuple[ndarray, ndarray]:
     return node_graph(nbr, cptr, g[order].astype(np.int64), nvertices, get_num_threads())
 
 
+#: basis → (id of its nbr, CSR pattern), dropped with the basis
+_PATTERNS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def csr_pattern(basis) -> tuple[ndarray, ndarray, ndarray, ndarray]:
     """(node indptr, node indices, DOF indptr, DOF indices) of an EFG
-    basis, cached on the basis (it depends on its neighbour lists only)."""
+    basis, cached while the basis lives (it depends on its neighbour lists
+    only: a new ``nbr`` array makes a new pattern)."""
     key = id(basis.nbr)
-    cached = getattr(basis, "_csr_pattern", None)
+    cached = _PATTERNS.get(basis)
     if cached is None or cached[0] != key:
         nptr, nidx = node_pattern(basis.nbr, basis.mesh.nvertices)
         cached = (key, (nptr, nidx) + dof_pattern(nptr, nidx))
-        basis._csr_pattern = cached
+        _PATTERNS[basis] = cached
     return cached[1]
 
 
