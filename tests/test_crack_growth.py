@@ -27,7 +27,7 @@ def _freund_ratio(n_c: int):
     H, cd, v = 4.1, UNIT.c_d, 0.2 * UNIT.c_R
     KIc = freund_k(1.5 / cd, 2.0, UNIT)
     growth = CrackGrowth(model, KIc, speed=v, n_c=n_c, L_n=n_c, d=0.2, segment=10.0)
-    res = solver.run(t_end=(H / 2 + 4.0) / cd, recorders=[growth])
+    res = solver.run(t_end=(H / 2 + 4.0) / cd, driver=growth)
     d = res.histories["growth"]
     s = cd * (d["t"] - H / 2 / cd)
     kv = (1 - v / UNIT.c_R) / np.sqrt(1 - v / cd)
@@ -61,7 +61,7 @@ def test_constant_speed_growth_against_freund():
     H, cd, v = 4.1, UNIT.c_d, 0.2 * UNIT.c_R
     KIc = freund_k(1.5 / cd, 2.0, UNIT)
     growth = CrackGrowth(model, KIc, speed=v, n_c=2, L_n=2, d=0.2, segment=10.0)
-    res = solver.run(t_end=(H / 2 + 4.0) / cd, recorders=[growth])
+    res = solver.run(t_end=(H / 2 + 4.0) / cd, driver=growth)
     d = res.histories["growth"]
     s = cd * (d["t"] - H / 2 / cd)
     running = d["running"][:, 0] > 0
@@ -86,7 +86,7 @@ def test_checkpoint_resumes_a_growing_crack(tmp_path):
     def run(steps, path=None):
         model, solver = _plate(L=6.0, H=2.1, a=3.0)
         g = CrackGrowth(model, 0.5, speed=0.2 * UNIT.c_R, n_c=5, L_n=10, d=0.2)
-        res = solver.run(steps=steps, recorders=[g], checkpoint=path, checkpoint_every=30)
+        res = solver.run(steps=steps, driver=g, checkpoint=path, checkpoint_every=30)
         return res, g
 
     ref, g_ref = run(90)
@@ -106,7 +106,7 @@ def test_a_tip_stops_at_the_edge_of_its_region():
     g = CrackGrowth(model, 0.3, speed=0.4 * UNIT.c_R, n_c=5, L_n=10, d=0.2,
                     region=(2.0, 0.5, 3.15, 1.6))
     with pytest.warns(UserWarning, match="growth region"):
-        res = solver.run(steps=150, recorders=[g])
+        res = solver.run(steps=150, driver=g)
     assert g.stops and "growth region" in g.stops[0][2]
     assert g.paths()["c"][-1, 0] < 3.15
     assert np.all(np.isfinite(res.state.u))
@@ -148,7 +148,7 @@ def test_a_failing_update_stops_the_tip_and_the_run_goes_on(monkeypatch):
 
     monkeypatch.setattr(type(model), "update_cracks", update)
     with pytest.warns(UserWarning, match="cannot take its next advance"):
-        res = solver.run(steps=150, recorders=[g])
+        res = solver.run(steps=150, driver=g)
     assert len(calls) == 3 and g.updates == 2
     assert g.stops and "singular" in g.stops[0][2] and g.tips[0].stopped
     tip = g.paths()["c"][-1]
@@ -165,3 +165,67 @@ def test_minimum_segment_before_a_kink():
     assert CrackGrowth(model, 1.0, speed="stress", d=0.2)._min_segment(xy) == pytest.approx(0.02)
     assert CrackGrowth(model, 1.0, speed=0.1, d=0.2)._min_segment(xy) == pytest.approx(0.1)
     assert CrackGrowth(model, 1.0, speed="stress", d=0.2, segment=0.05)._min_segment(xy) == 0.05
+
+
+def test_growth_is_a_driver_not_a_recorder():
+    """CrackGrowth is a Driver: among the recorders it is refused with a
+    TypeError that names driver=."""
+    from skfem_efg.solvers.protocols import Driver, Recorder
+
+    model, solver = _plate(L=6.0, H=2.1, a=3.0)
+    g = CrackGrowth(model, 0.5, speed=0.2 * UNIT.c_R, n_c=5, L_n=10, d=0.2)
+    assert isinstance(g, Driver) and not isinstance(g, Recorder)
+    with pytest.raises(TypeError, match="driver="):
+        solver.run(steps=5, recorders=[g])
+
+
+def test_growth_doctest():
+    """The CrackGrowth docstring example runs."""
+    import doctest
+
+    import skfem_efg.fracture.growth as mod
+
+    finder = doctest.DocTestFinder()
+    runner = doctest.DocTestRunner()
+    for test in finder.find(mod.CrackGrowth, "CrackGrowth", globs={}):
+        runner.run(test)
+    assert runner.failures == 0 and runner.tries >= 3
+
+
+def test_a_growth_scene_draws_and_writes_the_grown_crack(tmp_path, monkeypatch):
+    """After a run the scene reads the cracks from the model, not from the
+    scene file: the final render gets the grown crack, the same one as
+    cracks.csv and the last VTK crack file."""
+    import meshio
+
+    import skfem_efg.output.render as render_module
+    import skfem_efg.scenes.run as run_module
+    from skfem_efg.scenes import builtin
+    from skfem_efg.scenes.run import run_scene
+    from skfem_efg.scenes.schema import validate
+
+    drawn = []
+
+    def fake_render(path, model, u, component, cracks=None, **kw):
+        drawn.append([c.points.copy() for c in cracks])
+        return path
+
+    for mod in (render_module, run_module):
+        monkeypatch.setattr(mod, "render", fake_render, raising=False)
+        monkeypatch.setattr(mod, "import_pyvista", lambda: None, raising=False)
+    d = builtin.scene("sent")
+    d["partition"].pop("enrich", None)
+    d["solver"] = {"type": "explicit", "t_end": 2.5, "beta1": 0.99}
+    for ld in d["loads"]:
+        ld["time"] = {"type": "step"}
+    d.pop("report", None)
+    d["output"].update(vtu_every=50, plots=False, render=[{"component": "sigma_yy"}])
+    d["growth"] = {"K_Ic": 0.5, "speed": 0.2, "n_c": 10, "L_n": 20, "d": 0.1, "sif_every": 10}
+    res = run_scene(validate(d, "sent"), "sent", folder=tmp_path, echo=None)
+    (tip,) = [p[-1] for p in drawn[0]]
+    assert tip[0] > 0.55  # grown from 0.5
+    rows = [r.split(",") for r in (tmp_path / "cracks.csv").read_text().splitlines()[1:]]
+    np.testing.assert_array_equal(tip, [float(rows[-1][2]), float(rows[-1][3])])
+    last = sorted(tmp_path.glob("*crack*.vtu"))[-1]
+    assert meshio.read(last).points[:, 0].max() == pytest.approx(tip[0], rel=1e-6)
+    assert res.model.cracks[0].points[-1, 0] == tip[0]

@@ -188,11 +188,13 @@ def test_checkpoint_resume_is_bit_identical(tmp_path):
             f"sys.path.insert(0, {str(Path(__file__).parent)!r})\n"
             "from test_explicit import scenario\n"
             "s, recs = scenario()\n"
-            "def crash(solver, st):\n"
-            "    if st.step == 130:\n"
-            "        os._exit(3)\n"
-            f"s.run(steps=300, recorders=recs, checkpoint={str(path)!r}, checkpoint_every=50,"
-            " hooks=[(1, crash)])\n")
+            "from skfem_efg.solvers.recorders import HistoryRecorder\n"
+            "class Crash(HistoryRecorder):\n"
+            "    def record(self, solver, st):\n"
+            "        if st.step == 130:\n"
+            "            os._exit(3)\n"
+            f"s.run(steps=300, recorders=[*recs, Crash()], checkpoint={str(path)!r},"
+            " checkpoint_every=50)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 3, out.stderr  # killed part way
     assert path.exists() and not list(tmp_path.glob(".*"))  # no half-written file
@@ -294,3 +296,88 @@ def test_progress_bar_shows_simulated_time(capsys):
     assert "t = " in err and "50/50" in err
     s.run(steps=50)  # default: silent when stderr is not a terminal
     assert capsys.readouterr().err == ""
+
+
+def test_errors_are_typed():
+    """A too-large or non-positive time step is a TimeStepError, a zero mass
+    where DOFs move a LumpedMassError, a checkpoint of another problem a
+    CheckpointError: ValueErrors carrying their numbers."""
+    from skfem_efg.solvers.errors import CheckpointError, LumpedMassError, TimeStepError
+
+    model, clamp, _, _ = cantilever(None)
+    K, m = model.stiffness(), model.mass()
+    s = Explicit(K, m, motions=[Support(clamp)])
+    with pytest.raises(TimeStepError, match="force=True") as info:
+        Explicit(K, m, dt=2 * s.dt_limit, motions=[Support(clamp)], omega_max=s.omega_max)
+    assert info.value.dt == 2 * s.dt_limit and info.value.limit == s.dt_limit
+    assert "force" not in info.value.reason and "exceeds" in info.value.reason
+    with pytest.raises(TimeStepError, match="must be positive"):
+        Explicit(K, m, dt=-1.0, motions=[Support(clamp)], omega_max=s.omega_max)
+    m[4] = 0.0
+    with pytest.raises(LumpedMassError) as info:
+        Explicit(K, m, omega_max=s.omega_max)
+    assert 4 in info.value.dofs.tolist()
+    assert issubclass(CheckpointError, ValueError)
+
+
+def test_recorders_and_driver_are_checked(tmp_path):
+    """Something without the Recorder methods is refused by name; a
+    checkpoint written with a driver does not resume without one."""
+    s, recs = scenario()
+    with pytest.raises(TypeError, match="not a Recorder: it lacks .*record"):
+        s.run(steps=3, recorders=[object()])
+
+    class Nothing:  # a driver that changes nothing
+        name, every = "nothing", 5
+
+        def start(self, solver):
+            self.calls = []
+
+        def after_step(self, solver, st):
+            self.calls.append(st.step)
+
+        def data(self):
+            return {"steps": np.array(self.calls)}
+
+        def get_state(self):
+            return {"steps": np.array(self.calls)}
+
+        def set_state(self, state):
+            self.calls = state["steps"].tolist()
+
+    path = tmp_path / "run.npz"
+    d = Nothing()
+    res = s.run(steps=20, recorders=recs, driver=d, checkpoint=path, checkpoint_every=10)
+    assert res.histories["nothing"]["steps"].tolist() == [5, 10, 15, 20]
+    s2, recs2 = scenario()
+    with pytest.raises(ValueError, match="resumed without one"):
+        s2.run(steps=30, recorders=recs2, checkpoint=path)
+    res = s2.run(steps=30, recorders=recs2, driver=Nothing(), checkpoint=path)
+    assert res.histories["nothing"]["steps"].tolist() == [5, 10, 15, 20, 25, 30]
+
+
+def test_explicit_doctest():
+    """The Explicit docstring example runs."""
+    import doctest
+
+    import skfem_efg.solvers.explicit as mod
+
+    runner = doctest.DocTestRunner()
+    for test in doctest.DocTestFinder().find(mod.Explicit, "Explicit", globs={}):
+        runner.run(test)
+    assert runner.failures == 0 and runner.tries >= 3
+
+
+def test_static_pure_fe_scene_does_not_load_numba(tmp_path):
+    """The scene runner loads the explicit kernels only for an explicit run."""
+    code = ("import sys\n"
+            "from skfem_efg.scenes import builtin\n"
+            "from skfem_efg.scenes.run import run_scene\n"
+            "from skfem_efg.scenes.schema import validate\n"
+            "d = builtin.scene('timoshenko')\n"
+            "d.pop('partition')\n"
+            "d['output'].update(render=[], plots=False)\n"
+            f"run_scene(validate(d, 't'), 't', folder={str(tmp_path)!r}, echo=None)\n"
+            "assert 'numba' not in sys.modules, 'numba imported'\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr

@@ -244,12 +244,20 @@ def test_series_follows_a_replaced_model(tmp_path):
     u0[0::2] = 1e-3 * m.p[0]
     rec = VTKSeries(lambda: models[-1], tmp_path, every=5, name="swap")
 
-    def swap(solver, st):
-        if st.step == 5:
-            models.append(stiff)
+    class Swap:  # a driver that replaces the model after step 5
+        name, every = "swap", 1
+
+        def start(self, solver): pass
+        def data(self): return {}
+        def get_state(self): return {}
+        def set_state(self, state): pass
+
+        def after_step(self, solver, st):
+            if st.step == 6:
+                models.append(stiff)
 
     res = solver.run(steps=10, state=solver.initial_state(u0), recorders=[rec],
-                     hooks=[(1, swap)])
+                     driver=Swap())
     files = [f for _, part, f in pvd_entries(rec.pvd) if part == 0]
     last = meshio.read(tmp_path / files[-1])
     s_soft = NodalFields(models[0]).stress(res.state.u)[0]

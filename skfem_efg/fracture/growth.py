@@ -1,9 +1,11 @@
 """Crack growth during an explicit run (seed §3.9, §4.2.5; REFERENCES §6).
 
-:class:`CrackGrowth` plugs into :meth:`Explicit.run` as a recorder (its
-``every`` is n_c): every n_c steps each running tip advances by v·n_cΔt
-along its segment and the model's EFG part and the solver's K and lumped
-mass are patched (:meth:`Model.update_cracks`); every L_n steps K_I, K_II
+:class:`CrackGrowth` is the :class:`~skfem_efg.solvers.protocols.Driver`
+of :meth:`Explicit.run` (``driver=growth``; its ``every`` is n_c): every
+n_c steps each running tip advances by v·n_cΔt along its segment, the
+model's cracks and EFG part and the solver's K and lumped mass are patched
+(:meth:`Model.update_cracks` on the solver's matrices, then
+``solver.update_matrices``); every L_n steps K_I, K_II
 of every active tip come from the dynamic interaction integral (moving-
 crack auxiliary fields at the tip's speed) and the maximum hoop-stress
 criterion decides: a resting tip with K_eq ≥ K_Ic starts a segment in the
@@ -16,8 +18,10 @@ A tip stops for good, with the reason recorded (``stops``) and a warning,
 when its next advance would leave the growth region, the body or the EFG
 part, enter a cavity or cross a crack, or when its J-domain no longer fits.
 (Interface cells see the cracks too: their EFG functions are cut like the
-EFG cells'.) The crack geometry, the tip states, K, m and the
-histories are part of a checkpoint: a resumed run continues bit-identically.
+EFG cells'.) The model holds the cracks (``model.cracks``); a :class:`Tip`
+holds only which tip of which crack and how it moves. The crack geometry,
+the tip states, K, m and the histories are part of a checkpoint: a resumed
+run continues bit-identically.
 """
 
 from __future__ import annotations
@@ -29,8 +33,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy import ndarray
+from scipy.sparse import csr_matrix
 
-from ..geometry import Crack, _segments_cross
+from ..bases.nodes import nodal_spacing
+from ..geometry import Crack, segments_cross
+from ..partition import EFG, find_cells
 from .criterion import equivalent_k, kink_angle
 from .interaction import stress_intensity
 
@@ -82,6 +89,17 @@ class CrackGrowth:
     tips : [(crack name, "start"|"end"), ...] that may grow; default every tip.
     max_speed : cap of the stress law as a fraction of c_R (default 0.9).
     sif_every : steps between SIF records (multiple of n_c; default L_n).
+
+    Examples
+    --------
+    An edge crack in a square EFG plate; its end tip may grow:
+
+    >>> import numpy as np, skfem; from skfem_efg import CrackGrowth, Elastic, Model, geometry
+    >>> crack = geometry.Crack(np.array([[0.0, 0.5], [0.5, 0.5]]), tips="end", name="c")
+    >>> model = Model(skfem.MeshQuad.init_tensor(*2 * [np.linspace(0, 1, 6)]), Elastic(1.0, 0.3),
+    ...               efg=(None,) * 4, cracks=[crack])
+    >>> [(t.crack, t.which, t.running) for t in CrackGrowth(model, K_Ic=1.0).tips]
+    [('c', 'end', False)]
     """
 
     name = "growth"
@@ -148,8 +166,6 @@ class CrackGrowth:
 
     # ------------------------------------------------------------------
     def _check_region(self, region):
-        from ..partition import EFG
-
         mesh = self.model.mesh
         efg_cells = self.model.partition.kind == EFG
         c = mesh.p[:, mesh.t].mean(axis=1)
@@ -178,8 +194,6 @@ class CrackGrowth:
     def _d(self, tip_xy) -> float:
         if self.d is not None:
             return self.d
-        from ..bases.nodes import nodal_spacing
-
         p = self.model.mesh.p
         k = np.argmin(np.hypot(p[0] - tip_xy[0], p[1] - tip_xy[1]))
         return 1.5 * float(nodal_spacing(self.model.mesh)[:, k].max())
@@ -189,14 +203,18 @@ class CrackGrowth:
             return self.segment
         return (0.1 if self.speed == "stress" else 0.5) * self._d(tip_xy)
 
-    # recorder protocol ---------------------------------------------------
+    # driver protocol -----------------------------------------------------
     def start(self, solver) -> None:
+        """Begin a run on ``solver``."""
         solver.signature()  # freeze the checkpoint signature before K is patched in place
         self._solver = solver
         self._t_last = 0.0
         self._rows = []
 
-    def record(self, solver, state) -> None:
+    def after_step(self, solver, state) -> None:
+        """Every n_c steps: advance the running tips, patch the model's
+        cracks and the solver's K and m; every L_n (and ``sif_every``)
+        steps: K_I, K_II and the criterion."""
         self._solver = solver
         if state.step == 0 or state.step % self.n_c:
             return
@@ -267,8 +285,6 @@ class CrackGrowth:
 
     def _blocked(self, old: ndarray, new: ndarray, tip: Tip, cracks: dict) -> str:
         """Why the tip may not move old → new ("" when it may)."""
-        from ..partition import EFG, find_cells
-
         model = self.model
         if self.region is not None:
             b = self.region
@@ -289,7 +305,7 @@ class CrackGrowth:
             if name == tip.crack:  # all but the segment(s) at this tip
                 segs = segs[:-2] if tip.which == "end" else segs[2:]
             for a, b in segs:
-                if _segments_cross(old, new, a, b):
+                if segments_cross(old, new, a, b):
                     return f"it reached crack {name!r} near ({new[0]:.4g}, {new[1]:.4g})"
         return ""
 
@@ -362,6 +378,8 @@ class CrackGrowth:
         return {c.name: c.points.copy() for c in self.model.cracks}
 
     def get_state(self) -> dict:
+        """The cracks, the tips, the histories and the solver's K and m as
+        arrays (for a checkpoint)."""
         cracks = self.model.cracks
         solver = self._solver
         out = {"rows": np.array(self._rows, dtype=float).reshape(-1, 1 + 7 * len(self.tips)),
@@ -379,8 +397,8 @@ class CrackGrowth:
         return out
 
     def set_state(self, state: dict) -> None:
-        from scipy.sparse import csr_matrix
-
+        """Restore the cracks (in the model), the tips, the histories and the
+        solver's K and m from :meth:`get_state`'s arrays."""
         sizes = state["crack_sizes"].astype(int)
         pts = np.split(state["crack_points"], np.cumsum(sizes)[:-1])
         cracks = [Crack(p, tips=c.tips, name=c.name) for p, c in zip(pts, self.model.cracks)]

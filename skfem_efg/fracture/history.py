@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from ..solvers.recorders import _Recorder
+from ..solvers.recorders import HistoryRecorder
 from .interaction import stress_intensity
 
 
-class SIFHistory(_Recorder):
+class SIFHistory(HistoryRecorder):
     """K_I, K_II (Pa√m) of crack tips every ``every`` steps from the dynamic
     interaction integral (inertia terms from the state's u̇, ü).
 
@@ -27,6 +27,7 @@ class SIFHistory(_Recorder):
         self.d = d
 
     def record(self, solver, state) -> None:
+        """Append K_I, K_II of each tip."""
         KI, KII = [], []
         for crack, which in self.tips:
             k1, k2 = stress_intensity(self.model, state.u, crack, which, self.d,

@@ -164,9 +164,10 @@ def run(gamma: float = 0.672, speed: str | float = "constant", t_end: float = 1.
     every = max(1, setup.growth.n_c // 10)
     extra = list(recorders(setup) if callable(recorders) else recorders)
     recs = [ReactionHistory("load", every=every, name="load"),
-            ReactionHistory("supports", every=every, name="supports"), growth, *extra]
+            ReactionHistory("supports", every=every, name="supports"), *extra]
     t1 = time.perf_counter()
-    res = solver.run(t_end=t_end, recorders=recs, progress=progress, checkpoint=checkpoint)
+    res = solver.run(t_end=t_end, recorders=recs, driver=growth, progress=progress,
+                     checkpoint=checkpoint)
     t_run = time.perf_counter() - t1
     grown = {t.crack: t.length for t in growth.tips}
     which = [name for name, length in grown.items() if length > 0]

@@ -100,7 +100,7 @@ def run(n: int = 31, t_end: float = 90e-6, progress: bool = False, recorders=(),
     model, solver, growth = build(n, **kw)
     t_build = time.perf_counter() - t0
     t1 = time.perf_counter()
-    res = solver.run(t_end=t_end, recorders=[growth, *recorders], progress=progress)
+    res = solver.run(t_end=t_end, recorders=recorders, driver=growth, progress=progress)
     t_run = time.perf_counter() - t1
     path = growth.paths()["notch"]
     tip0 = np.array([NOTCH_LENGTH, NOTCH_Y])

@@ -21,8 +21,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import write_atomically
-from .schema import SceneError
+from ..files import check_folder, write_atomically
+from ..output import plots
+from ..output.render import RenderSeries, import_pyvista, render
+from ..output.vtk import VTKSeries, write_state
+from ..solvers.errors import TimeStepError
+from ..solvers.explicit import Explicit, Load, Motion
+from ..solvers.recorders import EnergyHistory, PointHistory, ReactionHistory
+from .build import build
+from .schema import SceneError, validate
+from .tomlfile import load
 
 
 @dataclass
@@ -43,8 +51,6 @@ def load_scene(path: str | Path, overrides=()) -> dict:
     """Read and validate a scene file; ``overrides`` are ``"key.path=VALUE"``
     strings as for ``skfem-efg run --set``. SceneError on any problem."""
     from ..cli import UserError, apply_override
-    from .schema import validate
-    from .tomlfile import load
 
     data = load(path)
     for text in overrides:
@@ -65,12 +71,12 @@ def _write_csv(path: Path, header: list, rows) -> Path:
 
 
 def _growth(scene: dict, built, source: str):
-    """The :class:`~skfem_efg.fracture.CrackGrowth` recorder of a
+    """The :class:`~skfem_efg.fracture.CrackGrowth` driver of a
     ``[growth]`` table (None without one)."""
     g = scene.get("growth")
     if g is None:
         return None
-    from ..fracture.growth import CrackGrowth
+    from ..fracture.growth import CrackGrowth  # numba: fracture loads the MLS kernels
 
     try:
         return CrackGrowth(built.model, g["K_Ic"], speed=g["speed"], n_c=g["n_c"], L_n=g["L_n"],
@@ -94,8 +100,6 @@ def _growth_outputs(growth, hist: dict, folder: Path, plots_on: bool, say) -> li
     prow = [[name, i, x, y] for name, p in paths.items() for i, (x, y) in enumerate(p)]
     files.append(_write_csv(folder / "cracks.csv", ["crack", "vertex", "x", "y"], prow))
     if plots_on and len(hist["t"]):
-        from ..output import plots
-
         K, T = {}, {}
         for k, n in enumerate(names):
             ok = np.isfinite(hist["KI"][:, k])
@@ -116,19 +120,15 @@ def _growth_outputs(growth, hist: dict, folder: Path, plots_on: bool, say) -> li
 def run_scene(scene: dict, source: str = "scene", folder: str | Path | None = None,
               progress: bool | None = None, echo=print) -> SceneResult:
     """Run a validated scene; ``folder`` overrides ``output.folder``;
-    ``echo`` receives the summary lines (None: silent)."""
-    from ..files import check_folder
-
+    ``echo`` receives the summary lines (None: silent). Everything drawn or
+    written after the run (renders, VTK) shows the cracks the model holds
+    then (``model.cracks``), grown or not."""
     say = echo if echo is not None else (lambda *_: None)
     out = scene["output"]
     folder = check_folder(out["folder"] if folder is None else folder)
     if out["render"]:
-        from ..output.render import import_pyvista
-
         import_pyvista()  # ImportError with the install hint before any work
     t0 = time.perf_counter()
-    from .build import build
-
     built = build(scene, source)
     model = built.model
     name = scene["scene"]["name"]
@@ -138,11 +138,9 @@ def run_scene(scene: dict, source: str = "scene", folder: str | Path | None = No
     else:
         res = _explicit(scene, built, folder, progress, say, source)
     for k, r in enumerate(out["render"]):
-        from ..output.render import render
-
         file = _render_file(r, k, source)
         res.files.append(render(folder / file, model, res.u, r["component"], scale=r["scale"],
-                                cracks=built.cracks, window_size=(r["width"], r["height"]),
+                                cracks=model.cracks, window_size=(r["width"], r["height"]),
                                 title=f"{name}: {r['component']}", view=r["view"],
                                 clim=r["range"]))
     res.seconds = time.perf_counter() - t0
@@ -179,9 +177,7 @@ def _static(scene, built, folder: Path, source: str, say) -> SceneResult:
     out = scene["output"]
     stem = scene["scene"]["name"]
     if out["vtu"]:
-        from ..output.vtk import write_state
-
-        res.files.append(write_state(folder / f"{stem}.pvd", model, u, cracks=built.cracks))
+        res.files.append(write_state(folder / f"{stem}.pvd", model, u, cracks=model.cracks))
     hist = out["history"]
     if hist["points"]:
         pts = np.array(hist["points"]).T
@@ -219,12 +215,12 @@ def _static(scene, built, folder: Path, source: str, say) -> SceneResult:
 def _report(rep: dict, built, u, key: str, source: str) -> dict:
     model = built.model
     if rep["type"] == "sif":
-        from ..fracture import stress_intensity
+        from ..fracture import stress_intensity  # numba: fracture loads the MLS kernels
 
-        crack = next(c for c in built.cracks if c.name == rep["crack"])
+        crack = next(c for c in model.cracks if c.name == rep["crack"])
         try:
             KI, KII = stress_intensity(model, u, crack, rep["tip"], rep["d"],
-                                       others=built.cracks)
+                                       others=model.cracks)
         except ValueError as err:
             raise SceneError([(key, str(err))], source) from None
         value = KI
@@ -242,11 +238,9 @@ def _report(rep: dict, built, u, key: str, source: str) -> dict:
             "reference_name": rep["reference_name"], "error": err}
 
 
-def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneResult:
-    from ..solvers.explicit import Explicit, Load, Motion
-    from ..solvers.recorders import EnergyHistory, PointHistory, ReactionHistory
-
-    model = built.model
+def _solver(scene: dict, built, source: str) -> Explicit:
+    """The explicit integrator of a scene; SceneError naming ``solver.dt``
+    for a time step above the stability limit, else ``solver``."""
     sv = scene["solver"]
     motions = [Motion(m["dofs"], m["kind"], m["amplitude"], m["f"], m["name"])
                for m in built.motions]
@@ -258,19 +252,19 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
     elif sv["dt_factor"] is not None:
         kw["safety"] = sv["dt_factor"]
     try:
-        solver = Explicit.from_model(model, loads=loads, motions=motions, **kw)
+        return Explicit.from_model(built.model, loads=loads, motions=motions, **kw)
+    except TimeStepError as err:
+        raise SceneError([("solver.dt", err.reason)], source) from None
     except ValueError as err:
-        key = "solver.dt" if "time step" in str(err) else "solver"
-        msg = str(err).replace("; pass force=True to run anyway", "")
-        raise SceneError([(key, msg)], source) from None
-    steps = int(np.ceil(sv["t_end"] / solver.dt - 1e-9))
-    say(f"  explicit: dt = {solver.dt:.4g} s ({solver.dt / solver.dt_limit:.2f} of the limit), "
-        f"{steps} steps, β₁ = {solver.beta1:g}")
+        raise SceneError([("solver", str(err))], source) from None
+
+
+def _recorders(scene: dict, model, folder: Path, source: str) -> tuple[list, VTKSeries | None]:
+    """The recorders the ``[output]`` table asks for, and the VTK series
+    among them (None without one)."""
     out = scene["output"]
     hist = out["history"]
     recs = []
-    from ..output.vtk import VTKSeries
-
     vtk = None
     if out["vtu"]:
         vtk = VTKSeries(model, folder, every=out["vtu_every"], name=scene["scene"]["name"],
@@ -278,8 +272,6 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
         recs.append(vtk)
     for k, r in enumerate(out["render"]):
         if r["every"] is not None:
-            from ..output.render import RenderSeries
-
             recs.append(RenderSeries(model, folder, r["every"],
                                      _render_file(r, k, source)[:-4], cracks=lambda: model.cracks,
                                      component=r["component"], scale=r["scale"],
@@ -292,10 +284,20 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
         recs.append(ReactionHistory(r, every=hist["every"], name=f"reaction {r}"))
     if hist["energy"]:
         recs.append(EnergyHistory(every=hist["every"]))
-    growth = _growth(scene, built, source)
-    if growth is not None:
-        recs.insert(0, growth)  # first: the other recorders see the updated cracks
-    result = solver.run(t_end=sv["t_end"], recorders=recs, progress=progress)
+    return recs, vtk
+
+
+def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneResult:
+    model = built.model
+    sv = scene["solver"]
+    solver = _solver(scene, built, source)
+    steps = int(np.ceil(sv["t_end"] / solver.dt - 1e-9))
+    say(f"  explicit: dt = {solver.dt:.4g} s ({solver.dt / solver.dt_limit:.2f} of the limit), "
+        f"{steps} steps, β₁ = {solver.beta1:g}")
+    out = scene["output"]
+    recs, vtk = _recorders(scene, model, folder, source)
+    growth = _growth(scene, built, source)  # the driver: the recorders see the grown cracks
+    result = solver.run(t_end=sv["t_end"], recorders=recs, driver=growth, progress=progress)
     res = SceneResult(model, result.state.u, result=result)
     if growth is not None:
         res.files += _growth_outputs(growth, result.histories["growth"], folder,
@@ -304,38 +306,50 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
         res.files.append(vtk.pvd)
     H = result.histories
     if "points" in H:
-        h = H["points"]
-        cols, data = ["t"], [h["t"][:, None]]
-        for q in hist["quantities"]:
-            a = h[q]  # (nt, ncomp, npts)
-            comps = ("x", "y") if q != "sigma" else ("xx", "yy", "xy")
-            for j in range(a.shape[2]):
-                for c, cn in enumerate(comps):
-                    cols.append(f"{q}_{cn}[{j}]")
-                    data.append(a[:, c, j][:, None])
-        res.files.append(_write_csv(folder / "history.csv", cols, np.hstack(data).tolist()))
-    from ..output import plots
-
+        res.files.append(_points_csv(H["points"], out["history"]["quantities"], folder))
     react = {k.removeprefix("reaction "): v for k, v in H.items() if k.startswith("reaction ")}
     if react:
-        rows = []
-        t = next(iter(react.values()))["t"]
-        cols = ["t"] + [f"{n}_{c}" for n in react for c in ("x", "y")]
-        rows = np.column_stack([t] + [v["force"][:, c] for v in react.values()
-                                      for c in range(2)]).tolist()
-        res.files.append(_write_csv(folder / "reactions.csv", cols, rows))
-        if out["plots"]:
-            plots.reactions(react, path=folder / "reactions.png")
-            res.files.append(folder / "reactions.png")
+        res.files += _reaction_outputs(react, folder, out["plots"])
     if "energy" in H:
-        e = H["energy"]
-        keys = ("kinetic", "strain", "work", "balance")
-        res.files.append(_write_csv(folder / "energy.csv", ["t", *keys],
-                                    np.column_stack([e["t"]] + [e[k] for k in keys]).tolist()))
-        if out["plots"]:
-            plots.energy_balance(e, path=folder / "energy.png")
-            res.files.append(folder / "energy.png")
-        say(f"  energy at the end: kinetic {e['kinetic'][-1]:.4g}, strain {e['strain'][-1]:.4g},"
-            f" work {e['work'][-1]:.4g}, balance {e['balance'][-1]:+.3g}")
+        res.files += _energy_outputs(H["energy"], folder, out["plots"], say)
     say(f"  {result.state.step} steps to t = {result.state.t:.4g} s")
     return res
+
+
+def _points_csv(h: dict, quantities, folder: Path) -> Path:
+    """history.csv: t and each quantity's components at each point."""
+    cols, data = ["t"], [h["t"][:, None]]
+    for q in quantities:
+        a = h[q]  # (nt, ncomp, npts)
+        comps = ("x", "y") if q != "sigma" else ("xx", "yy", "xy")
+        for j in range(a.shape[2]):
+            for c, cn in enumerate(comps):
+                cols.append(f"{q}_{cn}[{j}]")
+                data.append(a[:, c, j][:, None])
+    return _write_csv(folder / "history.csv", cols, np.hstack(data).tolist())
+
+
+def _reaction_outputs(react: dict, folder: Path, plots_on: bool) -> list:
+    """reactions.csv (x, y per motion or support) and its chart."""
+    t = next(iter(react.values()))["t"]
+    cols = ["t"] + [f"{n}_{c}" for n in react for c in ("x", "y")]
+    rows = np.column_stack([t] + [v["force"][:, c] for v in react.values()
+                                  for c in range(2)]).tolist()
+    files = [_write_csv(folder / "reactions.csv", cols, rows)]
+    if plots_on:
+        plots.reactions(react, path=folder / "reactions.png")
+        files.append(folder / "reactions.png")
+    return files
+
+
+def _energy_outputs(e: dict, folder: Path, plots_on: bool, say) -> list:
+    """energy.csv (kinetic, strain, work, balance) and its chart."""
+    keys = ("kinetic", "strain", "work", "balance")
+    files = [_write_csv(folder / "energy.csv", ["t", *keys],
+                        np.column_stack([e["t"]] + [e[k] for k in keys]).tolist())]
+    if plots_on:
+        plots.energy_balance(e, path=folder / "energy.png")
+        files.append(folder / "energy.png")
+    say(f"  energy at the end: kinetic {e['kinetic'][-1]:.4g}, strain {e['strain'][-1]:.4g},"
+        f" work {e['work'][-1]:.4g}, balance {e['balance'][-1]:+.3g}")
+    return files

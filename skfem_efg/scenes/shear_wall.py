@@ -121,7 +121,7 @@ def run(t_end: float = 0.4e-3, speed_fraction: float = 0.5, n_c: int = 20, L_n: 
                     tips="both", name="horizontal")]
     model, solver = build(cracks, **kw)
     growth = CrackGrowth(model, K_IC, speed=speed_fraction * CONCRETE.c_s, n_c=n_c, L_n=L_n)
-    res = solver.run(t_end=t_end, recorders=[growth])
+    res = solver.run(t_end=t_end, driver=growth)
     return {"paths": growth.paths(), "sif": res.histories["growth"],
             "tips": [(t.crack, t.which) for t in growth.tips], "stops": growth.stops,
             "grown": {f"{t.crack} {t.which}": t.length for t in growth.tips},

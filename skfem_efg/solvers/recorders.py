@@ -1,8 +1,10 @@
 """Recorders of time histories for :class:`~skfem_efg.solvers.explicit.Explicit`.
 
-A recorder has ``name`` and ``every`` (steps), ``start(solver)``,
-``record(solver, state)``, ``data()`` (dict of arrays, first axis = time)
-and ``get_state``/``set_state`` for checkpoints.
+Each is a :class:`~skfem_efg.solvers.protocols.Recorder`: ``name`` and
+``every`` (steps), ``start(solver)``, ``record(solver, state)``, ``data()``
+(dict of arrays, first axis = time) and ``get_state``/``set_state`` for
+checkpoints. :class:`HistoryRecorder` implements all but ``record`` for
+recorders that append one row of values per record.
 """
 
 from __future__ import annotations
@@ -10,10 +12,20 @@ from __future__ import annotations
 import numpy as np
 from numpy import ndarray
 
+from ..partition import as_points
+
 QUANTITIES = ("u", "v", "a", "sigma")
 
 
-class _Recorder:
+class HistoryRecorder:
+    """Base of the recorders that append rows: times ``t`` and named rows,
+    stacked by :meth:`data`. A subclass defines ``record(solver, state)``
+    calling :meth:`_append`.
+
+    every : steps between records; name : the history's key (default the
+    class's ``name``).
+    """
+
     name = "recorder"
 
     def __init__(self, every: int = 1, name: str | None = None):
@@ -26,6 +38,7 @@ class _Recorder:
         self._rows: dict = {}
 
     def start(self, solver) -> None:
+        """Forget the rows (a new run)."""
         self._t, self._rows = [], {}
 
     def _append(self, t: float, **values) -> None:
@@ -34,31 +47,34 @@ class _Recorder:
             self._rows.setdefault(key, []).append(np.asarray(val, dtype=float))
 
     def data(self) -> dict:
+        """``t`` (n,) and each value's rows stacked (n, ...)."""
         out = {"t": np.array(self._t)}
         for key, rows in self._rows.items():
             out[key] = np.array(rows)
         return out
 
     def get_state(self) -> dict:
+        """The rows as arrays (for a checkpoint)."""
         return self.data()
 
     def set_state(self, state: dict) -> None:
+        """Restore :meth:`get_state`'s rows."""
         self._t = list(np.asarray(state.get("t", [])))
         self._rows = {k: list(v) for k, v in state.items() if k != "t"}
 
 
-class PointHistory(_Recorder):
+class PointHistory(HistoryRecorder):
     """u, v, a (2, n) and σ (3, n, Voigt) at points of a :class:`Model`."""
 
     name = "points"
 
-    def __init__(self, model, points: ndarray, quantities=("u",), every: int = 1,
+    def __init__(self, model, points: ndarray, quantities: tuple[str, ...] = ("u",), every: int = 1,
                  name: str | None = None):
         super().__init__(every, name)
         bad = [q for q in quantities if q not in QUANTITIES]
         if bad:
             raise ValueError(f"unknown quantities {bad}; choose from {QUANTITIES}")
-        x = model._check_points(points)
+        x = as_points(points)
         cells = model.find_cells(x)
         self.points = x
         self.quantities = tuple(quantities)
@@ -71,6 +87,7 @@ class PointHistory(_Recorder):
             self._S = (Px, Py, D, n)
 
     def record(self, solver, st) -> None:
+        """Append the quantities at the points."""
         vals = {}
         for q in self.quantities:
             if q == "sigma":
@@ -83,7 +100,7 @@ class PointHistory(_Recorder):
         self._append(st.t, **vals)
 
 
-class ReactionHistory(_Recorder):
+class ReactionHistory(HistoryRecorder):
     """Sum of the reaction forces (x, y) of one motion or support."""
 
     name = "reactions"
@@ -93,6 +110,7 @@ class ReactionHistory(_Recorder):
         self.motion = motion
 
     def start(self, solver) -> None:
+        """Find the motion's reactions in the solver (ValueError: no such motion)."""
         super().start(solver)
         o = 0
         for mo in solver.motions:
@@ -105,16 +123,18 @@ class ReactionHistory(_Recorder):
                          f"{[mo.name for mo in solver.motions]}")
 
     def record(self, solver, st) -> None:
+        """Append the summed reaction (x, y)."""
         r = st.reactions[self._slice]
         self._append(st.t, force=np.array([r[self._comp == 0].sum(), r[self._comp == 1].sum()]))
 
 
-class EnergyHistory(_Recorder):
+class EnergyHistory(HistoryRecorder):
     """Kinetic and strain energy, external work and the balance
     T + W − W_ext."""
 
     name = "energy"
 
     def record(self, solver, st) -> None:
+        """Append the energies."""
         e = solver.energies(st)
         self._append(st.t, **e)

@@ -1,0 +1,101 @@
+"""What plugs into :meth:`Explicit.run <skfem_efg.solvers.explicit.Explicit.run>`.
+
+A :class:`Recorder` observes: it reads the solver and the state and keeps
+a history, and never changes either. A :class:`Driver` acts: every
+``every`` steps it may change the solver's matrices (through
+``solver.update_matrices``), as the crack-growth driver does. A run takes
+any number of recorders and at most one driver; the driver acts first
+after a step, so the recorders of that step see its changes.
+
+Both keep their state for checkpoints: ``get_state()`` returns a dict of
+arrays, ``set_state(dict)`` restores it (after ``start(solver)``), and a
+resumed run continues bit-identically.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Protocol, runtime_checkable
+
+from numpy import ndarray
+
+
+@runtime_checkable
+class Recorder(Protocol):
+    """Observes a run: ``record`` every ``every`` steps and at the last one.
+
+    Attributes: ``name`` (its key in ``Result.histories``), ``every``
+    (steps). ``data()`` returns its history (dict of arrays, first axis =
+    time).
+    """
+
+    name: str
+    every: int
+
+    def start(self, solver) -> None:
+        """Called once before the first step (not on resume)."""
+
+    def record(self, solver, state) -> None:
+        """Read ``state`` (and ``solver``); change neither."""
+
+    def data(self) -> dict[str, ndarray]:
+        """The history so far."""
+
+    def get_state(self) -> dict[str, ndarray]:
+        """Arrays a checkpoint stores."""
+
+    def set_state(self, state: dict[str, ndarray]) -> None:
+        """Restore :meth:`get_state`'s arrays."""
+
+
+@runtime_checkable
+class Driver(Protocol):
+    """Changes the problem during a run: ``after_step`` every ``every``
+    steps, before the recorders; it may call ``solver.update_matrices``.
+
+    Attributes: ``name`` (the key of ``data()`` in ``Result.histories``),
+    ``every`` (steps).
+    """
+
+    name: str
+    every: int
+
+    def start(self, solver) -> None:
+        """Called once before the first step and before a resume's
+        :meth:`set_state`."""
+
+    def after_step(self, solver, state) -> None:
+        """Act after a step whose number is a multiple of ``every``."""
+
+    def data(self) -> dict[str, ndarray]:
+        """Its history (dict of arrays)."""
+
+    def get_state(self) -> dict[str, ndarray]:
+        """Arrays a checkpoint stores (including any matrices it changed)."""
+
+    def set_state(self, state: dict[str, ndarray]) -> None:
+        """Restore :meth:`get_state`'s arrays (and the solver's matrices)."""
+
+
+def _missing(obj, protocol) -> list[str]:
+    methods = [n for n, v in vars(protocol).items() if callable(v) and not n.startswith("_")]
+    return ([n for n in ("name", "every") if not hasattr(obj, n)]
+            + [n for n in methods if not callable(getattr(obj, n, None))])
+
+
+def check_plugins(recorders: Iterable, driver) -> list:
+    """The recorders as a list, each a :class:`Recorder`, and ``driver`` a
+    :class:`Driver` (or None); TypeError otherwise, naming ``driver=``
+    for a driver passed among the recorders."""
+    recorders = list(recorders)
+    for rec in recorders:
+        if isinstance(rec, Driver) and not isinstance(rec, Recorder):
+            raise TypeError(f"{type(rec).__name__} is a Driver (it changes the solver's "
+                            f"matrices): pass it as driver=..., not among the recorders")
+        if not isinstance(rec, Recorder):
+            raise TypeError(f"{type(rec).__name__} is not a Recorder: it lacks "
+                            f"{', '.join(_missing(rec, Recorder))}")
+    if driver is not None and not isinstance(driver, Driver):
+        raise TypeError(f"{type(driver).__name__} is not a Driver: it lacks "
+                        f"{', '.join(_missing(driver, Driver))}")
+    return recorders
