@@ -13,8 +13,8 @@ from collections.abc import Iterable
 
 import numpy as np
 from numpy import ndarray
-from scipy.sparse import bmat, csr_matrix, diags
-from scipy.sparse.linalg import MatrixRankWarning, spsolve
+from scipy.sparse import bmat, csr_matrix, diags, spmatrix
+from scipy.sparse.linalg import MatrixRankWarning, cg, spsolve
 
 
 class SolveResult(ndarray):
@@ -23,7 +23,7 @@ class SolveResult(ndarray):
     multipliers: ndarray | None = None
 
 
-def solve(K, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
+def solve(K: spmatrix | ndarray, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
           x: ndarray | None = None, method: str = "direct", tol: float = 1e-10,
           maxiter: int | None = None) -> SolveResult:
     """Solve K u = f subject to the conditions.
@@ -47,6 +47,32 @@ def solve(K, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
         raise ValueError(f"K is {K.shape} and f is {f.shape}: expected (N, N) and (N,)")
     if not np.all(np.isfinite(f)) or not np.all(np.isfinite(K.data)):
         raise ValueError("K or f has non-finite entries")
+    K, f, G, q = _conditions(K, f, bcs)
+    u, fixed = _prescribed(N, D, x)
+    used = (np.diff(K.indptr) > 0) | (np.diff(G.tocsc().indptr) > 0)
+    free = np.nonzero(used & ~fixed)[0]
+    rhs = f - K @ u
+    q = q - G @ u
+    Kff = K[free][:, free]
+    if method == "cg":
+        if G.shape[0]:
+            raise ValueError("CG needs a symmetric positive definite system: Lagrange "
+                             "conditions make a saddle point; use method='direct' or Nitsche")
+        u[free], iterations = _solve_cg(Kff, rhs[free], tol, maxiter or 10 * free.size)
+        out = u.view(SolveResult)
+        out.multipliers = None
+        out.iterations = iterations
+        return out
+    sol = _solve_direct(Kff, G[:, free] if G.shape[0] else None, rhs[free], q)
+    u[free] = sol[: free.size]
+    out = u.view(SolveResult)
+    out.multipliers = sol[free.size:] if G.shape[0] else None
+    return out
+
+
+def _conditions(K, f: ndarray, bcs: Iterable):
+    """K and f with the Nitsche/penalty terms added, and the Lagrange
+    constraints G u = q stacked (G (m, N) CSR, q (m,))."""
     Gs, qs = [], []
     for bc in bcs:
         if bc.method == "lagrange":
@@ -57,6 +83,15 @@ def solve(K, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
             Kb, fb = bc.terms()
             K = K + Kb
             f = f + fb
+    N = K.shape[0]
+    G = csr_matrix(np.zeros((0, N))) if not Gs else csr_matrix(bmat([[g] for g in Gs]))
+    q = np.concatenate(qs) if qs else np.zeros(0)
+    return K, f, G, q
+
+
+def _prescribed(N: int, D: ndarray | None, x: ndarray | None) -> tuple[ndarray, ndarray]:
+    """u (N,) holding the prescribed values x[D] (zero elsewhere) and the
+    mask (N,) of the prescribed DOFs."""
     u = np.zeros(N)
     if x is not None:
         x = np.asarray(x, dtype=float)
@@ -74,60 +109,49 @@ def solve(K, f: ndarray, bcs: Iterable = (), D: ndarray | None = None,
                 raise ValueError(f"prescribed values x are non-finite at DOFs "
                                  f"{bad[:10].tolist()} ({bad.size} in all)")
             u[fixed] = x[fixed]
-    G = csr_matrix(np.zeros((0, N))) if not Gs else csr_matrix(bmat([[g] for g in Gs]))
-    q = np.concatenate(qs) if qs else np.zeros(0)
-    used = (np.diff(K.indptr) > 0) | (np.diff(G.tocsc().indptr) > 0)
-    free = np.nonzero(used & ~fixed)[0]
-    rhs = f - K @ u
-    q = q - G @ u
-    Kff = K[free][:, free]
-    if method == "cg":
-        if G.shape[0]:
-            raise ValueError("CG needs a symmetric positive definite system: Lagrange "
-                             "conditions make a saddle point; use method='direct' or Nitsche")
-        from scipy.sparse.linalg import cg
+    return u, fixed
 
-        b = rhs[free]
-        d = Kff.diagonal()
-        if np.any(d <= 0):
-            raise ValueError("CG needs a positive diagonal")
-        it = [0]
 
-        def count(_):
-            it[0] += 1
+def _solve_cg(Kff, b: ndarray, tol: float, maxiter: int) -> tuple[ndarray, int]:
+    """Jacobi-preconditioned CG on the free DOFs: (solution, iterations)."""
+    d = Kff.diagonal()
+    if np.any(d <= 0):
+        raise ValueError("CG needs a positive diagonal")
+    it = [0]
 
-        sol, info = cg(Kff, b, rtol=tol, atol=0.0, maxiter=maxiter or 10 * free.size,
-                       M=diags(1.0 / d), callback=count)
-        if info != 0 or not np.all(np.isfinite(sol)):
-            raise ValueError(f"CG did not converge to {tol:g} in {it[0]} iterations "
-                             f"(info {info}); use method='direct'")
-        u[free] = sol
-        out = u.view(SolveResult)
-        out.multipliers = None
-        out.iterations = it[0]
-        return out
+    def count(_: ndarray) -> None:
+        it[0] += 1
+
+    sol, info = cg(Kff, b, rtol=tol, atol=0.0, maxiter=maxiter, M=diags(1.0 / d),
+                   callback=count)
+    if info != 0 or not np.all(np.isfinite(sol)):
+        raise ValueError(f"CG did not converge to {tol:g} in {it[0]} iterations "
+                         f"(info {info}); use method='direct'")
+    return sol, it[0]
+
+
+def _solve_direct(Kff, Gf, b: ndarray, q: ndarray) -> ndarray:
+    """SuperLU on the free DOFs, with the multiplier rows Gf (or None):
+    the solution (then λ); ValueError for a singular or ill-conditioned
+    system (a residual above 1e-6 relative)."""
     with warnings.catch_warnings():
         warnings.simplefilter("error", MatrixRankWarning)
         try:
-            if G.shape[0]:
-                Gf = G[:, free]
+            if Gf is not None:
                 A = bmat([[Kff, Gf.T], [Gf, None]], format="csc")
-                sol = spsolve(A, np.concatenate([rhs[free], q]))
+                sol = spsolve(A, np.concatenate([b, q]))
             else:
-                sol = np.atleast_1d(spsolve(Kff.tocsc(), rhs[free]))
+                sol = np.atleast_1d(spsolve(Kff.tocsc(), b))
         except MatrixRankWarning:
             sol = np.array([np.nan])
     if np.all(np.isfinite(sol)):
-        b = np.concatenate([rhs[free], q])
-        r = (A @ sol if G.shape[0] else Kff @ sol) - b
-        bad = np.linalg.norm(r) > 1e-6 * max(np.linalg.norm(b), 1e-300)
+        rhs = np.concatenate([b, q])
+        r = (A @ sol if Gf is not None else Kff @ sol) - rhs
+        bad = np.linalg.norm(r) > 1e-6 * max(np.linalg.norm(rhs), 1e-300)
     else:
         bad = True
     if bad:
         raise ValueError("the linear system is singular or too ill-conditioned to solve: "
                          "some rigid-body motion is not constrained (check the boundary "
                          "conditions)")
-    u[free] = sol[: free.size]
-    out = u.view(SolveResult)
-    out.multipliers = sol[free.size:] if G.shape[0] else None
-    return out
+    return sol
