@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy import ndarray
 
 
-def kink_angle(KI, KII):
+def kink_angle(KI: float | ndarray, KII: float | ndarray) -> float | ndarray:
     """θ_c = −2 atan[2K_II / (K_I + √(K_I² + 8K_II²))] (rad), the direction
     of maximum hoop stress in the crack-tip frame; θ_c < 0 when K_II > 0,
     ±70.53° in pure mode II."""
@@ -18,14 +19,15 @@ def kink_angle(KI, KII):
     return th if th.ndim else float(th)
 
 
-def hoop_stress(KI, KII, theta):
+def hoop_stress(KI: float | ndarray, KII: float | ndarray,
+                theta: float | ndarray) -> ndarray:
     """σ_θθ √(2πr) = ¼K_I(3cos θ/2 + cos 3θ/2) − ¾K_II(sin θ/2 + sin 3θ/2)."""
     KI, KII, theta = (np.asarray(v, dtype=float) for v in (KI, KII, theta))
     return (0.25 * KI * (3 * np.cos(theta / 2) + np.cos(1.5 * theta))
             - 0.75 * KII * (np.sin(theta / 2) + np.sin(1.5 * theta)))
 
 
-def equivalent_k(KI, KII):
+def equivalent_k(KI: float | ndarray, KII: float | ndarray) -> float | ndarray:
     """K_eq = σ_θθ(θ_c)√(2πr): grow when K_eq ≥ K_Ic."""
     KI = np.asarray(KI, dtype=float)
     KII = np.asarray(KII, dtype=float)

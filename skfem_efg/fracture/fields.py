@@ -9,7 +9,13 @@ has the form √r f(θ), so its gradient follows from f and f' exactly:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy import ndarray
+
+if TYPE_CHECKING:
+    from ..materials import Elastic
 
 
 def _f(theta, KI, KII, mu, kappa):
@@ -25,13 +31,15 @@ def _f(theta, KI, KII, mu, kappa):
     return c * np.array([f1, f2]), c * np.array([d1, d2])
 
 
-def williams_displacement(r, theta, KI, KII, mu, kappa):
+def williams_displacement(r: ndarray, theta: ndarray, KI: float, KII: float, mu: float,
+                          kappa: float) -> ndarray:
     """(u₁, u₂) in the crack-tip frame, (2, ...)."""
     f, _ = _f(theta, KI, KII, mu, kappa)
     return np.sqrt(r) * f
 
 
-def williams_gradient(r, theta, KI, KII, mu, kappa):
+def williams_gradient(r: ndarray, theta: ndarray, KI: float, KII: float, mu: float,
+                      kappa: float) -> ndarray:
     """∂u_i/∂x_j in the crack-tip frame, (2, 2, ...) with [i, j]."""
     f, d = _f(theta, KI, KII, mu, kappa)
     sr = 2.0 * np.sqrt(r)
@@ -40,7 +48,7 @@ def williams_gradient(r, theta, KI, KII, mu, kappa):
                      for i in range(2)])
 
 
-def williams_stress(r, theta, KI, KII):
+def williams_stress(r: ndarray, theta: ndarray, KI: float, KII: float) -> ndarray:
     """(σ₁₁, σ₂₂, σ₁₂) in the crack-tip frame, (3, ...)."""
     a = 1.0 / np.sqrt(2 * np.pi * r)
     s, co = np.sin(theta / 2), np.cos(theta / 2)
@@ -51,7 +59,7 @@ def williams_stress(r, theta, KI, KII):
     return np.array([s11, s22, s12])
 
 
-def _speeds(v: float, material) -> tuple[float, float, float]:
+def speed_factors(v: float, material: Elastic) -> tuple[float, float, float]:
     """α_d, α_s and D = 4α_dα_s − (1 + α_s²)² of a crack running at v."""
     cd, cs = material.c_d, material.c_s
     if not (0.0 < v < material.c_R):
@@ -61,7 +69,8 @@ def _speeds(v: float, material) -> tuple[float, float, float]:
     return ad, as_, 4.0 * ad * as_ - (1.0 + as_**2) ** 2
 
 
-def moving_crack_fields(x1, x2, v: float, material):
+def moving_crack_fields(x1: ndarray, x2: ndarray, v: float,
+                        material: Elastic) -> tuple[ndarray, ndarray, ndarray]:
     """Steady-state fields of a crack running at speed v (Freund; REFERENCES
     §6, checked there), per unit K_I (mode 0) and K_II (mode 1), at points
     (x₁, x₂) of the moving tip frame (arrays (n,)):
@@ -76,7 +85,7 @@ def moving_crack_fields(x1, x2, v: float, material):
     derivatives are those of √z: ∂₁ = 1/(2√z), ∂₂ = iα/(2√z),
     ∂₁₁ = −1/(4 z^{3/2}), ∂₁₂ = iα ∂₁₁.
     """
-    ad, as_, D = _speeds(v, material)
+    ad, as_, D = speed_factors(v, material)
     cu = np.sqrt(2.0 / np.pi) / (material.mu * D)
     x1 = np.asarray(x1, dtype=float)
     x2 = np.asarray(x2, dtype=float)
@@ -104,10 +113,10 @@ def moving_crack_fields(x1, x2, v: float, material):
     return out[0], np.stack([out[1], out[2]], axis=2), np.stack([out[3], out[4]], axis=2)
 
 
-def moving_crack_stress(x1, x2, v: float, material):
+def moving_crack_stress(x1: ndarray, x2: ndarray, v: float, material: Elastic) -> ndarray:
     """(σ₁₁, σ₂₂, σ₁₂) per unit K_I and K_II, (2 modes, 3, n): REFERENCES
     §6's closed forms (used to check :func:`moving_crack_fields`)."""
-    ad, as_, D = _speeds(v, material)
+    ad, as_, D = speed_factors(v, material)
     c = 1.0 / (D * np.sqrt(2.0 * np.pi))
     rd = np.hypot(x1, ad * x2)
     rs = np.hypot(x1, as_ * x2)
@@ -125,9 +134,10 @@ def moving_crack_stress(x1, x2, v: float, material):
     return c * np.array([m1, m2])
 
 
-def energy_release_rate(KI, KII, v: float, material):
+def energy_release_rate(KI: float | ndarray, KII: float | ndarray, v: float,
+                        material: Elastic) -> float | ndarray:
     """G(v) = v²/(2μc_s²D)(α_d K_I² + α_s K_II²); (K_I² + K_II²)/E' at v = 0."""
     if v == 0:
         return (KI**2 + KII**2) / material.E_prime
-    ad, as_, D = _speeds(v, material)
+    ad, as_, D = speed_factors(v, material)
     return v**2 / (2 * material.mu * material.c_s**2 * D) * (ad * KI**2 + as_ * KII**2)

@@ -29,7 +29,9 @@ from __future__ import annotations
 import copy
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
@@ -40,6 +42,11 @@ from ..geometry import Crack, segments_cross
 from ..partition import EFG, find_cells
 from .criterion import equivalent_k, kink_angle
 from .interaction import stress_intensity
+
+if TYPE_CHECKING:
+    from ..model import Model
+    from ..solvers.explicit import Explicit
+    from ..solvers.state import State
 
 
 @dataclass
@@ -104,9 +111,10 @@ class CrackGrowth:
 
     name = "growth"
 
-    def __init__(self, model, K_Ic: float, speed: float | str = "stress", n_c: int = 300,
-                 L_n: int = 1500, d: float | None = None, region=None,
-                 segment: float | None = None, tips=None, max_speed: float = 0.9,
+    def __init__(self, model: Model, K_Ic: float, speed: float | str = "stress",
+                 n_c: int = 300, L_n: int = 1500, d: float | None = None,
+                 region: Sequence[float] | None = None, segment: float | None = None,
+                 tips: Sequence[tuple[str, str]] | None = None, max_speed: float = 0.9,
                  sif_every: int | None = None):
         if model.discontinuities is None or not model.discontinuities.cracks:
             raise ValueError("CrackGrowth needs a model with cracks")
@@ -204,14 +212,14 @@ class CrackGrowth:
         return (0.1 if self.speed == "stress" else 0.5) * self._d(tip_xy)
 
     # driver protocol -----------------------------------------------------
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
         """Begin a run on ``solver``."""
         solver.signature()  # freeze the checkpoint signature before K is patched in place
         self._solver = solver
         self._t_last = 0.0
         self._rows = []
 
-    def after_step(self, solver, state) -> None:
+    def after_step(self, solver: Explicit, state: State) -> None:
         """Every n_c steps: advance the running tips, patch the model's
         cracks and the solver's K and m; every L_n (and ``sif_every``)
         steps: K_I, K_II and the criterion."""

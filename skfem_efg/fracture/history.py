@@ -2,8 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 from ..solvers.recorders import HistoryRecorder
 from .interaction import stress_intensity
+
+if TYPE_CHECKING:
+    from ..geometry import Crack
+    from ..model import Model
+    from ..solvers.explicit import Explicit
+    from ..solvers.state import State
 
 
 class SIFHistory(HistoryRecorder):
@@ -17,8 +26,8 @@ class SIFHistory(HistoryRecorder):
 
     name = "sif"
 
-    def __init__(self, model, tips, d: float | None = None, every: int = 1,
-                 name: str | None = None):
+    def __init__(self, model: Model, tips: Sequence[tuple[Crack, str]], d: float | None = None,
+                 every: int = 1, name: str | None = None):
         super().__init__(every, name)
         self.model = model
         self.tips = [(c, w) for c, w in tips]
@@ -26,7 +35,7 @@ class SIFHistory(HistoryRecorder):
             raise ValueError("SIFHistory needs at least one (crack, which) tip")
         self.d = d
 
-    def record(self, solver, state) -> None:
+    def record(self, solver: Explicit, state: State) -> None:
         """Append K_I, K_II of each tip."""
         KI, KII = [], []
         for crack, which in self.tips:

@@ -18,12 +18,21 @@ inside.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
 
-from .fields import williams_gradient, williams_stress
+from ..bases.nodes import nodal_spacing
+from ..partition import find_cells
+from .fields import moving_crack_fields, speed_factors, williams_gradient, williams_stress
+
+if TYPE_CHECKING:
+    from ..geometry import Crack
+    from ..materials import Elastic
+    from ..model import Model
 
 
 @dataclass
@@ -87,7 +96,7 @@ class Domain:
         return q1 * q2, dq
 
 
-def domain_for(crack, which: str, d: float) -> Domain:
+def domain_for(crack: Crack, which: str, d: float) -> Domain:
     """The seed's square for the tip at ``which`` end ("start" or "end")."""
     p = crack.points
     tip, prev = (p[-1], p[-2]) if which == "end" else (p[0], p[1])
@@ -125,7 +134,8 @@ class Samples:
 SLOW = 1e-3  # speeds below SLOW·c_s use the static auxiliary fields (error O(v²/c²) ≈ 1e-6)
 
 
-def interaction_integrals(dom: Domain, smp: Samples, material, speed: float = 0.0) -> ndarray:
+def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
+                          speed: float = 0.0) -> ndarray:
     """(I⁽¹⁾, I⁽²⁾) for unit auxiliary K_I and K_II (REFERENCES §6, S3.56–S3.57):
 
         I = ∫_A [σ_ij u^a_i,1 + σ^a_ij u_i,1 − (σ_kl ε^a_kl + ρ u̇_k u̇^a_k) δ_1j] q_,j dA
@@ -153,8 +163,6 @@ def interaction_integrals(dom: Domain, smp: Samples, material, speed: float = 0.
     dynamic = smp.acc is not None
     moving = speed > SLOW * material.c_s
     if moving:
-        from .fields import moving_crack_fields
-
         _, Ga_all, H_all = moving_crack_fields(xl[0], xl[1], speed, material)
         U11_all = H_all[:, :, 0]
     else:
@@ -198,13 +206,11 @@ def interaction_integrals(dom: Domain, smp: Samples, material, speed: float = 0.
     return out
 
 
-def sif_from_integrals(I: ndarray, material, speed: float = 0.0) -> tuple[float, float]:
+def sif_from_integrals(I: ndarray, material: Elastic, speed: float = 0.0) -> tuple[float, float]:
     """K_I, K_II from unit-auxiliary interaction integrals: E'I/2 for a
     stationary tip, I⁽¹⁾μc_s²D/(v²α_d), I⁽²⁾μc_s²D/(v²α_s) at speed v."""
     if speed > SLOW * material.c_s:
-        from .fields import _speeds
-
-        ad, as_, D = _speeds(speed, material)
+        ad, as_, D = speed_factors(speed, material)
         f = material.mu * material.c_s**2 * D / speed**2
         return float(I[0] * f / ad), float(I[1] * f / as_)
     return 0.5 * material.E_prime * float(I[0]), 0.5 * material.E_prime * float(I[1])
@@ -279,8 +285,9 @@ def _samples(model, u: ndarray, vel: ndarray | None = None, acc: ndarray | None 
                    cat("material", 0), cat("vel", 1), cat("vel_grad", 2), cat("acc", 1))
 
 
-def stress_intensity(model, u: ndarray, crack, which: str = "end", d: float | None = None,
-                     others=(), velocity: ndarray | None = None,
+def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
+                     d: float | None = None, others: Sequence[Crack] = (),
+                     velocity: ndarray | None = None,
                      acceleration: ndarray | None = None,
                      speed: float = 0.0) -> tuple[float, float]:
     """(K_I, K_II) at one tip of ``crack`` from the interaction integral on
@@ -303,14 +310,10 @@ def stress_intensity(model, u: ndarray, crack, which: str = "end", d: float | No
         tip = crack.points[-1] if which == "end" else crack.points[0]
         p = model.mesh.p
         k = np.argmin(np.hypot(p[0] - tip[0], p[1] - tip[1]))
-        from ..bases.nodes import nodal_spacing
-
         d = 1.5 * float(nodal_spacing(model.mesh)[:, k].max())
     if not (np.isfinite(d) and d > 0):
         raise ValueError(f"domain half side d must be positive, got {d}")
     dom = domain_for(crack, which, d)
-    from ..partition import find_cells
-
     corners = dom.corners()
     outside = find_cells(model.mesh, corners) < 0
     if outside.any():

@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import io
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,7 +48,7 @@ class SceneResult:
     result: object = None  # the Explicit Result for explicit runs
 
 
-def load_scene(path: str | Path, overrides=()) -> dict:
+def load_scene(path: str | Path, overrides: Sequence[str] = ()) -> dict:
     """Read and validate a scene file; ``overrides`` are ``"key.path=VALUE"``
     strings as for ``skfem-efg run --set``. SceneError on any problem."""
     from ..cli import UserError, apply_override
@@ -118,7 +119,8 @@ def _growth_outputs(growth, hist: dict, folder: Path, plots_on: bool, say) -> li
 
 
 def run_scene(scene: dict, source: str = "scene", folder: str | Path | None = None,
-              progress: bool | None = None, echo=print) -> SceneResult:
+              progress: bool | None = None,
+              echo: Callable[[str], object] | None = print) -> SceneResult:
     """Run a validated scene; ``folder`` overrides ``output.folder``;
     ``echo`` receives the summary lines (None: silent). Everything drawn or
     written after the run (renders, VTK) shows the cracks the model holds

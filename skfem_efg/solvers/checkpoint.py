@@ -9,7 +9,9 @@ the driver's under ``driver_`` (with a ``driver`` entry naming its type).
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,10 +19,14 @@ from ..files import write_atomically
 from .errors import CheckpointError
 from .state import State
 
+if TYPE_CHECKING:
+    from .explicit import Explicit
+    from .protocols import Driver, Recorder
+
 DRIVER = "driver_"
 
 
-def problem_signature(solver) -> str:
+def problem_signature(solver: Explicit) -> str:
     """SHA-256 (hex) of everything that defines the run of an
     :class:`~skfem_efg.solvers.explicit.Explicit` solver: K, m, dt, β₁,
     the loads and the motions."""
@@ -40,7 +46,8 @@ def problem_signature(solver) -> str:
     return h.hexdigest()
 
 
-def save_checkpoint(path: Path, solver, st: State, recorders, driver=None) -> None:
+def save_checkpoint(path: Path, solver: Explicit, st: State, recorders: Sequence[Recorder],
+                    driver: Driver | None = None) -> None:
     """Write the checkpoint of ``solver`` at state ``st`` to ``path``."""
     arrays = {"u": st.u, "v": st.v, "a": st.a, "reactions": st.reactions,
               "scalars": np.array([st.step, st.t, st.work]),
@@ -53,7 +60,7 @@ def save_checkpoint(path: Path, solver, st: State, recorders, driver=None) -> No
         for key, val in driver.get_state().items():
             arrays[DRIVER + key] = val
 
-    def write(tmp):
+    def write(tmp: str) -> None:
         with open(tmp, "wb") as fh:  # a file object: savez adds no suffix
             np.savez(fh, **arrays)
 
@@ -77,7 +84,8 @@ def _prefixed(data: dict, prefix: str) -> dict:
     return {key[len(prefix):]: val for key, val in data.items() if key.startswith(prefix)}
 
 
-def load_checkpoint(path: Path, solver, recorders, driver=None) -> State:
+def load_checkpoint(path: Path, solver: Explicit, recorders: Sequence[Recorder],
+                    driver: Driver | None = None) -> State:
     """The state stored in ``path``; the driver, then each recorder, is
     started on ``solver`` and given its stored state. CheckpointError for
     a corrupt file or one of another problem."""

@@ -27,12 +27,14 @@ from __future__ import annotations
 import sys
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
-from scipy.sparse import csr_matrix
+from scipy.sparse import csr_matrix, spmatrix
 from tqdm import tqdm
 
 from .checkpoint import load_checkpoint, problem_signature, save_checkpoint
@@ -41,6 +43,9 @@ from .protocols import Driver, Recorder, check_plugins
 from .state import State
 from .stepsize import courant_dt, estimate_omega_max, stable_limit
 from .timefunctions import TimeFunction, as_time_function
+
+if TYPE_CHECKING:
+    from ..model import Model
 
 __all__ = ["PARALLEL_NNZ", "BlowUpError", "Explicit", "Load", "Motion", "Result", "State",
            "Support", "courant_dt", "estimate_omega_max", "stable_limit"]
@@ -126,10 +131,10 @@ class Explicit:
     -0.416
     """
 
-    def __init__(self, K, m: ndarray, dt: float | None = None, beta1: float = 0.5,
-                 loads=(), motions=(), omega_max: float | None = None, safety: float = 0.9,
-                 force: bool = False, check_every: int = 10, energy_every: int = 100,
-                 energy_tol: float = 10.0):
+    def __init__(self, K: spmatrix | ndarray, m: ndarray, dt: float | None = None,
+                 beta1: float = 0.5, loads: Sequence[Load] = (), motions: Sequence[Motion] = (),
+                 omega_max: float | None = None, safety: float = 0.9, force: bool = False,
+                 check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0):
         # the numba boundary: the step kernels load with the first integrator,
         # so importing this module (or a static, pure-FE run) never imports numba
         from . import kernels
@@ -223,7 +228,7 @@ class Explicit:
         return Motion(dofs, mo.kind, amp, as_time_function(mo.f), mo.name)
 
     @classmethod
-    def from_model(cls, model, **kw) -> Explicit:
+    def from_model(cls, model: Model, **kw) -> Explicit:
         """An integrator on ``model.stiffness()`` and ``model.mass()``."""
         return cls(model.stiffness(), model.mass(lumped=True), **kw)
 
@@ -330,7 +335,7 @@ class Explicit:
         st.step += 1
 
     # ------------------------------------------------------------------
-    def update_matrices(self, K, m: ndarray) -> None:
+    def update_matrices(self, K: spmatrix | ndarray, m: ndarray) -> None:
         """Replace K and the lumped mass (a crack grew): same DOFs, same step
         and loads. The checkpoint signature stays that of the initial
         problem (the driver that changed K stores its own state). The time
@@ -352,7 +357,7 @@ class Explicit:
         return self._signature
 
     def run(self, t_end: float | None = None, steps: int | None = None,
-            state: State | None = None, recorders: tuple[Recorder, ...] | list = (),
+            state: State | None = None, recorders: Sequence[Recorder] = (),
             driver: Driver | None = None, checkpoint: str | Path | None = None,
             checkpoint_every: int = 1000, resume: bool = True,
             progress: bool | None = None) -> Result:

@@ -15,9 +15,13 @@ resumed run continues bit-identically.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from numpy import ndarray
+
+if TYPE_CHECKING:
+    from .explicit import Explicit
+    from .state import State
 
 
 @runtime_checkable
@@ -32,10 +36,10 @@ class Recorder(Protocol):
     name: str
     every: int
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
         """Called once before the first step (not on resume)."""
 
-    def record(self, solver, state) -> None:
+    def record(self, solver: Explicit, state: State) -> None:
         """Read ``state`` (and ``solver``); change neither."""
 
     def data(self) -> dict[str, ndarray]:
@@ -60,11 +64,11 @@ class Driver(Protocol):
     name: str
     every: int
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
         """Called once before the first step and before a resume's
         :meth:`set_state`."""
 
-    def after_step(self, solver, state) -> None:
+    def after_step(self, solver: Explicit, state: State) -> None:
         """Act after a step whose number is a multiple of ``every``."""
 
     def data(self) -> dict[str, ndarray]:
@@ -83,7 +87,7 @@ def _missing(obj, protocol) -> list[str]:
             + [n for n in methods if not callable(getattr(obj, n, None))])
 
 
-def check_plugins(recorders: Iterable, driver) -> list:
+def check_plugins(recorders: Iterable[Recorder], driver: Driver | None) -> list[Recorder]:
     """The recorders as a list, each a :class:`Recorder`, and ``driver`` a
     :class:`Driver` (or None); TypeError otherwise, naming ``driver=``
     for a driver passed among the recorders."""

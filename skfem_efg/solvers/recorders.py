@@ -9,10 +9,17 @@ recorders that append one row of values per record.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy import ndarray
 
 from ..partition import as_points
+
+if TYPE_CHECKING:
+    from ..model import Model
+    from .explicit import Explicit
+    from .state import State
 
 QUANTITIES = ("u", "v", "a", "sigma")
 
@@ -37,7 +44,7 @@ class HistoryRecorder:
         self._t: list = []
         self._rows: dict = {}
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
         """Forget the rows (a new run)."""
         self._t, self._rows = [], {}
 
@@ -68,8 +75,8 @@ class PointHistory(HistoryRecorder):
 
     name = "points"
 
-    def __init__(self, model, points: ndarray, quantities: tuple[str, ...] = ("u",), every: int = 1,
-                 name: str | None = None):
+    def __init__(self, model: Model, points: ndarray, quantities: tuple[str, ...] = ("u",),
+                 every: int = 1, name: str | None = None):
         super().__init__(every, name)
         bad = [q for q in quantities if q not in QUANTITIES]
         if bad:
@@ -86,7 +93,7 @@ class PointHistory(HistoryRecorder):
             # σ = D [∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x]
             self._S = (Px, Py, D, n)
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
         """Append the quantities at the points."""
         vals = {}
         for q in self.quantities:
@@ -109,7 +116,7 @@ class ReactionHistory(HistoryRecorder):
         super().__init__(every, name or f"reaction {motion}")
         self.motion = motion
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
         """Find the motion's reactions in the solver (ValueError: no such motion)."""
         super().start(solver)
         o = 0
@@ -122,7 +129,7 @@ class ReactionHistory(HistoryRecorder):
         raise ValueError(f"no motion or support named {self.motion!r}; there are "
                          f"{[mo.name for mo in solver.motions]}")
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
         """Append the summed reaction (x, y)."""
         r = st.reactions[self._slice]
         self._append(st.t, force=np.array([r[self._comp == 0].sum(), r[self._comp == 1].sum()]))
@@ -134,7 +141,7 @@ class EnergyHistory(HistoryRecorder):
 
     name = "energy"
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
         """Append the energies."""
         e = solver.energies(st)
         self._append(st.t, **e)

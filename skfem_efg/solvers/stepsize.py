@@ -3,10 +3,15 @@ from the largest frequency of M⁻¹K, and the seed's Courant rule."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy import ndarray
-from scipy.sparse import csr_matrix
+from scipy.sparse import csr_matrix, spmatrix
 from scipy.sparse.linalg import LinearOperator, eigsh
+
+if TYPE_CHECKING:
+    from ..model import Model
 
 
 def stable_limit(omega_max: float, beta1: float) -> float:
@@ -14,8 +19,8 @@ def stable_limit(omega_max: float, beta1: float) -> float:
     return float(np.sqrt(2.0 / beta1) / omega_max)
 
 
-def estimate_omega_max(K, m: ndarray, free: ndarray | None = None, bound: bool = False,
-                       tol: float = 1e-6) -> float:
+def estimate_omega_max(K: spmatrix | ndarray, m: ndarray, free: ndarray | None = None,
+                       bound: bool = False, tol: float = 1e-6) -> float:
     """Largest circular frequency (rad/s) of M⁻¹K on the free DOFs.
 
     K : (N, N) stiffness; m : (N,) lumped mass; free : DOF indices (all by
@@ -37,7 +42,7 @@ def estimate_omega_max(K, m: ndarray, free: ndarray | None = None, bound: bool =
     return float(np.sqrt(lam) * (1.0 + 10 * tol))
 
 
-def courant_dt(model, factor: float = 1.0) -> float:
+def courant_dt(model: Model, factor: float = 1.0) -> float:
     """The seed's Courant rule Δt = f · h_min / c_d (s; S2.44, §4.2.4) with
     the shortest mesh edge and the fastest material of ``model``."""
     p = model.mesh.p

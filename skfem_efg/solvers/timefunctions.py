@@ -12,6 +12,7 @@ from bisect import bisect_right
 
 import numpy as np
 from numpy import ndarray
+from numpy.typing import ArrayLike
 
 
 class TimeFunction:
@@ -128,11 +129,11 @@ class Triangle(TimeFunction):
 class Tabulated(TimeFunction):
     """Linear interpolation in a table (t_i, f_i); constant outside."""
 
-    def __init__(self, times, values):
+    def __init__(self, times: ArrayLike, values: ArrayLike):
         super().__init__(times, values)
 
 
-def as_time_function(f) -> TimeFunction:
+def as_time_function(f: TimeFunction | float) -> TimeFunction:
     """A TimeFunction from a number (constant) or a TimeFunction."""
     if isinstance(f, TimeFunction):
         return f
