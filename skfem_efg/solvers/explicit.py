@@ -11,9 +11,9 @@ frequencies (the seed uses 0.99). The undamped stability limit is
 Δt ≤ Ω/ω_max with Ω = √(2/β₁) (2 at β₁ = ½), ω_max² the largest eigenvalue
 of M⁻¹K over the free DOFs (:mod:`.stepsize`).
 
-Loads are (vector, time function) pairs; prescribed motions (displacement,
-velocity or acceleration, with zero-displacement supports as a special
-case) act on nodal DOFs, which must be FE nodes (``Model.dofs`` checks),
+Loads are (vector, time function) pairs (:mod:`.loads`); prescribed
+motions (displacement, velocity or acceleration, with zero-displacement
+supports as a special case) act on nodal DOFs, which must be FE nodes (``Model.dofs`` checks),
 and record their reaction forces R = M a + K u − F.
 
 One step is one CSR product fused with the update (:mod:`.kernels`, numba),
@@ -39,54 +39,21 @@ from tqdm import tqdm
 
 from .checkpoint import load_checkpoint, problem_signature, save_checkpoint
 from .errors import BlowUpError, LumpedMassError, TimeStepError
+from .loads import Load, Motion, Support, check_load, check_motion
 from .protocols import Driver, Recorder, check_plugins
 from .state import State
 from .stepsize import courant_dt, estimate_omega_max, stable_limit
-from .timefunctions import TimeFunction, as_time_function
 
 if TYPE_CHECKING:
     from ..model import Model
 
-__all__ = ["PARALLEL_NNZ", "BlowUpError", "Explicit", "Load", "Motion", "Result", "State",
-           "Support", "courant_dt", "estimate_omega_max", "stable_limit"]
-
-KINDS = ("displacement", "velocity", "acceleration")
+__all__ = ["PARALLEL_NNZ", "BlowUpError", "Explicit", "Load", "LumpedMassError", "Motion",
+           "Result", "State", "Support", "TimeStepError", "courant_dt", "estimate_omega_max",
+           "stable_limit"]
 
 #: stiffness entries from which a step runs on all threads (below it one thread
 #: is faster: see benchmarks/explicit_step.py)
 PARALLEL_NNZ = 1_000_000
-
-
-@dataclass
-class Load:
-    """External force vector (N,), in N, times a time function."""
-
-    vector: ndarray
-    f: TimeFunction | float = 1.0
-    name: str = "load"
-
-
-@dataclass
-class Motion:
-    """Prescribed motion on DOFs: u, v or a = amplitude · f(t).
-
-    dofs : DOF indices (FE nodes, e.g. from ``Model.dofs``); amplitude : a
-    number or one per DOF (m, m/s or m/s²); kind : "displacement",
-    "velocity" or "acceleration". A prescribed displacement or velocity
-    starts from the DOFs' current displacement, integrated exactly over
-    each step.
-    """
-
-    dofs: ndarray
-    kind: str = "velocity"
-    amplitude: float | ndarray = 1.0
-    f: TimeFunction | float = 1.0
-    name: str = "motion"
-
-
-def Support(dofs: ndarray, name: str = "support") -> Motion:
-    """Zero displacement on DOFs (a fixed support), with its reactions."""
-    return Motion(dofs, "displacement", 0.0, 1.0, name)
 
 
 def _checked_matrices(K, m, N: int | None = None) -> tuple[csr_matrix, ndarray]:
@@ -149,8 +116,8 @@ class Explicit:
                 raise ValueError(f"{name} must be a positive integer, got {val}")
         self.N = N
         self.beta1 = float(beta1)
-        self.loads = [self._check_load(ld, N) for ld in loads]
-        self.motions = [self._check_motion(mo, N) for mo in motions]
+        self.loads = [check_load(ld, N) for ld in loads]
+        self.motions = [check_motion(mo, N) for mo in motions]
         self.check_every = int(check_every)
         self.energy_every = int(energy_every)
         self.energy_tol = float(energy_tol)
@@ -203,29 +170,6 @@ class Explicit:
                 raise err
             warnings.warn(err.reason, stacklevel=3)
         return float(dt)
-
-    @staticmethod
-    def _check_load(ld: Load, N: int) -> Load:
-        vec = np.asarray(ld.vector, dtype=float)
-        if vec.shape != (N,):
-            raise ValueError(f"load {ld.name!r}: vector must have shape ({N},), got {vec.shape}")
-        if not np.all(np.isfinite(vec)):
-            raise ValueError(f"load {ld.name!r}: non-finite entries")
-        return Load(vec, as_time_function(ld.f), ld.name)
-
-    @staticmethod
-    def _check_motion(mo: Motion, N: int) -> Motion:
-        if mo.kind not in KINDS:
-            raise ValueError(f"motion {mo.name!r}: kind must be one of {KINDS}, got {mo.kind!r}")
-        dofs = np.asarray(mo.dofs, dtype=np.int64).ravel()
-        if dofs.size == 0:
-            raise ValueError(f"motion {mo.name!r}: no DOFs")
-        if dofs.min() < 0 or dofs.max() >= N:
-            raise ValueError(f"motion {mo.name!r}: DOFs out of range [0, {N})")
-        amp = np.broadcast_to(np.asarray(mo.amplitude, dtype=float), dofs.shape).copy()
-        if not np.all(np.isfinite(amp)):
-            raise ValueError(f"motion {mo.name!r}: non-finite amplitude")
-        return Motion(dofs, mo.kind, amp, as_time_function(mo.f), mo.name)
 
     @classmethod
     def from_model(cls, model: Model, **kw) -> Explicit:
