@@ -231,17 +231,24 @@ class CrackGrowth:
         self._t_last = state.t
         if moved:
             t0 = time.perf_counter()
-            try:
-                K, m, _ = self.model.update_cracks(moved, solver.K, solver.m, inplace=True)
-            except ValueError as err:  # the model is left as it was: stop the tips instead
-                self._undo_advance(before, err)
-            else:
-                solver.update_matrices(K, m)
-                self.updates += 1
+            self._update(solver, moved, before)
             self.timing["updates"] += time.perf_counter() - t0
         check = state.step % self.L_n == 0
         if check or state.step % self.sif_every == 0:
             self._evaluate(state, check)
+
+    def _update(self, solver: Explicit, cracks: list, before: list) -> None:
+        """The one exchange of K and m: the model takes the advanced cracks
+        and patches the solver's K and m in place, and the solver takes
+        them back. When the model refuses (it is then left as it was), the
+        tips that moved go back to ``before`` and stop."""
+        try:
+            K, m, _ = self.model.update_cracks(cracks, solver.K, solver.m, inplace=True)
+        except ValueError as err:
+            self._undo_advance(before, err)
+        else:
+            solver.update_matrices(K, m)
+            self.updates += 1
 
     # ------------------------------------------------------------------
     def _advance(self, dt: float):
