@@ -1,9 +1,11 @@
 """Crack growth during an explicit run (seed §3.9, §4.2.5; REFERENCES §6).
 
-:class:`CrackGrowth` plugs into :meth:`Explicit.run` as a recorder (its
-``every`` is n_c): every n_c steps each running tip advances by v·n_cΔt
-along its segment and the model's EFG part and the solver's K and lumped
-mass are patched (:meth:`Model.update_cracks`); every L_n steps K_I, K_II
+:class:`CrackGrowth` is the :class:`~skfem_efg.solvers.protocols.Driver`
+of :meth:`Explicit.run` (``driver=growth``; its ``every`` is n_c): every
+n_c steps each running tip advances by v·n_cΔt along its segment, the
+model's cracks and EFG part and the solver's K and lumped mass are patched
+(:meth:`Model.update_cracks` on the solver's matrices, then
+``solver.update_matrices``); every L_n steps K_I, K_II
 of every active tip come from the dynamic interaction integral (moving-
 crack auxiliary fields at the tip's speed) and the maximum hoop-stress
 criterion decides: a resting tip with K_eq ≥ K_Ic starts a segment in the
@@ -16,8 +18,10 @@ A tip stops for good, with the reason recorded (``stops``) and a warning,
 when its next advance would leave the growth region, the body or the EFG
 part, enter a cavity or cross a crack, or when its J-domain no longer fits.
 (Interface cells see the cracks too: their EFG functions are cut like the
-EFG cells'.) The crack geometry, the tip states, K, m and the
-histories are part of a checkpoint: a resumed run continues bit-identically.
+EFG cells'.) The model holds the cracks (``model.cracks``); a :class:`Tip`
+holds only which tip of which crack and how it moves. The crack geometry,
+the tip states, K, m and the histories are part of a checkpoint: a resumed
+run continues bit-identically.
 """
 
 from __future__ import annotations
@@ -25,14 +29,24 @@ from __future__ import annotations
 import copy
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
+from scipy.sparse import csr_matrix
 
+from ..bases.nodes import nodal_spacing
 from ..geometry import Crack, segments_cross
+from ..partition import EFG, find_cells
 from .criterion import equivalent_k, kink_angle
 from .interaction import stress_intensity
+
+if TYPE_CHECKING:
+    from ..model import Model
+    from ..solvers.explicit import Explicit
+    from ..solvers.state import State
 
 
 @dataclass
@@ -82,13 +96,25 @@ class CrackGrowth:
     tips : [(crack name, "start"|"end"), ...] that may grow; default every tip.
     max_speed : cap of the stress law as a fraction of c_R (default 0.9).
     sif_every : steps between SIF records (multiple of n_c; default L_n).
+
+    Examples
+    --------
+    An edge crack in a square EFG plate; its end tip may grow:
+
+    >>> import numpy as np, skfem; from skfem_efg import CrackGrowth, Elastic, Model, geometry
+    >>> crack = geometry.Crack(np.array([[0.0, 0.5], [0.5, 0.5]]), tips="end", name="c")
+    >>> model = Model(skfem.MeshQuad.init_tensor(*2 * [np.linspace(0, 1, 6)]), Elastic(1.0, 0.3),
+    ...               efg=(None,) * 4, cracks=[crack])
+    >>> [(t.crack, t.which, t.running) for t in CrackGrowth(model, K_Ic=1.0).tips]
+    [('c', 'end', False)]
     """
 
     name = "growth"
 
-    def __init__(self, model, K_Ic: float, speed: float | str = "stress", n_c: int = 300,
-                 L_n: int = 1500, d: float | None = None, region=None,
-                 segment: float | None = None, tips=None, max_speed: float = 0.9,
+    def __init__(self, model: Model, K_Ic: float, speed: float | str = "stress",
+                 n_c: int = 300, L_n: int = 1500, d: float | None = None,
+                 region: Sequence[float] | None = None, segment: float | None = None,
+                 tips: Sequence[tuple[str, str]] | None = None, max_speed: float = 0.9,
                  sif_every: int | None = None):
         if model.discontinuities is None or not model.discontinuities.cracks:
             raise ValueError("CrackGrowth needs a model with cracks")
@@ -148,8 +174,6 @@ class CrackGrowth:
 
     # ------------------------------------------------------------------
     def _check_region(self, region):
-        from ..partition import EFG
-
         mesh = self.model.mesh
         efg_cells = self.model.partition.kind == EFG
         c = mesh.p[:, mesh.t].mean(axis=1)
@@ -178,8 +202,6 @@ class CrackGrowth:
     def _d(self, tip_xy) -> float:
         if self.d is not None:
             return self.d
-        from ..bases.nodes import nodal_spacing
-
         p = self.model.mesh.p
         k = np.argmin(np.hypot(p[0] - tip_xy[0], p[1] - tip_xy[1]))
         return 1.5 * float(nodal_spacing(self.model.mesh)[:, k].max())
@@ -189,14 +211,18 @@ class CrackGrowth:
             return self.segment
         return (0.1 if self.speed == "stress" else 0.5) * self._d(tip_xy)
 
-    # recorder protocol ---------------------------------------------------
-    def start(self, solver) -> None:
+    # driver protocol -----------------------------------------------------
+    def start(self, solver: Explicit) -> None:
+        """Begin a run on ``solver``."""
         solver.signature()  # freeze the checkpoint signature before K is patched in place
         self._solver = solver
         self._t_last = 0.0
         self._rows = []
 
-    def record(self, solver, state) -> None:
+    def after_step(self, solver: Explicit, state: State) -> None:
+        """Every n_c steps: advance the running tips, patch the model's
+        cracks and the solver's K and m; every L_n (and ``sif_every``)
+        steps: K_I, K_II and the criterion."""
         self._solver = solver
         if state.step == 0 or state.step % self.n_c:
             return
@@ -205,17 +231,24 @@ class CrackGrowth:
         self._t_last = state.t
         if moved:
             t0 = time.perf_counter()
-            try:
-                K, m, _ = self.model.update_cracks(moved, solver.K, solver.m, inplace=True)
-            except ValueError as err:  # the model is left as it was: stop the tips instead
-                self._undo_advance(before, err)
-            else:
-                solver.update_matrices(K, m)
-                self.updates += 1
+            self._update(solver, moved, before)
             self.timing["updates"] += time.perf_counter() - t0
         check = state.step % self.L_n == 0
         if check or state.step % self.sif_every == 0:
             self._evaluate(state, check)
+
+    def _update(self, solver: Explicit, cracks: list, before: list) -> None:
+        """The one exchange of K and m: the model takes the advanced cracks
+        and patches the solver's K and m in place, and the solver takes
+        them back. When the model refuses (it is then left as it was), the
+        tips that moved go back to ``before`` and stop."""
+        try:
+            K, m, _ = self.model.update_cracks(cracks, solver.K, solver.m, inplace=True)
+        except ValueError as err:
+            self._undo_advance(before, err)
+        else:
+            solver.update_matrices(K, m)
+            self.updates += 1
 
     # ------------------------------------------------------------------
     def _advance(self, dt: float):
@@ -267,8 +300,6 @@ class CrackGrowth:
 
     def _blocked(self, old: ndarray, new: ndarray, tip: Tip, cracks: dict) -> str:
         """Why the tip may not move old → new ("" when it may)."""
-        from ..partition import EFG, find_cells
-
         model = self.model
         if self.region is not None:
             b = self.region
@@ -362,6 +393,8 @@ class CrackGrowth:
         return {c.name: c.points.copy() for c in self.model.cracks}
 
     def get_state(self) -> dict:
+        """The cracks, the tips, the histories and the solver's K and m as
+        arrays (for a checkpoint)."""
         cracks = self.model.cracks
         solver = self._solver
         out = {"rows": np.array(self._rows, dtype=float).reshape(-1, 1 + 7 * len(self.tips)),
@@ -379,8 +412,8 @@ class CrackGrowth:
         return out
 
     def set_state(self, state: dict) -> None:
-        from scipy.sparse import csr_matrix
-
+        """Restore the cracks (in the model), the tips, the histories and the
+        solver's K and m from :meth:`get_state`'s arrays."""
         sizes = state["crack_sizes"].astype(int)
         pts = np.split(state["crack_points"], np.cumsum(sizes)[:-1])
         cracks = [Crack(p, tips=c.tips, name=c.name) for p, c in zip(pts, self.model.cracks)]

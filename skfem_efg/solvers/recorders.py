@@ -1,21 +1,38 @@
 """Recorders of time histories for :class:`~skfem_efg.solvers.explicit.Explicit`.
 
-A recorder has ``name`` and ``every`` (steps), ``start(solver)``,
-``record(solver, state)``, ``data()`` (dict of arrays, first axis = time)
-and ``get_state``/``set_state`` for checkpoints.
+Each is a :class:`~skfem_efg.solvers.protocols.Recorder`: ``name`` and
+``every`` (steps), ``start(solver)``, ``record(solver, state)``, ``data()``
+(dict of arrays, first axis = time) and ``get_state``/``set_state`` for
+checkpoints. :class:`HistoryRecorder` implements all but ``record`` for
+recorders that append one row of values per record.
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
 
 from ..partition import as_points
 
+if TYPE_CHECKING:
+    from ..model import Model
+    from .explicit import Explicit
+    from .state import State
+
 QUANTITIES = ("u", "v", "a", "sigma")
 
 
-class _Recorder:
+class HistoryRecorder:
+    """Base of the recorders that append rows: times ``t`` and named rows,
+    stacked by :meth:`data`. A subclass defines ``record(solver, state)``
+    calling :meth:`_append`.
+
+    every : steps between records; name : the history's key (default the
+    class's ``name``).
+    """
+
     name = "recorder"
 
     def __init__(self, every: int = 1, name: str | None = None):
@@ -27,7 +44,8 @@ class _Recorder:
         self._t: list = []
         self._rows: dict = {}
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
+        """Forget the rows (a new run)."""
         self._t, self._rows = [], {}
 
     def _append(self, t: float, **values) -> None:
@@ -36,26 +54,29 @@ class _Recorder:
             self._rows.setdefault(key, []).append(np.asarray(val, dtype=float))
 
     def data(self) -> dict:
+        """``t`` (n,) and each value's rows stacked (n, ...)."""
         out = {"t": np.array(self._t)}
         for key, rows in self._rows.items():
             out[key] = np.array(rows)
         return out
 
     def get_state(self) -> dict:
+        """The rows as arrays (for a checkpoint)."""
         return self.data()
 
     def set_state(self, state: dict) -> None:
+        """Restore :meth:`get_state`'s rows."""
         self._t = list(np.asarray(state.get("t", [])))
         self._rows = {k: list(v) for k, v in state.items() if k != "t"}
 
 
-class PointHistory(_Recorder):
+class PointHistory(HistoryRecorder):
     """u, v, a (2, n) and σ (3, n, Voigt) at points of a :class:`Model`."""
 
     name = "points"
 
-    def __init__(self, model, points: ndarray, quantities=("u",), every: int = 1,
-                 name: str | None = None):
+    def __init__(self, model: Model, points: ndarray, quantities: tuple[str, ...] = ("u",),
+                 every: int = 1, name: str | None = None):
         super().__init__(every, name)
         bad = [q for q in quantities if q not in QUANTITIES]
         if bad:
@@ -72,7 +93,8 @@ class PointHistory(_Recorder):
             # σ = D [∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x]
             self._S = (Px, Py, D, n)
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
+        """Append the quantities at the points."""
         vals = {}
         for q in self.quantities:
             if q == "sigma":
@@ -85,7 +107,7 @@ class PointHistory(_Recorder):
         self._append(st.t, **vals)
 
 
-class ReactionHistory(_Recorder):
+class ReactionHistory(HistoryRecorder):
     """Sum of the reaction forces (x, y) of one motion or support."""
 
     name = "reactions"
@@ -94,7 +116,8 @@ class ReactionHistory(_Recorder):
         super().__init__(every, name or f"reaction {motion}")
         self.motion = motion
 
-    def start(self, solver) -> None:
+    def start(self, solver: Explicit) -> None:
+        """Find the motion's reactions in the solver (ValueError: no such motion)."""
         super().start(solver)
         o = 0
         for mo in solver.motions:
@@ -106,17 +129,19 @@ class ReactionHistory(_Recorder):
         raise ValueError(f"no motion or support named {self.motion!r}; there are "
                          f"{[mo.name for mo in solver.motions]}")
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
+        """Append the summed reaction (x, y)."""
         r = st.reactions[self._slice]
         self._append(st.t, force=np.array([r[self._comp == 0].sum(), r[self._comp == 1].sum()]))
 
 
-class EnergyHistory(_Recorder):
+class EnergyHistory(HistoryRecorder):
     """Kinetic and strain energy, external work and the balance
     T + W − W_ext."""
 
     name = "energy"
 
-    def record(self, solver, st) -> None:
+    def record(self, solver: Explicit, st: State) -> None:
+        """Append the energies."""
         e = solver.energies(st)
         self._append(st.t, **e)
