@@ -52,7 +52,6 @@ class SceneResult:
 def load_scene(path: str | Path, overrides: Sequence[str] = ()) -> dict:
     """Read and validate a scene file; ``overrides`` are ``"key.path=VALUE"``
     strings as for ``skfem-efg run --set``. SceneError on any problem."""
-
     data = load(path)
     for text in overrides:
         try:
