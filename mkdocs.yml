@@ -9,3 +9,4 @@ nav:
   - Studies: studies.md
   - API reference: api.md
   - Robustness: robustness.md
+  - Architecture: architecture.md
