@@ -1,5 +1,6 @@
 """Explicit Newmark dynamics: waves, energy, stability, reactions, checkpoints."""
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -18,7 +19,12 @@ from skfem_efg.solvers.explicit import (
     courant_dt,
     estimate_omega_max,
 )
-from skfem_efg.solvers.recorders import EnergyHistory, PointHistory, ReactionHistory
+from skfem_efg.solvers.recorders import (
+    EnergyHistory,
+    HistoryRecorder,
+    PointHistory,
+    ReactionHistory,
+)
 from skfem_efg.solvers.timefunctions import RampHold, Step, Tabulated, Triangle
 
 STEEL = Elastic(200e9, 0.3, 8000.0, plane="strain")
@@ -180,26 +186,34 @@ def scenario():
     return s, recs
 
 
+class Crash(HistoryRecorder):
+    """A recorder that ends the process at step ``at`` (None: never); a
+    resume passes it too (a checkpoint resumes only its own recorder set)."""
+
+    def __init__(self, at: int | None = None):
+        super().__init__(name="crash")
+        self.at = at
+
+    def record(self, solver, st):
+        if st.step == self.at:
+            os._exit(3)
+
+
 def test_checkpoint_resume_is_bit_identical(tmp_path):
     s, recs = scenario()
     ref = s.run(steps=300, recorders=recs)
     path = tmp_path / "run.npz"
-    code = ("import sys, os\n"
+    code = ("import sys\n"
             f"sys.path.insert(0, {str(Path(__file__).parent)!r})\n"
-            "from test_explicit import scenario\n"
+            "from test_explicit import Crash, scenario\n"
             "s, recs = scenario()\n"
-            "from skfem_efg.solvers.recorders import HistoryRecorder\n"
-            "class Crash(HistoryRecorder):\n"
-            "    def record(self, solver, st):\n"
-            "        if st.step == 130:\n"
-            "            os._exit(3)\n"
-            f"s.run(steps=300, recorders=[*recs, Crash()], checkpoint={str(path)!r},"
+            f"s.run(steps=300, recorders=[*recs, Crash(130)], checkpoint={str(path)!r},"
             " checkpoint_every=50)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 3, out.stderr  # killed part way
     assert path.exists() and not list(tmp_path.glob(".*"))  # no half-written file
     s2, recs2 = scenario()
-    res = s2.run(steps=300, recorders=recs2, checkpoint=path, checkpoint_every=50)
+    res = s2.run(steps=300, recorders=[*recs2, Crash()], checkpoint=path, checkpoint_every=50)
     for a in ("u", "v", "a", "reactions"):
         assert np.array_equal(getattr(res.state, a), getattr(ref.state, a))
     assert res.state.work == ref.state.work

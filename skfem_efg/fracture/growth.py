@@ -30,7 +30,7 @@ import copy
 import time
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -391,6 +391,20 @@ class CrackGrowth:
     def paths(self) -> dict:
         """Crack name → (k, 2) polyline now."""
         return {c.name: c.points.copy() for c in self.model.cracks}
+
+    def settings(self) -> dict:
+        """What a checkpoint compares on resume: the growth settings, the
+        tips that may grow, the model's cracks (name, tips) and options."""
+        opts = self.model.options
+        return {"K_Ic": self.K_Ic, "speed": self.speed, "n_c": self.n_c, "L_n": self.L_n,
+                "sif_every": self.sif_every, "d": self.d, "segment": self.segment,
+                "max_speed": self.max_speed,
+                "region": None if self.region is None else self.region.tolist(),
+                "tips": [[t.crack, t.which] for t in self.tips],
+                "cracks": [[c.name, c.tips] for c in self.model.cracks],
+                "model options": {g: {f.name: getattr(getattr(opts, g), f.name)
+                                      for f in fields(getattr(opts, g)) if f.compare}
+                                  for g in ("fe", "efg", "crack")}}
 
     def get_state(self) -> dict:
         """The cracks, the tips, the histories and the solver's K and m as

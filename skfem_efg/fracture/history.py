@@ -35,6 +35,10 @@ class SIFHistory(HistoryRecorder):
             raise ValueError("SIFHistory needs at least one (crack, which) tip")
         self.d = d
 
+    def settings(self) -> dict:
+        """The tips (crack name, which) and d (for a checkpoint)."""
+        return {"tips": [[c.name, w] for c, w in self.tips], "d": self.d}
+
     def record(self, solver: Explicit, state: State) -> None:
         """Append K_I, K_II of each tip."""
         KI, KII = [], []

@@ -37,7 +37,14 @@ from numpy import ndarray
 from scipy.sparse import csr_matrix, spmatrix
 from tqdm import tqdm
 
-from .checkpoint import load_checkpoint, problem_signature, save_checkpoint
+from .checkpoint import (
+    checkpoint_path,
+    load_checkpoint,
+    problem_fingerprint,
+    problem_signature,
+    save_checkpoint,
+    state_fingerprint,
+)
 from .errors import BlowUpError, LumpedMassError, TimeStepError
 from .loads import Load, Motion, Support, check_load, check_motion
 from .protocols import Driver, Recorder, check_plugins
@@ -285,20 +292,25 @@ class Explicit:
         problem (the driver that changed K stores its own state). The time
         step is kept: a crack softens K locally, though new cut cells can
         raise ω_max a little; the blow-up checks stay on."""
-        self.signature()  # freeze it on the initial matrices
+        self.fingerprint()  # freeze it on the initial matrices
         K, m = _checked_matrices(K, m, self.N)
         bad = self.free[~(m[self.free] > 0)]
         if bad.size:
             raise LumpedMassError(bad)
         self._set_matrices(K, m)
 
+    def fingerprint(self) -> dict:
+        """What defines the run, part by part (hashes of K, m, loads and
+        motions; dt and β₁): a checkpoint only resumes the same problem and
+        names the parts that differ. Computed once, on the initial
+        matrices (:func:`~.checkpoint.problem_fingerprint`)."""
+        if getattr(self, "_fingerprint", None) is None:
+            self._fingerprint = problem_fingerprint(self)
+        return self._fingerprint
+
     def signature(self) -> str:
-        """Hash of everything that defines the run (matrices, step, loads,
-        motions): a checkpoint only resumes the same problem. Computed once,
-        on the initial matrices."""
-        if getattr(self, "_signature", None) is None:
-            self._signature = problem_signature(self)
-        return self._signature
+        """Hash of :meth:`fingerprint` (matrices, step, loads, motions)."""
+        return problem_signature(self)
 
     def run(self, t_end: float | None = None, steps: int | None = None,
             state: State | None = None, recorders: Sequence[Recorder] = (),
@@ -315,9 +327,14 @@ class Explicit:
             (:meth:`update_matrices`). TypeError when it is passed among
             the recorders.
         checkpoint : file written atomically every ``checkpoint_every``
-            steps and at the end; with ``resume`` an existing one (of the
-            same problem) is continued, bit-identically to an uninterrupted
-            run.
+            steps and at the end (its folder is made, and checked writable,
+            before the first step); with ``resume`` an existing one is
+            continued, bit-identically to an uninterrupted run. It resumes
+            only the run that wrote it: the same problem, start state,
+            driver and recorders (types, names, settings, order), an end not
+            before it and every array matching its checksum; else
+            :class:`~.errors.CheckpointError` saying what differs
+            (:mod:`.checkpoint`).
         progress : tqdm bar (simulated time, ETA); default: when stderr is a
             terminal.
 
@@ -327,8 +344,9 @@ class Explicit:
         if checkpoint_every < 1:
             raise ValueError("checkpoint_every must be a positive integer")
         recorders = check_plugins(recorders, driver)
-        path = Path(checkpoint) if checkpoint is not None else None
-        st = self._begin(state, path if resume else None, recorders, driver)
+        path = None if checkpoint is None else checkpoint_path(checkpoint)
+        self.fingerprint()  # frozen on the matrices the run starts from
+        st, start = self._begin(state, path if resume else None, recorders, driver, steps)
         watch = _Watch(self, st, steps)
         bar = _Progress(steps, st.step, sys.stderr.isatty() if progress is None else progress)
         try:
@@ -343,7 +361,7 @@ class Explicit:
                     if n % rec.every == 0 or n == steps:
                         rec.record(self, st)
                 if saving:
-                    save_checkpoint(path, self, st, recorders, driver)
+                    save_checkpoint(path, self, st, recorders, driver, start)
                 bar.show(st)
         finally:
             bar.close()
@@ -364,20 +382,22 @@ class Explicit:
         return steps
 
     def _begin(self, state: State | None, path: Path | None, recorders: list,
-               driver: Driver | None) -> State:
-        """The start state: the checkpoint's at ``path`` when there is one,
-        else ``state`` (default the initial state), the driver and the
-        recorders started (and recorded) at step 0."""
+               driver: Driver | None, steps: int) -> tuple[State, str]:
+        """The state to go on from and the fingerprint of the run's start:
+        the checkpoint's at ``path`` when there is one (of this run, not past
+        step ``steps``), else ``state`` (default the initial state), the
+        driver and the recorders started (and recorded) at step 0."""
         st = self.initial_state() if state is None else state.copy()
+        start = state_fingerprint(st)
         if path is not None and path.exists():
-            return load_checkpoint(path, self, recorders, driver)
+            return load_checkpoint(path, self, recorders, driver, start, steps), start
         if st.step == 0:
             if driver is not None:
                 driver.start(self)
             for rec in recorders:
                 rec.start(self)
                 rec.record(self, st)
-        return st
+        return st, start
 
 
 class _Watch:

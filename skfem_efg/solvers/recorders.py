@@ -2,9 +2,10 @@
 
 Each is a :class:`~skfem_efg.solvers.protocols.Recorder`: ``name`` and
 ``every`` (steps), ``start(solver)``, ``record(solver, state)``, ``data()``
-(dict of arrays, first axis = time) and ``get_state``/``set_state`` for
-checkpoints. :class:`HistoryRecorder` implements all but ``record`` for
-recorders that append one row of values per record.
+(dict of arrays, first axis = time), ``get_state``/``set_state`` for
+checkpoints and ``settings()`` (what a checkpoint compares on resume).
+:class:`HistoryRecorder` implements all but ``record`` for recorders that
+append one row of values per record.
 """
 
 from __future__ import annotations
@@ -60,6 +61,11 @@ class HistoryRecorder:
             out[key] = np.array(rows)
         return out
 
+    def settings(self) -> dict:
+        """What a checkpoint compares on resume besides the type, ``name``
+        and ``every`` (none here; subclasses add theirs)."""
+        return {}
+
     def get_state(self) -> dict:
         """The rows as arrays (for a checkpoint)."""
         return self.data()
@@ -93,6 +99,10 @@ class PointHistory(HistoryRecorder):
             # σ = D [∂u_x/∂x, ∂u_y/∂y, ∂u_x/∂y + ∂u_y/∂x]
             self._S = (Px, Py, D, n)
 
+    def settings(self) -> dict:
+        """The points and the quantities (for a checkpoint)."""
+        return {"points": self.points.tolist(), "quantities": list(self.quantities)}
+
     def record(self, solver: Explicit, st: State) -> None:
         """Append the quantities at the points."""
         vals = {}
@@ -115,6 +125,10 @@ class ReactionHistory(HistoryRecorder):
     def __init__(self, motion: str, every: int = 1, name: str | None = None):
         super().__init__(every, name or f"reaction {motion}")
         self.motion = motion
+
+    def settings(self) -> dict:
+        """The motion's name (for a checkpoint)."""
+        return {"motion": self.motion}
 
     def start(self, solver: Explicit) -> None:
         """Find the motion's reactions in the solver (ValueError: no such motion)."""
