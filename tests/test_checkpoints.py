@@ -204,3 +204,19 @@ def test_a_kill_9_mid_write_leaves_the_previous_checkpoint(tmp_path):
     for name, hist in ref.histories.items():
         for key, val in hist.items():
             np.testing.assert_array_equal(res.histories[name][key], val)
+
+
+def test_extending_a_finished_run_is_bit_identical(written):
+    """A finished 20-step run (its recorders record the last step off their
+    cadence) resumed to 30 steps equals an uninterrupted 30-step run: the
+    checkpoint holds the histories without that end-of-run record."""
+    s, recs = scenario()
+    ref = s.run(steps=30, recorders=recs)
+    s2, recs2 = scenario()
+    res = s2.run(steps=30, recorders=recs2, checkpoint=written)
+    for name, hist in ref.histories.items():
+        for key, val in hist.items():
+            np.testing.assert_array_equal(res.histories[name][key], val)
+    s3, recs3 = scenario()
+    end = s3.run(steps=30, recorders=recs3, checkpoint=written)  # resumed at its end
+    assert end.histories["energy"]["t"][-1] == ref.histories["energy"]["t"][-1]

@@ -358,13 +358,17 @@ class Explicit:
                 if driver is not None and n % driver.every == 0:
                     driver.after_step(self, st)
                 for rec in recorders:
-                    if n % rec.every == 0 or n == steps:
+                    if n % rec.every == 0:
                         rec.record(self, st)
                 if saving:
                     save_checkpoint(path, self, st, recorders, driver, start)
                 bar.show(st)
         finally:
             bar.close()
+        if st.step == steps:  # the last step, off a recorder's cadence: recorded after the
+            for rec in recorders:  # checkpoint, so a longer resumed run does not keep it
+                if steps % rec.every:
+                    rec.record(self, st)
         histories = {} if driver is None else {driver.name: driver.data()}
         histories.update((rec.name, rec.data()) for rec in recorders)
         return Result(st, histories, self)
