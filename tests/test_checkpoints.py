@@ -220,3 +220,15 @@ def test_extending_a_finished_run_is_bit_identical(written):
     s3, recs3 = scenario()
     end = s3.run(steps=30, recorders=recs3, checkpoint=written)  # resumed at its end
     assert end.histories["energy"]["t"][-1] == ref.histories["energy"]["t"][-1]
+
+
+def test_the_docs_table_names_these_tests():
+    """The checkpoint table of docs/robustness.md names tests of this module,
+    and every one of them."""
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "robustness.md").read_text()
+    section = doc.split("## Long runs and checkpoints")[1].split("\n## ")[0]
+    named = {ln.split("|")[-2].strip().strip("`") for ln in section.splitlines()
+             if ln.startswith("| ") and ln.count("|") == 5 and "`test_" in ln}
+    me = "test_the_docs_table_names_these_tests"
+    here = {n for n in globals() if n.startswith("test_") and n != me}
+    assert named == here, named ^ here

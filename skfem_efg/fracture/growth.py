@@ -20,8 +20,9 @@ part, enter a cavity or cross a crack, or when its J-domain no longer fits.
 (Interface cells see the cracks too: their EFG functions are cut like the
 EFG cells'.) The model holds the cracks (``model.cracks``); a :class:`Tip`
 holds only which tip of which crack and how it moves. The crack geometry,
-the tip states, K, m and the histories are part of a checkpoint: a resumed
-run continues bit-identically.
+the tip states, K, m and the histories are part of a checkpoint, and the
+settings (:meth:`CrackGrowth.settings`) part of its manifest: a resumed run
+continues bit-identically, and one with other settings refuses.
 """
 
 from __future__ import annotations

@@ -9,7 +9,10 @@ after a step, so the recorders of that step see its changes.
 
 Both keep their state for checkpoints: ``get_state()`` returns a dict of
 arrays, ``set_state(dict)`` restores it (after ``start(solver)``), and a
-resumed run continues bit-identically.
+resumed run continues bit-identically. An optional ``settings()`` returns
+a dict of JSON values (numbers, strings, lists) with whatever else changes
+its results; a checkpoint stores it with the type, ``name`` and ``every``,
+and a resume where any differs refuses (:mod:`.checkpoint`).
 """
 
 from __future__ import annotations
