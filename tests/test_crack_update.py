@@ -118,12 +118,29 @@ def test_hrz_lumping_with_fleming_enrichment():
     m = model.mass()
     assert m.min() > 0
     assert abs(m[0::2].sum() / (MAT.rho * 0.5) - 1) < 1e-13
-    rowsum = Model(_mesh(), MAT, efg=_efg, cracks=[c0], enrich="fleming")
+    rowsum = Model(_mesh(), MAT, efg=_efg, cracks=[c0], enrich="fleming", lumping="rowsum")
     with pytest.raises(ValueError, match="not positive"):
         rowsum.mass()
+    auto = Model(_mesh(), MAT, efg=_efg, cracks=[c0], enrich="fleming")  # lumping="auto"
+    assert auto.options.lumping == "hrz" and np.array_equal(auto.mass(), m)
     _check(model, [c1], model.stiffness(), m, **kw)
     with pytest.raises(ValueError, match="lumping"):
         Model(_mesh(), MAT, efg=_efg, lumping="diagonal")
+
+
+def test_lumping_auto_is_hrz_with_enrichment_and_rowsum_without():
+    """The default lumping "auto" is "hrz" on enriched cracks and "rowsum"
+    (the exact ∫ρφ_I) without; both stay selectable."""
+    c0 = Crack(np.array([[0.5, 0.0], [0.5, 0.1]]), tips="end", name="c")
+    plain = Model(_mesh(), MAT, efg=_efg, cracks=[c0])
+    assert plain.options.efg.lumping == "auto" and plain.options.lumping == "rowsum"
+    assert np.array_equal(plain.mass(), Model(_mesh(), MAT, efg=_efg, cracks=[c0],
+                                              lumping="rowsum").mass())
+    hrz = Model(_mesh(), MAT, efg=_efg, cracks=[c0], lumping="hrz")
+    assert hrz.options.lumping == "hrz" and not np.array_equal(hrz.mass(), plain.mass())
+    for enrich in ("sqrt-r", "fleming"):
+        assert Model(_mesh(), MAT, efg=_efg, cracks=[c0],
+                     enrich=enrich).options.lumping == "hrz"
 
 
 def test_a_change_of_cells_goes_in_as_one_difference():

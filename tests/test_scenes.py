@@ -145,6 +145,8 @@ def test_unknown_keys_and_wrong_types(tmp_path, capsys):
      "loads[0].time: a static solve takes constant loads"),
     (lambda d: d["loads"][0].update(box={"x0": 2.0}),
      "loads[0]: give exactly one of edge, box, point (got ['edge', 'box'])"),
+    (lambda d: d["partition"].update(lumping="diagonal"),
+     "partition.lumping: must be one of ['auto', 'rowsum', 'hrz'], got 'diagonal'"),
 ])
 def test_scene_errors_name_the_key(tmp_path, capsys, edit, message):
     assert message in bad(tmp_path, capsys, edit)
@@ -298,7 +300,7 @@ def test_time_step_above_the_limit(tmp_path, capsys):
 
 def _growing(d):
     """The SENT scene as an explicit run with crack growth."""
-    d["partition"].pop("enrich", None)  # linear basis: positive row-sum masses
+    d["partition"].pop("enrich", None)  # Fleming's basis is unstable at kinks (docs/index.md)
     d["solver"] = {"type": "explicit", "t_end": 2.5, "beta1": 0.99}
     for ld in d["loads"]:
         ld["time"] = {"type": "step"}
@@ -339,3 +341,56 @@ def test_growth_table_grows_the_crack(tmp_path, capsys):
 ])
 def test_growth_table_errors(tmp_path, capsys, edit, message):
     assert message in bad(tmp_path, capsys, edit)
+
+
+def _fleming_rowsum(d):
+    """The SENT scene, explicit, with Fleming's basis and row-sum lumping."""
+    d["solver"] = {"type": "explicit", "t_end": 0.5, "beta1": 0.99}
+    d.pop("report", None)
+    d["partition"]["lumping"] = "rowsum"
+
+
+def test_row_sum_masses_of_an_enriched_kinked_crack_name_the_lumping_key(tmp_path, capsys):
+    """A crack with a 1.5° kink at its tip makes Fleming's row sums
+    non-positive at 10 DOFs: the error names partition.lumping before the
+    run (the default "auto" is "hrz" there, whose masses stay positive)."""
+    def edit(d):
+        _fleming_rowsum(d)
+        d["cracks"][0]["points"] = [[0.0, 0.0], [0.5, 0.0], [0.5378, 0.001]]
+
+    err = bad(tmp_path, capsys, edit)
+    assert "partition.lumping: lumped mass is not positive at DOFs" in err
+    assert 'lumping = "hrz"' in err
+
+
+def test_row_sum_masses_gone_non_positive_after_a_crack_update_are_a_run_failure(
+        tmp_path, capsys):
+    """With row sums chosen, a crack update that makes a Fleming mass
+    non-positive fails the run (exit 1, not an input error), naming
+    partition.lumping."""
+    def edit(d):
+        _fleming_rowsum(d)
+        _growing(d)
+        d["partition"].update(enrich="fleming", lumping="rowsum")
+        d["geometry"].update(nx=10, ny=21)
+        d["output"].update(vtu=False, plots=False)
+
+    path = write_scene(tmp_path, "sent", edit)
+    assert main(["run", str(path), "-o", str(tmp_path / "out"), "-q"]) == 1
+    err = capsys.readouterr().err
+    assert "the run failed" in err and "Traceback" not in err
+    assert "partition.lumping: after a crack update: lumped mass must be positive" in err
+
+
+def test_enriched_growth_runs_with_the_default_lumping(tmp_path, capsys):
+    """√r enrichment with the default lumping ("auto" = "hrz"): the crack
+    grows and the run ends."""
+    def edit(d):
+        _growing(d)
+        d["partition"]["enrich"] = "sqrt"
+        d["geometry"].update(nx=10, ny=21)
+        d["output"].update(vtu=False, plots=False)
+
+    path = write_scene(tmp_path, "sent", edit)
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
+    assert "crack edge (end tip): grew 0.21" in capsys.readouterr().out

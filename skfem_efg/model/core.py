@@ -114,6 +114,11 @@ class Model:
         ``support``, ``efg_gauss``, ``cond_max``, ``lumping``, ``ramp``;
         ``enrich``, ``enrich_radius``, ``enrich_ramp``, ``criterion``,
         ``cavity_criterion`` (see :mod:`skfem_efg.model.options`).
+        ``lumping`` (the lumped mass of EFG and interface cells): "auto"
+        (the default) is "hrz" when the cracks are enriched and "rowsum"
+        when not; "rowsum" and "hrz" choose one. Row sums of enriched
+        functions can be negative or tiny near the enrichment ramp (a
+        failed or tiny-step explicit run); HRZ keeps every mass positive.
 
     Examples
     --------
@@ -279,7 +284,7 @@ class Model:
         for basis in (self.efg, self.efg_cut, self.interface):
             if basis is not None:
                 m += _efg_side().lumped_mass(basis, self.cell_materials.factor(basis.tind, "rho"),
-                                             check=False, scheme=self.options.efg.lumping)
+                                             check=False, scheme=self.options.lumping)
         used = np.zeros(self.N, dtype=bool)
         for basis in self.bases:
             used[basis.element_dofs.ravel()] = True
@@ -289,8 +294,8 @@ class Model:
         return m
 
     def mass(self, lumped: bool = True) -> ndarray | csr_matrix:
-        """Mass: lumped (N,) vector (``lumping``: row sums, or "hrz" in EFG
-        and interface cells), or the consistent (N, N) matrix."""
+        """Mass: lumped (N,) vector (row sums, or "hrz" in EFG and interface
+        cells: ``options.lumping``), or the consistent (N, N) matrix."""
         if lumped:
             return self._lumped_mass()
         if self.cloud is None:

@@ -289,7 +289,7 @@ class CrackUpdate:
         for sign, parts in ((-1.0, self.old_parts), (1.0, self.new_parts)):
             for b in parts:
                 change += sign * node_masses(b, model.cell_materials.factor(b.tind, "rho"),
-                                             model.options.efg.lumping)
+                                             model.options.lumping)
         m[0::2] += change
         m[1::2] += change
         return m

@@ -17,7 +17,7 @@ from numpy import ndarray
 
 from ..selective import check_fe_integration
 
-LUMPINGS = ("rowsum", "hrz")
+LUMPINGS = ("auto", "rowsum", "hrz")
 
 
 @dataclass(frozen=True)
@@ -47,8 +47,10 @@ class EFGOptions:
         support (nnodes, 2) or None.
     gauss : Gauss points per direction in EFG/interface cells (4).
     cond_max : largest accepted condition number of a moment matrix.
-    lumping : lumped mass: "rowsum" (S2.35) or "hrz" (cell-wise diagonal
-        scaling: positive with enriched bases).
+    lumping : lumped mass: "auto" (the default: "hrz" when the cracks are
+        enriched, else "rowsum"), "rowsum" (S2.35) or "hrz" (cell-wise
+        diagonal scaling: positive with enriched bases; see
+        :attr:`Options.lumping`).
     ramp : "linear" or "cubic" interface ramp.
     """
 
@@ -57,12 +59,12 @@ class EFGOptions:
     support: ndarray | None = field(default=None, compare=False)
     gauss: int = 4
     cond_max: float = 1e12
-    lumping: str = "rowsum"
+    lumping: str = "auto"
     ramp: str = "linear"
 
     def __post_init__(self):
         if self.lumping not in LUMPINGS:
-            raise ValueError(f"lumping must be 'rowsum' or 'hrz', got {self.lumping!r}")
+            raise ValueError(f"lumping must be 'auto', 'rowsum' or 'hrz', got {self.lumping!r}")
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,19 @@ class Options:
     fe: FEOptions
     efg: EFGOptions
     crack: CrackOptions
+
+    @property
+    def lumping(self) -> str:
+        """The lumping scheme in use: ``efg.lumping``, with "auto" as "hrz"
+        when the cracks are enriched (``crack.enrich``) and "rowsum" when
+        not. Row sums of enriched (√r, Fleming) functions can be negative or
+        tiny where the enrichment ramps off, and a tiny mass sets a tiny
+        stable time step; HRZ masses are positive and keep each cell's mass.
+        Without enrichment both are positive and the row sums are the exact
+        ∫ρφ_I (S2.35)."""
+        if self.efg.lumping != "auto":
+            return self.efg.lumping
+        return "rowsum" if self.crack.enrich is None else "hrz"
 
 
 def gather_options(keywords: dict[str, Any], fe: FEOptions | None = None,

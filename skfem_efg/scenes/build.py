@@ -184,10 +184,10 @@ def _model(scene: dict, mesh, cracks: list, cavities: list, source: str) -> Mode
         fe_edges = "boundary"  # the whole boundary of the EFG region
     kw = dict(efg=efg_region, interface="auto" if part["interface"] == "auto" else None,
               fe_edges=fe_edges, ramp=part["ramp"], dmax=part["dmax"],
-              efg_gauss=part["efg_gauss"], fe_gauss=part["fe_gauss"])
+              efg_gauss=part["efg_gauss"], fe_gauss=part["fe_gauss"], lumping=part["lumping"])
     if cracks or cavities:
         kw.update(cracks=cracks, cavities=cavities,
-                  enrich=None if part["enrich"] == "none" else part["enrich"],
+                  enrich={"none": None, "sqrt": "sqrt-r"}.get(part["enrich"], part["enrich"]),
                   criterion=part["criterion"])
     elif part["enrich"] != "none":
         raise _err("partition.enrich", "enrichment needs cracks", source)

@@ -26,13 +26,36 @@ from ..files import check_folder, write_atomically
 from ..output import plots
 from ..output.render import RenderSeries, import_pyvista, render
 from ..output.vtk import VTKSeries, write_state
-from ..solvers.errors import TimeStepError
+from ..solvers.errors import BlowUpError, LumpedMassError, TimeStepError
 from ..solvers.explicit import Explicit, Load, Motion
 from ..solvers.recorders import EnergyHistory, PointHistory, ReactionHistory
 from .build import build
 from .overrides import UserError, apply_override
 from .schema import SceneError, validate
 from .tomlfile import load
+
+
+class SceneRunError(RuntimeError):
+    """A scene run that failed on a numerical consequence of a key's value
+    (not an input error: the key was valid before the run); ``errors`` is a
+    list of (key path, why), as in :class:`SceneError`."""
+
+    def __init__(self, errors: list[tuple[str, str]], source: str = "scene"):
+        self.errors = list(errors)
+        self.source = source
+        super().__init__(f"{source}: " + "; ".join(f"{k}: {why}" for k, why in self.errors))
+
+
+#: what a lumped-mass error of a scene adds to its reason
+LUMPING_HINT = ('row sums of enriched shape functions can be negative; lumping = "hrz" '
+                '(the default "auto" with enrichment) keeps every mass positive')
+
+
+#: what a blow-up of a growing scene with Fleming's basis adds to its message
+FLEMING_GROWTH_HINT = ('partition.enrich = "fleming": at a kinked tip the branch cut of '
+                       "Fleming's functions leaves the crack and the stable step falls up to "
+                       '10×, while the step is kept between crack updates; grow cracks with '
+                       'enrich = "sqrt" or "none"')
 
 
 @dataclass
@@ -253,7 +276,13 @@ def _solver(scene: dict, built, source: str) -> Explicit:
     elif sv["dt_factor"] is not None:
         kw["safety"] = sv["dt_factor"]
     try:
-        return Explicit.from_model(built.model, loads=loads, motions=motions, **kw)
+        m = built.model.mass()
+    except ValueError as err:  # the chosen lumping fails on this model
+        raise SceneError([("partition.lumping", f"{err}; {LUMPING_HINT}")], source) from None
+    try:
+        return Explicit(built.model.stiffness(), m, loads=loads, motions=motions, **kw)
+    except LumpedMassError as err:
+        raise SceneError([("partition.lumping", f"{err}; {LUMPING_HINT}")], source) from None
     except TimeStepError as err:
         raise SceneError([("solver.dt", err.reason)], source) from None
     except ValueError as err:
@@ -298,7 +327,15 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
     out = scene["output"]
     recs, vtk = _recorders(scene, model, folder, source)
     growth = _growth(scene, built, source)  # the driver: the recorders see the grown cracks
-    result = solver.run(t_end=sv["t_end"], recorders=recs, driver=growth, progress=progress)
+    try:
+        result = solver.run(t_end=sv["t_end"], recorders=recs, driver=growth, progress=progress)
+    except LumpedMassError as err:  # a crack update made the lumped mass non-positive
+        raise SceneRunError([("partition.lumping", f"after a crack update: {err}; "
+                                                   f"{LUMPING_HINT}")], source) from None
+    except BlowUpError as err:
+        if growth is None or scene["partition"]["enrich"] != "fleming":
+            raise
+        raise BlowUpError(f"{err}; {FLEMING_GROWTH_HINT}", err.step, err.t, err.state) from None
     res = SceneResult(model, result.state.u, result=result)
     if growth is not None:
         res.files += _growth_outputs(growth, result.histories["growth"], folder,

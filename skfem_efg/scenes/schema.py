@@ -309,6 +309,8 @@ PARTITION = Table({
     "ramp": Key(one_of("linear", "cubic"), "linear", "interface ramp"),
     "dmax": Key(positive, 3.5, "EFG support scale"),
     "enrich": Key(one_of("none", "sqrt", "fleming"), "none", "crack-tip enrichment"),
+    "lumping": Key(one_of("auto", "rowsum", "hrz"), "auto", "lumped mass of EFG cells: "
+                   "\"auto\" (\"hrz\" with enrichment, else \"rowsum\"), \"rowsum\" or \"hrz\""),
     "criterion": Key(one_of("diffraction", "visibility"), "diffraction",
                      "crack weight criterion"),
     "efg_gauss": Key(integer(1), 4, "Gauss points per direction in EFG/interface cells"),
