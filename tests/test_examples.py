@@ -1,4 +1,5 @@
-"""Examples are tests: the README script and the example scripts run."""
+"""Examples are tests: the example scripts run (the README and guide code blocks:
+tests/test_docs_snippets.py)."""
 
 import csv
 import importlib
@@ -20,26 +21,6 @@ def _example(name: str):
         return importlib.import_module(name)
     finally:
         sys.path.pop(0)
-
-
-def readme_blocks():
-    return re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
-
-
-def test_readme_first_script(tmp_path):
-    out = subprocess.run([sys.executable, "-c", readme_blocks()[0]], capture_output=True,
-                         text=True, cwd=tmp_path, check=True)
-    ux, uy = (float(v) for v in re.findall(r"[-+]?\d\.\d+e[-+]\d+", out.stdout))
-    assert abs(ux) < 1e-9 and uy == pytest.approx(-8.9e-3, rel=0.01)
-
-
-def test_readme_hybrid_script(tmp_path):
-    out = subprocess.run([sys.executable, "-c", readme_blocks()[1]], capture_output=True,
-                         text=True, cwd=tmp_path, check=True)
-    assert "interface" in out.stdout
-    ux, uy = (float(v) for v in re.findall(r"[-+]?\d\.\d+e[-+]\d+", out.stdout))
-    # a cantilever under a tip shear: downward, with u_x ≈ 0 on the axis
-    assert uy < 0 and abs(ux) < 1e-3 * abs(uy)
 
 
 def test_timoshenko_example(tmp_path):

@@ -394,3 +394,21 @@ def test_enriched_growth_runs_with_the_default_lumping(tmp_path, capsys):
     path = write_scene(tmp_path, "sent", edit)
     assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
     assert "crack edge (end tip): grew 0.21" in capsys.readouterr().out
+
+
+def test_a_blow_up_of_fleming_growth_names_the_enrich_key(tmp_path, capsys):
+    """Fleming's basis at a kinked tip raises ω_max up to 10× while the step
+    is kept between crack updates: the blow-up (exit 1) names
+    partition.enrich and the bases that grow."""
+    def edit(d):
+        _growing(d)
+        d["partition"]["enrich"] = "fleming"
+        d["geometry"].update(nx=10, ny=21)
+        d["output"].update(vtu=False, plots=False)
+
+    path = write_scene(tmp_path, "sent", edit)
+    assert main(["run", str(path), "-o", str(tmp_path / "out"), "-q"]) == 1
+    err = capsys.readouterr().err
+    assert "the run failed: energy" in err
+    assert 'partition.enrich = "fleming": at a kinked tip' in err
+    assert 'grow cracks with enrich = "sqrt" or "none"' in err

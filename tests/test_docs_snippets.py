@@ -1,0 +1,92 @@
+"""Every ```python block of README.md and docs/index.md runs on its own, as
+written (a fresh namespace in an empty folder: a name a block does not
+define is a NameError), and the [growth] scene of docs/index.md runs
+through the scene runner. The numbers the text quotes next to a block are
+checked where it quotes them."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from skfem_efg.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ("README.md", "docs/index.md")
+
+
+def blocks(doc: str, lang: str = "python") -> list[str]:
+    """The ```LANG blocks of ROOT/doc, in order."""
+    return re.findall(rf"```{lang}\n(.*?)```", (ROOT / doc).read_text(), re.S)
+
+
+def _numbers(text: str) -> list[float]:
+    return [float(v) for v in re.findall(r"[-+]?\d+\.\d+(?:e[-+]\d+)?", text)]
+
+
+def _readme_first(out: str):
+    ux, uy = _numbers(out)
+    assert abs(ux) < 1e-9 and uy == pytest.approx(-8.9e-3, rel=0.01)
+
+
+def _readme_hybrid(out: str):
+    assert "interface" in out
+    ux, uy = _numbers(out.splitlines()[-2] + out.splitlines()[-1])
+    # a cantilever under a tip shear: downward, with u_x ≈ 0 on the axis
+    assert uy < 0 and abs(ux) < 1e-3 * abs(uy)
+
+
+def _guide_first(out: str):
+    ux, uy, sxx, *_ = _numbers(out)
+    assert uy == pytest.approx(-6.32e-4, rel=2e-3)  # "The tip deflection is 6.32e-4 m"
+    assert sxx == pytest.approx(-17.8e6, rel=3e-3)  # "σ_xx = −17.8 MPa"
+
+
+def _guide_sif(out: str):
+    KI = _numbers(out)[0]
+    assert KI == pytest.approx(3.54578, rel=5e-3)  # Tada's K_I at a/W = 0.5
+
+
+def _guide_growth(out: str):
+    x_tip = _numbers(out)[0]
+    assert x_tip > 0.6  # grown from 0.5
+
+
+#: checks of the printed output: (doc, block index) -> check(stdout)
+CHECKS = {("README.md", 0): _readme_first, ("README.md", 1): _readme_hybrid,
+          ("docs/index.md", 0): _guide_first, ("docs/index.md", 5): _guide_sif,
+          ("docs/index.md", 6): _guide_growth}
+
+CASES = [(doc, k) for doc in DOCS for k in range(len(blocks(doc)))]
+
+
+def test_the_docs_have_their_blocks():
+    assert len(blocks("README.md")) == 2 and len(blocks("docs/index.md")) == 9
+    assert set(CHECKS) <= set(CASES)
+
+
+@pytest.mark.parametrize("doc, k", CASES, ids=[f"{d}[{k}]" for d, k in CASES])
+def test_python_block_runs_as_written(doc, k, tmp_path, monkeypatch, capsys):
+    code = blocks(doc)[k]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, f"{doc}[{k}]", "exec"), {"__name__": "__main__"})
+    CHECKS.get((doc, k), lambda out: None)(capsys.readouterr().out)
+
+
+def test_the_guides_growth_scene_runs_with_the_defaults(tmp_path, capsys):
+    """The whole [growth] scene of docs/index.md (√r enrichment, the default
+    lumping "auto" = "hrz"): the numbers the text quotes (47 steps, the
+    crack grows 0.2157 m)."""
+    (toml,) = [b for b in blocks("docs/index.md", "toml") if "[growth]" in b]
+    path = tmp_path / "growth.toml"
+    path.write_text(toml)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 0
+    log = capsys.readouterr().out
+    assert "47 steps" in log and "crack edge (end tip): grew 0.2157 m" in log
+    text = (ROOT / "docs/index.md").read_text()
+    assert "47 steps, the edge crack grows 0.2157 m" in " ".join(text.split())
+    rows = [r.split(",") for r in (out / "cracks.csv").read_text().splitlines()[1:]]
+    assert float(rows[-1][2]) == pytest.approx(0.5 + 0.2157, abs=1e-4)
+    assert np.isfinite([float(r[3]) for r in rows]).all()
