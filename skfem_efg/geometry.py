@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy import ndarray
 
+from .checks import real_number
+
 TIPS = ("start", "end", "both", "none")
 
 
@@ -56,6 +58,15 @@ class Crack:
                              f"(vertices {short[0]} and {short[0] + 1} coincide)")
         object.__setattr__(self, "points", p)
         k = p.shape[0] - 1
+        cross = seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0]
+        dot = np.sum(seg[:-1] * seg[1:], axis=1)
+        square = np.maximum(length[:-1], length[1:]) ** 2
+        fold = np.nonzero((np.abs(cross) <= 1e-12 * square) & (dot < 0))[0]
+        if fold.size:
+            i = int(fold[0])
+            raise ValueError(f"crack {self.name!r} folds back on itself at vertex {i + 1} "
+                             f"{tuple(float(v) for v in p[i + 1])}: segments {i} and {i + 1} "
+                             f"overlap")
         for i in range(k):
             for j in range(i + 2, k):
                 if segments_cross(p[i], p[i + 1], p[j], p[j + 1]):
@@ -153,6 +164,8 @@ class Rectangle(Cavity):
     y1: float
 
     def __post_init__(self) -> None:
+        for key in ("x0", "y0", "x1", "y1"):
+            real_number(getattr(self, key), f"rectangle cavity: {key}")
         if not (self.x0 < self.x1 and self.y0 < self.y1):
             raise ValueError(f"rectangle cavity needs x0 < x1 and y0 < y1, got {self}")
 
@@ -186,6 +199,8 @@ class Circle(Cavity):
     r: float
 
     def __post_init__(self) -> None:
+        for key in ("cx", "cy", "r"):
+            real_number(getattr(self, key), f"circle cavity: {key}")
         if not self.r > 0:
             raise ValueError(f"circle cavity needs a positive radius, got {self.r}")
 

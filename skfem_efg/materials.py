@@ -10,6 +10,8 @@ from functools import cached_property
 
 import numpy as np
 
+from .checks import real_number
+
 PLANES = ("stress", "strain")
 
 
@@ -56,11 +58,7 @@ class Elastic:
     def __post_init__(self):
         for key in ("E", "nu", "rho", "thickness"):
             value = getattr(self, key)
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"Elastic: {key} must be a real number, got {value!r}") from None
+            value = real_number(value, f"Elastic: {key}")
             if not np.isfinite(value):
                 raise ValueError(f"Elastic: {key} must be finite, got {value}")
             object.__setattr__(self, key, value)

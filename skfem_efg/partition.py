@@ -21,6 +21,8 @@ import numpy as np
 from numpy import ndarray
 from skfem import MeshQuad1, MeshQuad2
 
+from .checks import positive_integer
+
 FE, EFG, INTERFACE = 0, 1, 2
 KIND_NAMES = {FE: "FE", EFG: "EFG", INTERFACE: "interface"}
 
@@ -56,10 +58,8 @@ def check_mesh(mesh) -> None:
 
 def gauss_quadrature(n: int) -> tuple[ndarray, ndarray]:
     """n×n Gauss–Legendre points (2, n²) and weights (n²,) on [0, 1]²."""
-    if int(n) != n or n < 1:
-        raise ValueError(f"the number of Gauss points per direction must be a positive "
-                         f"integer, got {n}")
-    g, w = np.polynomial.legendre.leggauss(int(n))
+    n = positive_integer(n, "the number of Gauss points per direction")
+    g, w = np.polynomial.legendre.leggauss(n)
     g = 0.5 * (g + 1.0)
     w = 0.5 * w
     X = np.array([np.tile(g, n), np.repeat(g, n)])

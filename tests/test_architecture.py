@@ -18,7 +18,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "skfem_efg"
 #: the ones below it (a higher number is a higher layer)
 LAYERS = {
     "skfem_efg.materials": 0, "skfem_efg.files": 0, "skfem_efg.threads": 0,
-    "skfem_efg.geometry": 0,
+    "skfem_efg.geometry": 0, "skfem_efg.checks": 0,
     "skfem_efg.mls": 1, "skfem_efg.partition": 1,
     "skfem_efg.bases": 2, "skfem_efg.assembly": 2, "skfem_efg.kernels": 2,
     "skfem_efg.selective": 2, "skfem_efg.boundary": 2,

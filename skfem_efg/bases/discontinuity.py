@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy import ndarray
 
+from ..checks import real_number
 from ..geometry import Cavity, Crack, crack_segment_table, cracks_overlap
 from .nodes import GroupMask
 from .visibility import crack_factors
@@ -73,13 +74,13 @@ class Discontinuities:
         if ramp not in ENRICHMENT_RAMPS:
             raise ValueError(f"enrichment ramp must be one of {ENRICHMENT_RAMPS}, got {ramp!r}")
         if enrich_radius is not None:
-            r1, r2 = (float(v) for v in enrich_radius)
+            r1, r2 = (real_number(v, "enrich_radius") for v in enrich_radius)
             if not (0 <= r1 < r2):
                 raise ValueError(f"enrich_radius needs 0 <= r1 < r2, got {enrich_radius}")
         if criterion not in ("visibility", "diffraction"):
             raise ValueError(f"criterion must be 'visibility' or 'diffraction', got "
                              f"{criterion!r}")
-        if not power >= 1:
+        if not real_number(power, "the diffraction power") >= 1:
             raise ValueError(f"the diffraction power must be >= 1, got {power}")
         self.criterion = criterion
         self.power = float(power)

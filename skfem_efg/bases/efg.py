@@ -26,6 +26,7 @@ from skfem.element import DiscreteField
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
+from ..checks import positive_integer, positive_number
 from ..materials import Elastic
 from ..partition import as_points, check_mesh, facet_normals, find_cells
 from .compact import CompactBasis
@@ -105,6 +106,9 @@ class EFGBasis(CompactBasis):
                  cracks: Sequence = (), cavities: Sequence = (),
                  enrich: str | None = None, cloud: NodeCloud | None = None):
         check_mesh(mesh)
+        if intorder is not None:
+            intorder = positive_integer(intorder, "intorder (the Gauss order per cell)")
+        cond_max = positive_number(cond_max, "cond_max")
         elem = ElementVector(ElementQuad1())
         super().__init__(mesh, elem, intorder=DEFAULT_INTORDER if intorder is None else intorder,
                          quadrature=quadrature, refdom=mesh.refdom)

@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 from skfem import Mesh
 
 from .. import mls
+from ..checks import positive_number
 from ..threads import threads_for
 
 DMAX_WARN = 4.5  # above this d_max a UserWarning states the neighbour count
@@ -78,8 +79,7 @@ class NodeCloud:
 
     def __init__(self, mesh, nodes: ndarray, dmax: float = 3.5,
                  weight: str = "cubic-tensor", support: ndarray | None = None):
-        if not np.isfinite(dmax) or dmax <= 0:
-            raise ValueError(f"dmax must be a positive number, got {dmax}")
+        dmax = positive_number(dmax, "dmax")
         self.wkind = mls.weight_code(weight)
         self.weight = weight
         self.dmax = float(dmax)

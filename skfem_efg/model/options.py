@@ -15,6 +15,7 @@ from typing import Any
 
 from numpy import ndarray
 
+from ..checks import positive_integer, positive_number
 from ..selective import check_fe_integration
 
 LUMPINGS = ("rowsum", "hrz")
@@ -36,6 +37,7 @@ class FEOptions:
     integration: str = "full"
 
     def __post_init__(self):
+        positive_integer(self.gauss, "fe_gauss: the number of Gauss points per direction")
         check_fe_integration(self.integration, self.gauss)
 
 
@@ -61,6 +63,9 @@ class EFGOptions:
     ramp: str = "linear"
 
     def __post_init__(self):
+        positive_number(self.dmax, "dmax")
+        positive_integer(self.gauss, "efg_gauss: the number of Gauss points per direction")
+        positive_number(self.cond_max, "cond_max")
         if self.lumping not in LUMPINGS:
             raise ValueError(f"lumping must be 'rowsum' or 'hrz', got {self.lumping!r}")
 
