@@ -153,6 +153,10 @@ class Cavity:
         """The convex pieces (a :class:`Union` has several)."""
         return [self]
 
+    def inner_point(self) -> ndarray:
+        """(2,) a point inside a convex cavity (its centre)."""
+        raise NotImplementedError
+
 
 @dataclass(frozen=True)
 class Rectangle(Cavity):
@@ -168,6 +172,9 @@ class Rectangle(Cavity):
             real_number(getattr(self, key), f"rectangle cavity: {key}")
         if not (self.x0 < self.x1 and self.y0 < self.y1):
             raise ValueError(f"rectangle cavity needs x0 < x1 and y0 < y1, got {self}")
+
+    def inner_point(self) -> ndarray:
+        return np.array([0.5 * (self.x0 + self.x1), 0.5 * (self.y0 + self.y1)], dtype=float)
 
     def contains(self, x: ndarray) -> ndarray:
         return (x[0] > self.x0) & (x[0] < self.x1) & (x[1] > self.y0) & (x[1] < self.y1)
@@ -203,6 +210,9 @@ class Circle(Cavity):
             real_number(getattr(self, key), f"circle cavity: {key}")
         if not self.r > 0:
             raise ValueError(f"circle cavity needs a positive radius, got {self.r}")
+
+    def inner_point(self) -> ndarray:
+        return np.array([self.cx, self.cy], dtype=float)
 
     def contains(self, x: ndarray) -> ndarray:
         return (x[0] - self.cx) ** 2 + (x[1] - self.cy) ** 2 < self.r**2

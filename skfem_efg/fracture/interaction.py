@@ -154,7 +154,8 @@ def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
     # integrand's singularity is integrable; no rule used here puts weight there)
     sel = np.nonzero((qv != 0) & (smp.w != 0) & (np.hypot(xl[0], xl[1]) > 1e-12 * dom.d))[0]
     if not sel.size:
-        return np.zeros(2)
+        raise ValueError(f"the J-domain at tip ({dom.tip[0]:.6g}, {dom.tip[1]:.6g}) (d = "
+                         f"{dom.d:.4g}) holds no integration point: use a larger d")
     smp = smp.take(sel)
     xl, qv, dq, w = xl[:, sel], qv[sel], dq[:, sel], smp.w
     G = np.einsum("ia,abn,jb->ijn", Q, smp.grad, Q)  # ∇u in the tip frame
@@ -285,6 +286,39 @@ def _samples(model, u: ndarray, vel: ndarray | None = None, acc: ndarray | None 
                    cat("material", 0), cat("vel", 1), cat("vel_grad", 2), cat("acc", 1))
 
 
+def _same_crack(a: Crack, b: Crack) -> bool:
+    return (a.name == b.name and a.tips == b.tips and a.points.shape == b.points.shape
+            and np.array_equal(a.points, b.points))
+
+
+def model_crack(model: Model, crack: Crack) -> Crack:
+    """The crack of ``model`` that ``crack`` is (the same object, or the
+    same name, tips and points); ValueError naming it and the model's
+    cracks otherwise (a crack of another model, or one grown or moved
+    since: pass one of ``model.cracks``)."""
+    cracks = model.cracks
+    for c in cracks:
+        if c is crack or _same_crack(c, crack):
+            return c
+    names = [c.name for c in cracks]
+    if crack.name in names:
+        raise ValueError(f"crack {crack.name!r} is not the model's crack of that name (their "
+                         f"points or tips differ: grown or moved since?); pass one of "
+                         f"model.cracks {names}")
+    raise ValueError(f"crack {crack.name!r} is not in the model; its cracks are {names}")
+
+
+def _meets(dom: Domain, cavity) -> bool:
+    """Whether a convex cavity meets the open square of ``dom``: a side
+    or a corner of the square in it, or the cavity inside the square."""
+    ring = dom.corners()
+    ends = np.roll(ring, -1, axis=1)
+    if np.any(cavity.blocks(ring, ends)) or np.any(cavity.contains(ring)):
+        return True
+    xl = dom.local(np.asarray(cavity.inner_point(), dtype=float)[:, None])[:, 0]
+    return bool(abs(xl[0] - dom.c1) < dom.d and abs(xl[1]) < dom.d)
+
+
 def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
                      d: float | None = None, others: Sequence[Crack] = (),
                      velocity: ndarray | None = None,
@@ -294,9 +328,11 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     the seed's square of half side d (default 1.5 × the nodal spacing at the
     tip). Static with u alone; dynamic with the DOF vectors ``velocity`` and
     ``acceleration`` (inertia terms), for a tip running at ``speed`` (m/s,
-    moving-crack auxiliary fields) or stationary (0). ValueError when the
-    square leaves the body, enters a cavity, reaches another crack
-    (``others``) or spans two materials."""
+    moving-crack auxiliary fields) or stationary (0). ValueError when
+    ``crack`` is not one of ``model.cracks`` (:func:`model_crack`), or the
+    square holds no integration point, leaves the body, enters a cavity,
+    reaches another crack (of the model or ``others``) or spans two
+    materials."""
     if (velocity is None) != (acceleration is None):
         raise ValueError("give both velocity and acceleration (a dynamic state) or neither")
     if not (np.isfinite(speed) and speed >= 0):
@@ -306,6 +342,7 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     if which == "end" and crack.tips not in ("end", "both") or \
             which == "start" and crack.tips not in ("start", "both"):
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
+    own = model_crack(model, crack)
     if d is None:
         tip = crack.points[-1] if which == "end" else crack.points[0]
         p = model.mesh.p
@@ -314,33 +351,35 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     if not (np.isfinite(d) and d > 0):
         raise ValueError(f"domain half side d must be positive, got {d}")
     dom = domain_for(crack, which, d)
+    where = f"the J-domain of crack {crack.name!r} ({which} tip, d = {d:.4g})"
     corners = dom.corners()
     outside = find_cells(model.mesh, corners) < 0
     if outside.any():
-        raise ValueError(f"the J-domain of crack {crack.name!r} (d = {d:.4g}) leaves the body "
-                         f"near ({corners[0, outside][0]:.4g}, {corners[1, outside][0]:.4g}); "
-                         f"use a smaller d")
+        raise ValueError(f"{where} leaves the body near ({corners[0, outside][0]:.4g}, "
+                         f"{corners[1, outside][0]:.4g}); use a smaller d")
     disc = getattr(model, "discontinuities", None)
-    if disc is not None and disc.cavities and disc.inside_cavity(corners).any():
-        raise ValueError(f"the J-domain of crack {crack.name!r} enters a cavity; use a "
-                         f"smaller d")
-    for other in others:
-        if other is crack:
+    if disc is not None and any(_meets(dom, part) for cav in disc.cavities
+                                for part in cav.parts()):
+        raise ValueError(f"{where} enters a cavity; use a smaller d")
+    for other in [*others, *model.cracks]:
+        if other is crack or other is own or _same_crack(other, own):
             continue
         xl = dom.local(other.points.T)
         seg = np.linspace(0, 1, 65)
         pts = (xl[:, :-1, None] + (xl[:, 1:, None] - xl[:, :-1, None]) * seg).reshape(2, -1)
         if ((pts[0] > dom.c1 - d) & (pts[0] < dom.c1 + d) & (np.abs(pts[1]) < d)).any():
-            raise ValueError(f"the J-domain of crack {crack.name!r} reaches crack "
-                             f"{other.name!r}; use a smaller d")
+            raise ValueError(f"{where} reaches crack {other.name!r}; use a smaller d")
     box = np.array([corners[0].min(), corners[1].min(), corners[0].max(), corners[1].max()])
     smp = _samples(model, u, velocity, acceleration, box)
     mats = model.materials
     tip_material = model.cell_material[find_cells(model.mesh, dom.tip[:, None])[0]]
     qv, _ = dom.q(dom.local(smp.x))
+    if not np.any((qv != 0) & (smp.w != 0)):
+        raise ValueError(f"{where} holds no integration point: use a larger d (the default "
+                         f"is 1.5 times the nodal spacing at the tip)")
     others_in = np.unique(smp.material[qv != 0])
     if others_in.size > 1:
-        raise ValueError(f"the J-domain of crack {crack.name!r} spans materials "
+        raise ValueError(f"{where} spans materials "
                          f"{others_in.tolist()}: the interaction integral needs one material; "
                          f"use a smaller d")
     mat = mats[tip_material]
