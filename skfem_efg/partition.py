@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 from numpy import ndarray
+from scipy.spatial import cKDTree
 from skfem import MeshQuad1, MeshQuad2
 
 from .checks import positive_integer
@@ -54,6 +55,31 @@ def check_mesh(mesh) -> None:
                          f"(a corner angle of 180° or more, e.g. cell {bad[0]} at "
                          f"{np.round(mesh.p[:, mesh.t[:, bad[0]]].T, 6).tolist()}): the bilinear "
                          f"map folds there (negative Jacobian)")
+
+
+def check_duplicate_vertices(mesh, nodes: ndarray) -> None:
+    """Raise ValueError if a vertex of ``nodes`` (boolean mask or indices:
+    the vertices that carry EFG functions) coincides with another vertex,
+    within 1e-8 of the shortest mesh edge: unmerged duplicates along a seam.
+    MLS functions ignore the cells' connectivity, so EFG nodes there would
+    join what the mesh splits. Duplicates among FE vertices only are kept
+    (a seam between FE cells is a crack the mesh models)."""
+    mask = np.zeros(mesh.nvertices, dtype=bool)
+    mask[nodes] = True
+    if not mask.any():
+        return
+    p = mesh.p
+    f = mesh.facets
+    edge = np.hypot(*(p[:, f[1]] - p[:, f[0]]))
+    tol = 1e-8 * float(edge.min())
+    pairs = np.array(sorted(cKDTree(p.T).query_pairs(tol)), dtype=np.int64).reshape(-1, 2)
+    pairs = pairs[mask[pairs].any(axis=1)]
+    if pairs.size:
+        shown = [tuple(int(v) for v in q) for q in pairs[:5]]
+        raise ValueError(f"mesh vertices {shown} ({len(pairs)} pair(s) in all) coincide (within "
+                         f"{tol:.3g}, 1e-8 of the shortest edge) where EFG functions live: "
+                         f"unmerged duplicates along a seam, which EFG would join; merge them "
+                         f"(mesh.remove_duplicate_nodes()) or keep the seam in FE cells")
 
 
 def gauss_quadrature(n: int) -> tuple[ndarray, ndarray]:
@@ -148,6 +174,13 @@ def region_mask(mesh, spec: Any, name: str = "region") -> ndarray:
                      f"mask, cell indices, a callable on centroids or a box (x0, x1, y0, y1)")
 
 
+def _shown(spec: Any) -> str:
+    """A region spec for a message: boxes and names as they are, others by type."""
+    if isinstance(spec, str) or (isinstance(spec, tuple) and len(spec) == 4):
+        return repr(spec)
+    return getattr(spec, "__name__", type(spec).__name__)
+
+
 def facets_of(mesh, spec: Any, name: str = "facets", boundary_only: bool = False) -> ndarray:
     """Facet indices from a boundary name, a callable on facet midpoints
     (restricted to boundary facets with ``boundary_only``), an index array
@@ -227,6 +260,9 @@ def partition(mesh, efg: Any = None, interface: Any = "auto",
     t = mesh.t
     ncell = mesh.nelements
     efg_mask = region_mask(mesh, efg, "efg")
+    if efg is not None and not efg_mask.any():
+        raise ValueError(f"efg: the region {_shown(efg)} selects no cells (no centroid inside): "
+                         f"the model would be pure FE; give efg=None for that")
     kind = np.full(ncell, FE, dtype=np.int8)
     kind[efg_mask] = EFG
     vert_efg = np.zeros(mesh.nvertices, dtype=bool)
@@ -239,6 +275,9 @@ def partition(mesh, efg: Any = None, interface: Any = "auto",
         int_mask = np.zeros(ncell, dtype=bool)
     else:
         int_mask = region_mask(mesh, interface, "interface")
+        if not int_mask.any():
+            raise ValueError(f"interface: the region {_shown(interface)} selects no cells; "
+                             f"give interface=None for no interface layer")
         both = np.nonzero(int_mask & efg_mask)[0]
         if both.size:
             raise ValueError(f"cells {both[:10].tolist()} are both EFG and interface cells")
@@ -257,6 +296,9 @@ def partition(mesh, efg: Any = None, interface: Any = "auto",
             fe_edges = None
     if fe_edges is not None:
         fac = facets_of(mesh, fe_edges, "fe_edges", boundary_only=True)
+        if not fac.size:
+            raise ValueError(f"fe_edges: {_shown(fe_edges)} selects no boundary facet; give "
+                             f"fe_edges=None for none")
         f2t = mesh.f2t[:, fac]
         if np.any(f2t[1] >= 0):
             inner = fac[f2t[1] >= 0]

@@ -11,6 +11,7 @@ from conftest import grid
 
 from skfem_efg import (
     Dirichlet,
+    EFGBasis,
     Elastic,
     EnergyHistory,
     Explicit,
@@ -36,7 +37,22 @@ def ctx():
     efg = Model(m, MAT, efg=EFG_ALL)
     p = m.p.copy()
     p[0, 3] = np.nan
-    return dict(m=m, fe=fe, hy=hy, efg=efg, K=fe.stiffness(), nanmesh=skfem.MeshQuad(p, m.t))
+    cracked = Model(m, MAT, efg=EFG_ALL, cracks=[EDGE])
+    return dict(m=m, fe=fe, hy=hy, efg=efg, K=fe.stiffness(), nanmesh=skfem.MeshQuad(p, m.t),
+                seam=seam_mesh(m), cracked=cracked)
+
+
+def seam_mesh(m):
+    """``m`` with the vertices on x = 1 duplicated for the cells right of it
+    (a seam left unmerged)."""
+    seam = np.nonzero(np.isclose(m.p[0], 1.0))[0]
+    new = np.full(m.nvertices, -1)
+    new[seam] = m.nvertices + np.arange(seam.size)
+    t = m.t.copy()
+    right = m.p[0, m.t].mean(axis=0) > 1.0
+    sub = t[:, right]
+    t[:, right] = np.where(new[sub] >= 0, new[sub], sub)
+    return skfem.MeshQuad(np.hstack([m.p, m.p[:, seam]]), t)
 
 
 def right(x):
@@ -158,6 +174,56 @@ CASES = {
     "cracks meeting": (lambda c: Model(c["m"], MAT, efg=EFG_ALL, cracks=[
         Crack(np.array([[0.2, 0.5], [1.0, 0.5]]), name="a"),
         Crack(np.array([[0.6, 0.2], [0.6, 0.5]]), name="b")]), r"cracks 'a' and 'b' overlap"),
+    "crack folds back": (lambda c: Crack(np.array([[0.0, 0.5], [0.8, 0.5], [0.4, 0.5]]),
+                                         name="f"),
+                         r"crack 'f' folds back on itself at vertex 1 \(0.8, 0.5\)"),
+    "SIF crack not in model": (lambda c: stress_intensity(c["cracked"], np.zeros(90), Crack(
+        np.array([[0.0, 0.25], [0.6, 0.25]]), tips="end", name="other")),
+        r"crack 'other' is not in the model; its cracks are \['crack'\]"),
+    "SIF crack moved": (lambda c: stress_intensity(c["cracked"], np.zeros(90), Crack(
+        np.array([[0.0, 0.5], [0.7, 0.5]]), tips="end")),
+        r"crack 'crack' is not the model's crack of that name"),
+    "SIF crack, no cracks": (lambda c: stress_intensity(c["efg"], np.zeros(90), EDGE),
+                             r"crack 'crack' is not in the model; its cracks are \[\]"),
+    "SIF domain empty": (lambda c: stress_intensity(c["cracked"], np.zeros(90), EDGE, d=1e-4),
+                         r"J-domain of crack 'crack' \(end tip, d = 0.0001\) holds no "
+                         r"integration point"),
+    "SIF domain, other crack": (lambda c: stress_intensity(Model(c["m"], MAT, efg=EFG_ALL, cracks=[
+        EDGE, Crack(np.array([[0.8, 0.2], [0.8, 0.4]]), name="b")]), np.zeros(90), EDGE, d=0.35),
+        r"J-domain of crack 'crack' \(end tip, d = 0.35\) reaches crack 'b'"),
+    "SIF domain, cavity": (lambda c: stress_intensity(Model(
+        c["m"], MAT, efg=EFG_ALL, cracks=[EDGE], cavities=[Circle(0.6, 0.75, 0.05)]),
+        np.zeros(90), EDGE, d=0.35), r"\(end tip, d = 0.35\) enters a cavity"),
+    "seam unmerged": (lambda c: Model(c["seam"], MAT, efg=EFG_ALL),
+                      r"mesh vertices \[\(20, 45\), .* coincide .* merge them"),
+    "Elastic E = True": (lambda c: Elastic(True, 0.3),
+                         r"Elastic: E must be a real number, got True"),
+    "Elastic E text": (lambda c: Elastic("3.5", 0.3),
+                       r"Elastic: E must be a real number, got '3.5'"),
+    "dmax text": (lambda c: Model(c["m"], MAT, efg=ISLAND, dmax="3.5"),
+                  r"dmax must be a real number, got '3.5'"),
+    "EFGBasis dmax text": (lambda c: EFGBasis(c["m"], dmax="3.5"),
+                           r"dmax must be a real number, got '3.5'"),
+    "EFGBasis intorder 0": (lambda c: EFGBasis(c["m"], intorder=0),
+                            r"intorder .* must be a positive integer, got 0"),
+    "EFGBasis intorder -2": (lambda c: EFGBasis(c["m"], intorder=-2),
+                             r"intorder .* must be a positive integer, got -2"),
+    "efg_gauss True": (lambda c: Model(c["m"], MAT, efg=ISLAND, efg_gauss=True),
+                       r"efg_gauss: .* must be a positive integer, got True"),
+    "cond_max text": (lambda c: Model(c["m"], MAT, efg=ISLAND, cond_max="1e12"),
+                      r"cond_max must be a real number, got '1e12'"),
+    "circle r = True": (lambda c: Circle(0, 0, True), r"circle cavity: r must be a real number"),
+    "EFG box outside": (lambda c: Model(c["m"], MAT, efg=(5.0, 6.0, None, None)),
+                        r"efg: the region \(5.0, 6.0, None, None\) selects no cells"),
+    "material selects nothing": (lambda c: Model(c["m"], [(MAT, (5.0, 6.0, None, None)),
+                                                          (MAT, EFG_ALL)]),
+                                 r"material\[0\] region selects no cells"),
+    "interface selects nothing": (lambda c: Model(c["m"], MAT, efg=EFG_ALL,
+                                                  interface=(5.0, 6.0, None, None)),
+                                  r"interface: the region .* selects no cells"),
+    "fe_edges select nothing": (lambda c: Model(c["m"], MAT, efg=EFG_ALL,
+                                                fe_edges=lambda x: x[0] > 9.0),
+                                r"fe_edges: <lambda> selects no boundary facet"),
 }
 
 

@@ -28,7 +28,7 @@ from skfem.refdom import RefLine
 
 from ..checks import positive_integer, positive_number
 from ..materials import Elastic
-from ..partition import as_points, check_mesh, facet_normals, find_cells
+from ..partition import as_points, check_duplicate_vertices, check_mesh, facet_normals, find_cells
 from .compact import CompactBasis
 from .discontinuity import Discontinuities
 from .nodes import MLSData, NodeCloud
@@ -126,6 +126,7 @@ class EFGBasis(CompactBasis):
                     raise ValueError(f"EFG node indices must lie in [0, {mesh.nvertices})")
             if self.disc is not None and self.disc.cavities:
                 nodes = nodes[~self.disc.inside_cavity(mesh.p[:, nodes])]
+            check_duplicate_vertices(mesh, nodes)
             cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
         self.cloud = cloud
         self.dmax = cloud.dmax

@@ -24,6 +24,7 @@ from ..partition import (
     FE,
     Partition,
     as_points,
+    check_duplicate_vertices,
     check_mesh,
     facets_of,
     gauss_quadrature,
@@ -132,6 +133,7 @@ class Model:
                                                 crack_options)
         self.mesh = mesh
         self.partition = partition(mesh, efg, interface, fe_edges)
+        check_duplicate_vertices(mesh, self.partition.efg_node)
         self.cell_materials = CellMaterials.of(mesh, material)
         self.cell_materials.check_jumps(mesh, self.partition.kind)
         if options.fe.gauss == 1:

@@ -37,6 +37,8 @@ class CellMaterials:
                     and isinstance(pair[0], Elastic)):
                 raise ValueError(f"material[{k}] must be an (Elastic, region) pair")
             mask = region_mask(mesh, pair[1], f"material[{k}] region")
+            if not mask.any():
+                raise ValueError(f"material[{k}] region selects no cells (no centroid inside)")
             twice = np.nonzero(mask & (cm >= 0))[0]
             if twice.size:
                 raise ValueError(f"material[{k}] overlaps material[{cm[twice[0]]}] at cells "
