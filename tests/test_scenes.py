@@ -139,6 +139,10 @@ def test_unknown_keys_and_wrong_types(tmp_path, capsys):
      "partition.efg: cracks and cavities need EFG cells around them"),
     (lambda d: d["cracks"][0].update(points=[[0.0, 0.0], [0.5, 1.5]]),
      "partition: crack 'edge' leaves the body"),
+    (lambda d: d["cracks"][0].update(points=[[0.0, 0.0], [0.5, 0.0], [0.3, 0.0]]),
+     "cracks[0].points: crack 'edge' folds back on itself at vertex 1 (0.5, 0.0)"),
+    (lambda d: d["partition"].update(efg={"y0": 5.0, "y1": 6.0}),
+     "partition: efg: the region (None, None, 5.0, 6.0) selects no cells"),
     (lambda d: d["report"][0].update(crack="other"),
      "report[0].crack: no crack named 'other'; there are ['edge']"),
     (lambda d: d["loads"][0].update(time={"type": "step", "t0": 1e-3}),
@@ -148,6 +152,14 @@ def test_unknown_keys_and_wrong_types(tmp_path, capsys):
 ])
 def test_scene_errors_name_the_key(tmp_path, capsys, edit, message):
     assert message in bad(tmp_path, capsys, edit)
+
+
+def test_check_catches_a_folding_crack(tmp_path, capsys):
+    """``--check`` builds the crack polylines: a fold is refused before any build."""
+    path = write_scene(tmp_path, "sent", lambda d: d["cracks"][0].update(
+        points=[[0.0, 0.0], [0.5, 0.0], [0.3, 0.0]]))
+    assert main(["run", str(path), "--check"]) == 2
+    assert "cracks[0].points: crack 'edge' folds back" in capsys.readouterr().err
 
 
 def test_explicit_scene_errors(tmp_path, capsys):

@@ -24,6 +24,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
+from ..geometry import Crack
+
 EDGES = ("left", "right", "bottom", "top")
 TIME_FUNCTIONS = ("constant", "step", "ramp_hold", "triangle", "table")
 
@@ -394,11 +398,20 @@ MOTION = Table({
     "time": TIME,
 }, doc="prescribed motions (FE nodes)", extra=_motion_extra)
 
+def _crack_extra(t, path):
+    """The polyline itself (zero-length segments, folds, self-crossings)."""
+    try:
+        Crack(np.array(t["points"]), t["tips"], t["name"])
+    except ValueError as err:
+        return [(f"{path}.points", str(err))]
+    return []
+
+
 CRACK = Table({
     "name": Key(string, "crack", "label"),
     "points": Key(points(2), REQUIRED, "polyline [[x, y], ...]"),
     "tips": Key(one_of("both", "start", "end", "none"), "both", "which ends are tips"),
-}, doc="cracks (in EFG cells)")
+}, doc="cracks (in EFG cells)", extra=_crack_extra)
 
 
 def _cavity_extra(t, path):
