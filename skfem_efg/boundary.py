@@ -27,6 +27,8 @@ import numpy as np
 from numpy import ndarray
 from scipy.sparse import coo_matrix, csr_matrix
 
+from .checks import positive_number
+
 METHODS = ("lagrange", "nitsche", "penalty")
 DEFAULT_FACTOR = {"nitsche": 100.0, "penalty": 1e3}
 
@@ -39,7 +41,11 @@ def _components(components) -> tuple[int, ...]:
         if components not in table:
             raise ValueError(f"components must be 'x', 'y' or 'xy', got {components!r}")
         return table[components]
-    comps = tuple(sorted(set(int(c) for c in np.atleast_1d(components))))
+    given = np.atleast_1d(components)
+    if given.dtype.kind not in "iu":  # bools, floats (0.7 -> 0) and strings are no indices
+        raise ValueError(f"components must be 'x', 'y', 'xy' or indices in (0, 1), got "
+                         f"{components!r}")
+    comps = tuple(sorted(set(int(c) for c in given)))
     if not comps or any(c not in (0, 1) for c in comps):
         raise ValueError(f"components must be a subset of (0, 1), got {components!r}")
     return comps
@@ -73,9 +79,8 @@ class Dirichlet:
         if method == "nitsche" and material is None:
             raise ValueError("Nitsche's method needs the material (its stress enters the form)")
         self.D = None if material is None else np.asarray(getattr(material, "D", material), float)
-        self.factor = DEFAULT_FACTOR.get(method) if factor is None else float(factor)
-        if self.factor is not None and not (np.isfinite(self.factor) and self.factor > 0):
-            raise ValueError(f"factor must be positive, got {factor}")
+        self.factor = (DEFAULT_FACTOR.get(method) if factor is None
+                       else positive_number(factor, "factor"))
 
     # --------------------------------------------------------------
     def _g(self) -> ndarray:

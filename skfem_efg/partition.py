@@ -22,7 +22,7 @@ from numpy import ndarray
 from scipy.spatial import cKDTree
 from skfem import MeshQuad1, MeshQuad2
 
-from .checks import positive_integer
+from .checks import positive_integer, real_number
 
 FE, EFG, INTERFACE = 0, 1, 2
 KIND_NAMES = {FE: "FE", EFG: "EFG", INTERFACE: "interface"}
@@ -153,7 +153,7 @@ def region_mask(mesh, spec: Any, name: str = "region") -> ndarray:
     if isinstance(spec, (tuple, list)) and len(spec) == 4 and all(
             v is None or np.isscalar(v) for v in spec):
         x0, x1, y0, y1 = (-np.inf if v is None and i % 2 == 0 else np.inf if v is None else
-                          float(v) for i, v in enumerate(spec))
+                          real_number(v, f"{name}: box {spec}") for i, v in enumerate(spec))
         if not (x0 < x1 and y0 < y1):
             raise ValueError(f"{name}: box {spec} is empty (need x0 < x1 and y0 < y1)")
         c = mesh.p[:, mesh.t].mean(axis=1)

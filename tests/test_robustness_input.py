@@ -224,6 +224,18 @@ CASES = {
     "fe_edges select nothing": (lambda c: Model(c["m"], MAT, efg=EFG_ALL,
                                                 fe_edges=lambda x: x[0] > 9.0),
                                 r"fe_edges: <lambda> selects no boundary facet"),
+    "dofs float nodes": (lambda c: c["fe"].dofs(nodes=[0.7]),
+                         r"nodes must be vertex indices or a boolean mask, got float64"),
+    "dofs mask shape": (lambda c: c["fe"].dofs(nodes=np.ones(3, dtype=bool)),
+                        r"a boolean node mask must have shape \(45,\), got \(3,\)"),
+    "Dirichlet factor text": (lambda c: Dirichlet(c["efg"].efg_boundary(bottom), 0.0,
+                                                  method="penalty", factor="1e3"),
+                              r"factor must be a real number, got '1e3'"),
+    "Dirichlet components 0.7": (lambda c: Dirichlet(c["efg"].efg_boundary(bottom), 0.0,
+                                                     components=[0.7]),
+                                 r"components must be 'x', 'y', 'xy' or indices in \(0, 1\)"),
+    "region box text": (lambda c: Model(c["m"], MAT, efg=("0.5", 1.5, None, None)),
+                        r"efg: box \('0.5', 1.5, None, None\) must be a real number, got '0.5'"),
 }
 
 
@@ -245,6 +257,13 @@ def test_the_table_in_the_docs_lists_every_case():
             if ln.startswith("| `") and ln.count("|") >= 4]
     assert sorted(rows) == sorted(CASES), set(rows) ^ set(CASES)
     assert len(CASES) >= 25
+
+
+def test_a_boolean_node_mask_selects_its_nodes(ctx):
+    """dofs(nodes=mask) takes the mask's nodes (it used to read True/False as nodes 1/0)."""
+    fe, m = ctx["fe"], ctx["m"]
+    left = np.isclose(m.p[0], 0.0)
+    assert np.array_equal(fe.dofs(nodes=left), fe.dofs(nodes=np.nonzero(left)[0]))
 
 
 def test_no_nan_reaches_results_from_a_valid_but_singular_setup(ctx):

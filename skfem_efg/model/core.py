@@ -91,6 +91,18 @@ def _fe_basis(mesh, part: Partition, quadrature) -> skfem.Basis | None:
                        quadrature=quadrature)
 
 
+def _node_indices(nodes: ndarray, n: int) -> ndarray:
+    """Sorted vertex indices from indices or a boolean mask of shape (n,)."""
+    if nodes.dtype == bool:
+        if nodes.shape != (n,):
+            raise ValueError(f"a boolean node mask must have shape ({n},), got {nodes.shape}")
+        return np.nonzero(nodes)[0]
+    if nodes.size and nodes.dtype.kind not in "iu":
+        raise ValueError(f"nodes must be vertex indices or a boolean mask, got {nodes.dtype} "
+                         f"values")
+    return np.unique(nodes.astype(np.int64))
+
+
 class Model:
     """FE, EFG and interface cells of a ``skfem.MeshQuad`` as one model.
 
@@ -346,7 +358,7 @@ class Model:
         elif callable(nodes):
             verts = np.nonzero(nodes(self.mesh.p))[0]
         else:
-            verts = np.unique(np.asarray(nodes, dtype=np.int64))
+            verts = _node_indices(np.asarray(nodes), self.mesh.nvertices)
         if verts.size == 0:
             raise ValueError("no nodes selected")
         if verts.min() < 0 or verts.max() >= self.mesh.nvertices:
