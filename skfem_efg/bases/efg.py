@@ -26,8 +26,9 @@ from skfem.element import DiscreteField
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
+from ..checks import positive_integer, positive_number
 from ..materials import Elastic
-from ..partition import as_points, check_mesh, facet_normals, find_cells
+from ..partition import as_points, check_duplicate_vertices, check_mesh, facet_normals, find_cells
 from .compact import CompactBasis
 from .discontinuity import Discontinuities
 from .nodes import MLSData, NodeCloud
@@ -105,6 +106,9 @@ class EFGBasis(CompactBasis):
                  cracks: Sequence = (), cavities: Sequence = (),
                  enrich: str | None = None, cloud: NodeCloud | None = None):
         check_mesh(mesh)
+        if intorder is not None:
+            intorder = positive_integer(intorder, "intorder (the Gauss order per cell)")
+        cond_max = positive_number(cond_max, "cond_max")
         elem = ElementVector(ElementQuad1())
         super().__init__(mesh, elem, intorder=DEFAULT_INTORDER if intorder is None else intorder,
                          quadrature=quadrature, refdom=mesh.refdom)
@@ -122,6 +126,7 @@ class EFGBasis(CompactBasis):
                     raise ValueError(f"EFG node indices must lie in [0, {mesh.nvertices})")
             if self.disc is not None and self.disc.cavities:
                 nodes = nodes[~self.disc.inside_cavity(mesh.p[:, nodes])]
+            check_duplicate_vertices(mesh, nodes)
             cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
         self.cloud = cloud
         self.dmax = cloud.dmax
