@@ -49,7 +49,8 @@ def _guide_sif(out: str):
 
 
 def _guide_growth(out: str):
-    x_tip = _numbers(out)[0]
+    KI, x_tip = _numbers(out)[:2]
+    assert KI > 0.3  # the stationary tip opened by the wave (t = 1.5)
     assert x_tip > 0.6  # grown from 0.5
 
 

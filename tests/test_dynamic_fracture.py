@@ -3,8 +3,10 @@ Freund's suddenly loaded crack."""
 
 import numpy as np
 import pytest
+import skfem
 
-from skfem_efg import Elastic
+from skfem_efg import Elastic, Explicit, Load, Model, Step
+from skfem_efg.fracture import CrackGrowth, SIFHistory
 from skfem_efg.fracture.fields import (
     energy_release_rate,
     moving_crack_fields,
@@ -17,6 +19,7 @@ from skfem_efg.fracture.interaction import (
     interaction_integrals,
     sif_from_integrals,
 )
+from skfem_efg.geometry import Crack
 
 STEEL = Elastic(E=200e9, nu=0.3, rho=7800.0, plane="strain")
 CONCRETE = Elastic(E=31.37e9, nu=0.2, rho=2400.0, plane="stress")
@@ -157,3 +160,20 @@ def test_freund_suddenly_loaded_crack():
     spread = np.abs(r["KI"][win, 0] / r["KI"][win, 1] - 1)
     assert spread.max() < 0.03, spread
     assert np.all(np.isfinite(r["KI"]))
+
+
+def test_sif_history_of_a_growing_crack_names_the_driver_history():
+    """A SIFHistory recording a tip that a CrackGrowth driver moves stops
+    with an error that points at the driver's own history (K at a running
+    tip needs its speed, which only the driver knows)."""
+    mesh = skfem.MeshQuad.init_tensor(np.linspace(0, 1, 11), np.linspace(-1, 1, 22))
+    mat = Elastic(1.0, 0.3, 1.0, plane="strain")
+    crack = Crack(np.array([[0.0, 0.0], [0.5, 0.0]]), tips="end", name="edge")
+    model = Model(mesh, mat, efg=(None, None, -0.7, 0.7), cracks=[crack])
+    f = (model.traction(lambda x: np.isclose(x[1], 1.0), (0.0, 1.0))
+         + model.traction(lambda x: np.isclose(x[1], -1.0), (0.0, -1.0)))
+    solver = Explicit.from_model(model, beta1=0.99, loads=[Load(f, Step())])
+    sif = SIFHistory(model, [(crack, "end")], every=10)
+    growth = CrackGrowth(model, K_Ic=0.5, speed=0.2 * mat.c_R, n_c=10, L_n=20)
+    with pytest.raises(ValueError, match=r"do not move.*histories\['growth'\]"):
+        solver.run(t_end=2.5, recorders=[sif], driver=growth)

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from ..solvers.recorders import HistoryRecorder
-from .interaction import stress_intensity
+from .interaction import model_crack, stress_intensity
 
 if TYPE_CHECKING:
     from ..geometry import Crack
@@ -17,7 +17,9 @@ if TYPE_CHECKING:
 
 class SIFHistory(HistoryRecorder):
     """K_I, K_II (Pa√m) of crack tips every ``every`` steps from the dynamic
-    interaction integral (inertia terms from the state's u̇, ü).
+    interaction integral (inertia terms from the state's u̇, ü). The tips
+    must stay where they are: a crack that a driver grows is refused at the
+    first record after it moved (the driver records K at its running tips).
 
     tips : list of (crack, which) pairs; d : J-domain half side (m), None
     for 1.5 × the nodal spacing at each tip. Arrays ``KI``, ``KII`` of
@@ -43,6 +45,12 @@ class SIFHistory(HistoryRecorder):
         """Append K_I, K_II of each tip."""
         KI, KII = [], []
         for crack, which in self.tips:
+            try:
+                model_crack(self.model, crack)
+            except ValueError as err:
+                raise ValueError(f"SIFHistory records tips that do not move: {err}; with a "
+                                 f"CrackGrowth driver, Result.histories['growth'] holds K at "
+                                 f"the running tips") from None
             k1, k2 = stress_intensity(self.model, state.u, crack, which, self.d,
                                       velocity=state.v, acceleration=state.a)
             KI.append(k1)
