@@ -95,6 +95,10 @@ class Discontinuities:
         tips = [(p, d) for c in self.cracks for p, d in c.tip_points]
         self.tips = (np.array([[p[0], p[1], np.arctan2(d[1], d[0])] for p, d in tips])
                      if tips else np.zeros((0, 3)))
+        # each tip's vertices, walking from the tip along its crack
+        self._paths = [c.points[::-1] if w == "end" else c.points
+                       for c in self.cracks for w in ("start", "end")
+                       if c.tips in (w, "both")]
 
     def _cuts(self, box: ndarray, reach: float) -> bool:
         """Whether a cavity (bounding box) cuts weights: always with
@@ -173,9 +177,44 @@ class Discontinuities:
         r2 = 2.0 * support
         return 0.5 * r2, r2
 
-    def nearest_tip(self, xq: ndarray) -> tuple[ndarray, ndarray, ndarray]:
+    def tip_table(self, reach: float | None = None) -> ndarray:
+        """(ntips, w) tip data for the enriched MLS kernels: (x_t, y_t, α),
+        and where a crack kinks within ``reach`` (m; None: anywhere) of
+        its tip, its path: n, then per vertex k = 1 … n behind the tip
+        (d_k, u_k, v_k, ψ_k): distance to the tip, coordinates in the tip
+        frame (x₁ along the crack) and the angle unwrapped from ψ₁ = π
+        (zero padded to w = 4 + 4 n_max; the path stops at the first
+        vertex beyond ``reach`` or where the distance stops growing). With
+        only straight paths w = 3: the kernels keep Fleming's θ = atan2."""
+        rows = []
+        for (x, y, a), pts in zip(self.tips, self._paths):
+            ca, sa = np.cos(a), np.sin(a)
+            e = pts[1:] - pts[0]
+            u = ca * e[:, 0] + sa * e[:, 1]
+            v = -sa * e[:, 0] + ca * e[:, 1]
+            d = np.hypot(e[:, 0], e[:, 1])
+            u[0], v[0] = -d[0], 0.0  # the last segment: exactly behind the tip
+            n = 1
+            while n < d.size and d[n] > d[n - 1] and (reach is None or d[n - 1] < reach):
+                n += 1
+            psi = np.empty(n)
+            psi[0] = np.pi
+            for k in range(1, n):
+                step = np.arctan2(v[k], u[k]) - psi[k - 1]
+                psi[k] = psi[k - 1] + step - 2 * np.pi * np.round(step / (2 * np.pi))
+            rows.append(np.concatenate([[x, y, a, n], np.column_stack(
+                [d[:n], u[:n], v[:n], psi]).ravel()]))
+        width = max([r.size for r in rows if r[3] >= 2], default=3)
+        out = np.zeros((len(rows), width))
+        for i, r in enumerate(rows):
+            out[i, :min(width, r.size)] = r[:width]
+        return out
+
+    def nearest_tip(self, xq: ndarray, reach: float | None = None
+                    ) -> tuple[ndarray, ndarray, ndarray]:
         """Distance r (ng, nq), its gradient (2, ng, nq) and the tip data
-        (x_t, y_t, angle) (ng, nq, 3) of the nearest tip."""
+        of the nearest tip: (x_t, y_t, angle) (ng, nq, 3), or with
+        ``reach`` (m) the rows of :meth:`tip_table` (ng, nq, w)."""
         d = xq[..., None, :] - self.tips[None, None, :, :2]  # (ng, nq, ntips, 2)
         r_all = np.hypot(d[..., 0], d[..., 1])
         k = r_all.argmin(axis=-1)
@@ -183,7 +222,7 @@ class Discontinuities:
         e = np.take_along_axis(d, k[..., None, None], -2)[..., 0, :]
         with np.errstate(invalid="ignore", divide="ignore"):
             grad = np.where(r[None] > 0, np.moveaxis(e, -1, 0) / r[None], 0.0)
-        return r, grad, self.tips[k]
+        return r, grad, (self.tips if reach is None else self.tip_table(reach))[k]
 
     def ramp_of(self, r: ndarray, r1: float, r2: float) -> tuple[ndarray, ndarray]:
         """R(r) and dR/dr: 1 inside r₁, 0 beyond r₂ (S2.61)."""

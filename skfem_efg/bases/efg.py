@@ -210,7 +210,8 @@ class EFGBasis(CompactBasis):
         if disc.enrich is None or not disc.tips.size:
             return lin
         r1, r2 = disc.radius(float(self.cloud.supp.max()))
-        r, gr, tipd = disc.nearest_tip(xq)
+        # the crack's path as far as the nodes of enriched points reach
+        r, gr, tipd = disc.nearest_tip(xq, reach=r2 + 2.0 * self.cloud.reach)
         near = np.nonzero((r < r2).any(axis=1))[0]
         if not near.size:
             return lin

@@ -206,8 +206,8 @@ class NodeCloud:
         else:
             if tips is None:
                 raise ValueError(f"the {basis!r} basis needs crack-tip data (x_t, y_t, angle)")
-            tips_arr = np.ascontiguousarray(np.broadcast_to(tips, xq.shape[:2] + (3,)),
-                                            dtype=float)
+            tips = np.asarray(tips, dtype=float)  # (x_t, y_t, α[, the crack's path])
+            tips_arr = np.ascontiguousarray(np.broadcast_to(tips, xq.shape[:2] + tips.shape[-1:]))
         gnbr = np.where(valid, self.index[np.maximum(nbr, 0)], -1)
         rows = np.arange(xq.shape[0])
         if mask_fn is not None:

@@ -4,7 +4,15 @@ Kinds (:data:`skfem_efg.mls.codes.BASES`): 0 linear [1, x, y] (m = 3),
 1 "sqrt-r" [1, x, y, √r] (m = 4, S2.59), 2 "fleming", the 7-term intrinsic
 basis that spans the Williams near-tip field. The basis is shifted to x̄
 and scaled by rho (p̂ = T p with a constant invertible T), so the moment
-matrix stays O(1). ``tip`` is (x_t, y_t, α), the crack tip and angle.
+matrix stays O(1). ``tip`` is (x_t, y_t, α), the crack tip and angle,
+optionally followed by the crack's path behind the tip (n, then n rows
+(d_k, u_k, v_k, ψ_k): distance to the tip, tip-frame coordinates and
+unwrapped angle of the k-th vertex behind it; see
+:meth:`skfem_efg.bases.discontinuity.Discontinuities.tip_table`). With a
+path of two or more segments θ is unwrapped into (ψ(r) − 2π, ψ(r)], ψ(r)
+the angle of the crack point at distance r from the tip, so the branch cut
+of the √r terms follows a kinked crack instead of the line of its last
+segment.
 """
 
 from __future__ import annotations
@@ -14,8 +22,36 @@ from numba import njit
 from numpy import ndarray
 
 
+@njit(cache=True)
+def _path_flip(r, th, tip):
+    """Whether θ = atan2 ∈ (−π, π] must move by an odd multiple of 2π into
+    (ψ(r) − 2π, ψ(r)] (ψ: the crack's tip-frame angle at distance r from
+    the tip along its path); the √r terms then change sign."""
+    n = int(tip[3])
+    if n < 2 or r <= tip[4]:  # on the last segment's reach: ψ = π, no shift
+        return False
+    psi = tip[4 + 4 * (n - 1) + 3]  # beyond the path: its last vertex
+    for k in range(1, n):
+        b = 4 + 4 * k
+        if r <= tip[b]:
+            a = b - 4
+            au = tip[a + 1]
+            av = tip[a + 2]
+            bu = tip[b + 1] - au
+            bv = tip[b + 2] - av
+            bb = bu * bu + bv * bv
+            ab = au * bu + av * bv
+            disc = ab * ab - bb * (au * au + av * av - r * r)
+            t = (-ab + np.sqrt(max(disc, 0.0))) / bb  # |a + t b| = r
+            ang = np.arctan2(av + t * bv, au + t * bu) - tip[a + 3]
+            psi = tip[a + 3] + ang - 2.0 * np.pi * np.round(ang / (2.0 * np.pi))
+            break
+    shift = np.floor((psi - th) / (2.0 * np.pi))
+    return shift % 2.0 != 0.0
+
+
 @njit(cache=True, inline="always")
-def _fleming_terms(zx, zy, tx, ty, ca, sa, out, k0):
+def _fleming_terms(zx, zy, tx, ty, ca, sa, out, k0, tip):
     """The four √r terms at z in the crack frame (x₁ along the crack)."""
     ex = zx - tx
     ey = zy - ty
@@ -24,6 +60,8 @@ def _fleming_terms(zx, zy, tx, ty, ca, sa, out, k0):
     r = np.sqrt(x1 * x1 + x2 * x2)
     th = np.arctan2(x2, x1)
     sr = np.sqrt(r)
+    if tip.shape[0] > 3 and _path_flip(r, th, tip):
+        sr = -sr  # θ + 2π: cos θ/2 and sin θ/2 change sign
     c2 = np.cos(0.5 * th)
     s2 = np.sin(0.5 * th)
     st = np.sin(th)
@@ -45,7 +83,8 @@ def fill_basis(zx: float, zy: float, x0: float, y0: float, rho: float, bkind: in
         ey = zy - tip[1]
         out[3] = np.sqrt(np.sqrt(ex * ex + ey * ey) / rho)
     elif bkind == 2:
-        _fleming_terms(zx, zy, tip[0], tip[1], np.cos(tip[2]), np.sin(tip[2]), out, 3)
+        _fleming_terms(zx, zy, tip[0], tip[1], np.cos(tip[2]), np.sin(tip[2]), out, 3,
+                       tip)
         s = 1.0 / np.sqrt(rho)
         for k in range(3, 7):
             out[k] *= s
@@ -88,6 +127,8 @@ def basis_gradient(x0: float, y0: float, rho: float, bkind: int, tip: ndarray, g
     g = (c2, s2, s2 * st, c2 * st)
     dg = (-0.5 * s2, 0.5 * c2, 0.5 * c2 * st + s2 * ct, -0.5 * s2 * st + c2 * ct)
     s = 1.0 / np.sqrt(rho)
+    if tip.shape[0] > 3 and _path_flip(r, th, tip):
+        s = -s  # θ + 2π: g and g' change sign
     for k in range(4):
         d1 = (ct * g[k] - 2.0 * st * dg[k]) / (2.0 * sr)  # ∂/∂x₁
         d2 = (st * g[k] + 2.0 * ct * dg[k]) / (2.0 * sr)  # ∂/∂x₂
