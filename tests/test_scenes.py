@@ -362,24 +362,41 @@ def _fleming_rowsum(d):
     d["partition"]["lumping"] = "rowsum"
 
 
-def test_row_sum_masses_of_an_enriched_kinked_crack_name_the_lumping_key(tmp_path, capsys):
-    """A crack with a 1.5° kink at its tip makes Fleming's row sums
-    non-positive at 10 DOFs: the error names partition.lumping before the
-    run (the default "auto" is "hrz" there, whose masses stay positive)."""
-    def edit(d):
-        _fleming_rowsum(d)
-        d["cracks"][0]["points"] = [[0.0, 0.0], [0.5, 0.0], [0.5378, 0.001]]
+def test_non_positive_row_sum_masses_name_the_lumping_key(tmp_path, capsys, monkeypatch):
+    """Row sums of enriched functions can be non-positive (the Fleming
+    basis with its branch cut off a kinked crack made 10 of them so; here
+    forced): the error names partition.lumping before the run (the default
+    "auto" is "hrz" there, whose masses stay positive)."""
+    from skfem_efg import Model
 
-    err = bad(tmp_path, capsys, edit)
-    assert "partition.lumping: lumped mass is not positive at DOFs" in err
+    mass = Model.mass
+
+    def negative(self, lumped=True):
+        m = mass(self, lumped)
+        if lumped:
+            m = m.copy()
+            m[np.argmax(m)] = -1.0
+        return m
+
+    monkeypatch.setattr(Model, "mass", negative)
+    err = bad(tmp_path, capsys, _fleming_rowsum)
+    assert "partition.lumping:" in err and "lumped mass" in err
     assert 'lumping = "hrz"' in err
 
 
 def test_row_sum_masses_gone_non_positive_after_a_crack_update_are_a_run_failure(
-        tmp_path, capsys):
+        tmp_path, capsys, monkeypatch):
     """With row sums chosen, a crack update that makes a Fleming mass
-    non-positive fails the run (exit 1, not an input error), naming
-    partition.lumping."""
+    non-positive (here forced) fails the run (exit 1, not an input error),
+    naming partition.lumping."""
+    from skfem_efg.solvers.errors import LumpedMassError
+    from skfem_efg.solvers.explicit import Explicit
+
+    def update(self, *args, **kwargs):
+        raise LumpedMassError(np.array([7]), np.array([-0.1]))
+
+    monkeypatch.setattr(Explicit, "update_matrices", update)
+
     def edit(d):
         _fleming_rowsum(d)
         _growing(d)
@@ -408,10 +425,10 @@ def test_enriched_growth_runs_with_the_default_lumping(tmp_path, capsys):
     assert "crack edge (end tip): grew 0.21" in capsys.readouterr().out
 
 
-def test_a_blow_up_of_fleming_growth_names_the_enrich_key(tmp_path, capsys):
-    """Fleming's basis at a kinked tip raises ω_max up to 10× while the step
-    is kept between crack updates: the blow-up (exit 1) names
-    partition.enrich and the bases that grow."""
+def test_fleming_growth_runs_past_the_kinks(tmp_path, capsys):
+    """Fleming's θ follows the kinked crack (its branch cut is the crack):
+    the growing SENT scene with enrich = "fleming" runs to its end (it
+    blew up at step 83 while the branch cut lay along the last segment)."""
     def edit(d):
         _growing(d)
         d["partition"]["enrich"] = "fleming"
@@ -419,8 +436,29 @@ def test_a_blow_up_of_fleming_growth_names_the_enrich_key(tmp_path, capsys):
         d["output"].update(vtu=False, plots=False)
 
     path = write_scene(tmp_path, "sent", edit)
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
+    assert "the run failed" not in capsys.readouterr().err
+
+
+def test_a_blow_up_of_fleming_growth_names_the_enrich_key(tmp_path, capsys, monkeypatch):
+    """A blow-up of a growing scene with Fleming's basis (exit 1) names
+    partition.enrich, solver.dt_factor and the bases that grow."""
+    from skfem_efg.solvers.errors import BlowUpError
+    from skfem_efg.solvers.explicit import Explicit
+
+    def edit(d):
+        _growing(d)
+        d["partition"]["enrich"] = "fleming"
+        d["geometry"].update(nx=10, ny=21)
+        d["output"].update(vtu=False, plots=False)
+
+    def blow_up(self, *args, **kwargs):
+        raise BlowUpError("energy 1e77 exceeds 1e35", 83, 2.5, None)
+
+    monkeypatch.setattr(Explicit, "run", blow_up)
+    path = write_scene(tmp_path, "sent", edit)
     assert main(["run", str(path), "-o", str(tmp_path / "out"), "-q"]) == 1
     err = capsys.readouterr().err
     assert "the run failed: energy" in err
-    assert 'partition.enrich = "fleming": at a kinked tip' in err
+    assert 'partition.enrich = "fleming": the step is kept' in err
     assert 'grow cracks with enrich = "sqrt" or "none"' in err

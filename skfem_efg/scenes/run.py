@@ -52,10 +52,9 @@ LUMPING_HINT = ('row sums of enriched shape functions can be negative; lumping =
 
 
 #: what a blow-up of a growing scene with Fleming's basis adds to its message
-FLEMING_GROWTH_HINT = ('partition.enrich = "fleming": at a kinked tip the branch cut of '
-                       "Fleming's functions leaves the crack and the stable step falls up to "
-                       '10×, while the step is kept between crack updates; grow cracks with '
-                       'enrich = "sqrt" or "none"')
+FLEMING_GROWTH_HINT = ('partition.enrich = "fleming": the step is kept between crack '
+                       "updates while an update can lower the stability limit; lower "
+                       'solver.dt_factor, or grow cracks with enrich = "sqrt" or "none"')
 
 
 @dataclass
