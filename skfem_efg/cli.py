@@ -14,7 +14,8 @@ from pathlib import Path
 
 from . import __version__
 from .files import OutputFolderError, check_folder, write_atomically
-from .scenes import builtin
+from .model.resources import ResourceError
+from .scenes import builtin, limits
 from .scenes.overrides import UserError, apply_override
 from .scenes.schema import SceneError, validate
 from .scenes.tomlfile import load
@@ -60,8 +61,11 @@ def _run(args: argparse.Namespace) -> int:
         apply_override(data, text)  # UserError: reported as it is
     scene = validate(data, args.scene)
     if args.check:
+        lim = limits.check(scene, args.scene)
         print(f"{args.scene}: valid scene {scene['scene']['name']!r} "
               f"({scene['solver']['type']})")
+        for line in lim.lines():
+            print(f"  {line}")
         return 0
     run_scene(scene, args.scene, folder=args.out, progress=args.progress,
               echo=None if args.quiet else print)
@@ -100,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("skfem-efg: interrupted (files written so far are complete)", file=sys.stderr)
         return 130
-    except (SceneError, OutputFolderError, UserError, ImportError) as err:
+    except (SceneError, OutputFolderError, UserError, ImportError, ResourceError) as err:
         if args.traceback:
             raise
         print(f"skfem-efg: error: {err}", file=sys.stderr)

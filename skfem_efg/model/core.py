@@ -38,6 +38,7 @@ from .loads import Field
 from .materials import CellMaterials
 from .options import CrackOptions, EFGOptions, FEOptions, gather_options
 from .parts import Part, basis_part, fe_one_point_part, fe_part
+from .resources import ResourceError, estimate, too_big
 
 
 def _efg_side() -> ModuleType:
@@ -90,6 +91,17 @@ def _fe_basis(mesh, part: Partition, quadrature) -> skfem.Basis | None:
                        quadrature=quadrature)
 
 
+def _check_memory(mesh, part: Partition, options) -> None:
+    """ResourceError before any basis is built when the estimate of
+    :mod:`.resources` exceeds the available memory."""
+    n_fe = part.cells(FE).size
+    est = estimate(mesh.nvertices, n_fe, mesh.nelements - n_fe, options.efg.gauss,
+                   options.efg.dmax, options.efg.weight, solve=False)
+    why = too_big(est)
+    if why:
+        raise ResourceError(f"Model: {why}; pass check_memory=False to build it anyway")
+
+
 class Model:
     """FE, EFG and interface cells of a ``skfem.MeshQuad`` as one model.
 
@@ -109,6 +121,9 @@ class Model:
         (in EFG cells).
     fe_options, efg_options, crack_options : :class:`FEOptions`,
         :class:`EFGOptions`, :class:`CrackOptions` (defaults where None).
+    check_memory : refuse (:class:`~skfem_efg.model.resources.ResourceError`)
+        before building when the memory estimate of
+        :func:`~skfem_efg.model.resources.estimate` exceeds the available memory.
     **keywords : any option field under its flat name, overriding the
         groups: ``fe_gauss``, ``fe_integration``; ``dmax``, ``weight``,
         ``support``, ``efg_gauss``, ``cond_max``, ``lumping``, ``ramp``;
@@ -126,12 +141,15 @@ class Model:
     def __init__(self, mesh, material: Elastic | list, efg: Any = None,
                  interface: Any = "auto", fe_edges: Any = None, cracks=(), cavities=(), *,
                  fe_options: FEOptions | None = None, efg_options: EFGOptions | None = None,
-                 crack_options: CrackOptions | None = None, **keywords: Any):
+                 crack_options: CrackOptions | None = None, check_memory: bool = True,
+                 **keywords: Any):
         check_mesh(mesh)
         self.options = options = gather_options(keywords, fe_options, efg_options,
                                                 crack_options)
         self.mesh = mesh
         self.partition = partition(mesh, efg, interface, fe_edges)
+        if check_memory:
+            _check_memory(mesh, self.partition, options)
         self.cell_materials = CellMaterials.of(mesh, material)
         self.cell_materials.check_jumps(mesh, self.partition.kind)
         if options.fe.gauss == 1:

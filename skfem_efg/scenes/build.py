@@ -53,13 +53,17 @@ def _graded(a: float, b: float, n: int, ratio: float) -> ndarray:
     return a + (b - a) * x
 
 
+def node_lines(geom: dict) -> tuple[ndarray, ndarray]:
+    """The x and y node coordinates of a validated [geometry] table."""
+    if geom.get("x_nodes") is not None:
+        return np.array(geom["x_nodes"]), np.array(geom["y_nodes"])
+    return (_graded(*geom["x"], geom["nx"], geom["x_ratio"]),
+            _graded(*geom["y"], geom["ny"], geom["y_ratio"]))
+
+
 def mesh_of(geom: dict) -> skfem.MeshQuad:
     """A ``skfem.MeshQuad`` with boundaries left, right, bottom, top."""
-    if geom.get("x_nodes") is not None:
-        x, y = np.array(geom["x_nodes"]), np.array(geom["y_nodes"])
-    else:
-        x = _graded(*geom["x"], geom["nx"], geom["x_ratio"])
-        y = _graded(*geom["y"], geom["ny"], geom["y_ratio"])
+    x, y = node_lines(geom)
     m = skfem.MeshQuad.init_tensor(x, y)
     x0, x1, y0, y1 = x[0], x[-1], y[0], y[-1]
     tol = 1e-9 * max(x1 - x0, y1 - y0)

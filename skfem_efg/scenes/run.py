@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import io
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,10 +30,18 @@ from ..output.vtk import VTKSeries, write_state
 from ..solvers.errors import TimeStepError
 from ..solvers.explicit import Explicit, Load, Motion
 from ..solvers.recorders import EnergyHistory, PointHistory, ReactionHistory
+from . import limits
 from .build import build
 from .overrides import UserError, apply_override
 from .schema import SceneError, validate
 from .tomlfile import load
+
+#: the file a failed run leaves in its output folder when it wrote files
+FAILED = "FAILED.txt"
+
+
+#: estimated run time [s] above which a run is announced with a warning
+ETA_WARN = 2 * 3600.0
 
 
 @dataclass
@@ -126,9 +135,39 @@ def run_scene(scene: dict, source: str = "scene", folder: str | Path | None = No
     then (``model.cracks``), grown or not."""
     say = echo if echo is not None else (lambda *_: None)
     out = scene["output"]
+    lim = limits.check(scene, source)  # memory, points, steps: before the folder is made
+    for w in lim.warnings:
+        warnings.warn(f"{source}: {w}", UserWarning, stacklevel=2)
     folder = check_folder(out["folder"] if folder is None else folder)
     if out["render"]:
         import_pyvista()  # ImportError with the install hint before any work
+    before = _listing(folder)
+    try:
+        return _run(scene, source, folder, progress, say)
+    except BaseException as err:
+        _mark_failed(folder, before, err)
+        raise
+
+
+def _listing(folder: Path) -> dict:
+    return {p.name: p.stat().st_mtime_ns for p in folder.iterdir()}
+
+
+def _mark_failed(folder: Path, before: dict, err: BaseException) -> None:
+    """After a failed run that wrote files: FAILED.txt naming the error and
+    the files this run wrote (each complete, the set not)."""
+    now = _listing(folder)
+    new = sorted(n for n, t in now.items() if before.get(n) != t and n != FAILED)
+    if not new:
+        return
+    text = (f"this run failed: {type(err).__name__}: {err}\n"
+            f"files it wrote before failing (complete, but not a full result):\n"
+            + "".join(f"  {n}\n" for n in new))
+    write_atomically(folder / FAILED, lambda tmp: Path(tmp).write_text(text))
+
+
+def _run(scene: dict, source: str, folder: Path, progress, say) -> SceneResult:
+    out = scene["output"]
     t0 = time.perf_counter()
     built = build(scene, source)
     model = built.model
@@ -145,6 +184,7 @@ def run_scene(scene: dict, source: str = "scene", folder: str | Path | None = No
                                 title=f"{name}: {r['component']}", view=r["view"],
                                 clim=r["range"]))
     res.seconds = time.perf_counter() - t0
+    (folder / FAILED).unlink(missing_ok=True)  # a complete run: no stale mark
     say(f"wrote {len(res.files)} file(s) to {folder} in {res.seconds:.2f} s")
     return res
 
@@ -293,9 +333,8 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
     sv = scene["solver"]
     solver = _solver(scene, built, source)
     steps = int(np.ceil(sv["t_end"] / solver.dt - 1e-9))
-    say(f"  explicit: dt = {solver.dt:.4g} s ({solver.dt / solver.dt_limit:.2f} of the limit), "
-        f"{steps} steps, β₁ = {solver.beta1:g}")
     out = scene["output"]
+    _announce(scene, solver, steps, source, say)
     recs, vtk = _recorders(scene, model, folder, source)
     growth = _growth(scene, built, source)  # the driver: the recorders see the grown cracks
     result = solver.run(t_end=sv["t_end"], recorders=recs, driver=growth, progress=progress)
@@ -315,6 +354,40 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
         res.files += _energy_outputs(H["energy"], folder, out["plots"], say)
     say(f"  {result.state.step} steps to t = {result.state.t:.4g} s")
     return res
+
+
+def _announce(scene: dict, solver: Explicit, steps: int, source: str, say) -> None:
+    """Refuse more than solver.max_steps; print the step count, the ETA
+    (from two timed steps on a scratch state) and the output volume; warn
+    above the thresholds of :mod:`.limits` (or an ETA above ETA_WARN)."""
+    sv = scene["solver"]
+    if steps > sv["max_steps"]:
+        raise SceneError([("solver.t_end", f"t_end = {sv['t_end']:g} s takes {steps:.3g} steps "
+                                           f"(dt = {solver.dt:.4g} s), above solver.max_steps = "
+                                           f"{sv['max_steps']:.3g}: shorten t_end or raise "
+                                           "max_steps")], source)
+    st = solver.initial_state()
+    solver.step(st)  # the first step may compile the kernel
+    t = time.perf_counter()
+    solver.step(st)
+    eta = steps * (time.perf_counter() - t)
+    volume = limits.output_volume(scene, solver.N // 2, steps)
+    say(f"  explicit: dt = {solver.dt:.4g} s ({solver.dt / solver.dt_limit:.2f} of the limit), "
+        f"{steps} steps, β₁ = {solver.beta1:g}; ETA about {_duration(eta)}, output about "
+        f"{volume / 1e6:.3g} MB")
+    why = [text for text, above in ((f"{steps:.3g} steps", steps > limits.STEPS_WARN),
+                                    (f"an ETA of about {_duration(eta)}", eta > ETA_WARN),
+                                    (f"about {volume / 1e9:.3g} GB of output",
+                                     volume > limits.OUTPUT_WARN)) if above]
+    if why:
+        warnings.warn(f"{source}: a long run: {', '.join(why)} (solver.t_end = {sv['t_end']:g})",
+                      UserWarning, stacklevel=4)
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.3g} s"
+    return f"{seconds / 60:.3g} min" if seconds < 7200 else f"{seconds / 3600:.3g} h"
 
 
 def _points_csv(h: dict, quantities, folder: Path) -> Path:

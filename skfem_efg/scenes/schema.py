@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 EDGES = ("left", "right", "bottom", "top")
+#: largest render width or height [pixels] (the render module's limit)
+MAX_RENDER_SIDE = 8192
 TIME_FUNCTIONS = ("constant", "step", "ramp_hold", "triangle", "table")
 
 
@@ -74,10 +76,12 @@ def nonneg(v: Any) -> Checked:
     return (x, None) if x >= 0 else (None, f"must be zero or positive, got {v}")
 
 
-def integer(lo: int = 1) -> Check:
+def integer(lo: int = 1, hi: int | None = None) -> Check:
     def check(v):
         if isinstance(v, bool) or not isinstance(v, int):
             return None, f"must be an integer, got {_show(v)}"
+        if hi is not None and v > hi:
+            return None, f"must be at most {hi}, got {v}"
         return (v, None) if v >= lo else (None, f"must be at least {lo}, got {v}")
 
     check.__name__ = f"integer ≥ {lo}"
@@ -440,14 +444,15 @@ SOLVER = Table({
     "dt": Key(positive, doc="explicit: time step [s] (default: dt_factor × stability limit)"),
     "dt_factor": Key(positive, doc="explicit: fraction of the stability limit (0.9)"),
     "beta1": Key(number, doc="explicit: Newmark β₁ in [0.5, 1) (0.5)"),
+    "max_steps": Key(integer(1), 100_000_000, "explicit: refuse a run of more steps"),
 }, doc="solver", extra=_solver_extra)
 
 RENDER = Table({
     "component": Key(one_of("sigma_xx", "sigma_yy", "sigma_xy", "von_mises"), "von_mises",
                      "stress component"),
     "scale": Key(nonneg, doc="displacement magnification (default: auto)"),
-    "width": Key(integer(16), 1200, "pixels"),
-    "height": Key(integer(16), 600, "pixels"),
+    "width": Key(integer(16, MAX_RENDER_SIDE), 1200, f"pixels (at most {MAX_RENDER_SIDE})"),
+    "height": Key(integer(16, MAX_RENDER_SIDE), 600, f"pixels (at most {MAX_RENDER_SIDE})"),
     "file": Key(string, doc="PNG file name (default: render_COMPONENT.png)"),
     "view": Key(numbers(4), doc="[x0, x1, y0, y1] window (default: the whole body)"),
     "range": Key(numbers(2, increasing=True), doc="[low, high] colour range (default: the "
