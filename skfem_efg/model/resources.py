@@ -15,12 +15,14 @@ constants are fitted to the peak-RSS increments of 13 static scene runs
 (the Timoshenko cantilever: pure FE 200 × 50 to 800 × 200 and 300 × 300
 cells, hybrid 96 × 24 to 384 × 96, all EFG 48 × 12 to 192 × 48, d_max 2
 and 3.5, 2 × 2 to 6 × 6 Gauss points, 39 MB to 1.9 GB); the estimate lies
-between 0.66 (all EFG 192 × 48) and 1.14 of the measured peak, within a
-factor 1.5 on each (``docs/robustness.md``). Without the solve (``solve=False``:
-an explicit run, or :class:`~skfem_efg.Model` itself, which builds the
-model and its stiffness) the first two terms are 480 bytes per FE coupling and
-120 per EFG coupling (measured: the stiffness and its assembly, pure FE 400 × 100,
-hybrid 192 × 48, all EFG 96 × 24 and 192 × 48: 0.9 to 1.2 of the measured peak).
+between 0.69 (all EFG 192 × 48) and 1.20 of the measured peak (the fit
+scaled by 1.05), within a factor 1.5 on each (``docs/robustness.md``).
+Without the solve (``solve=False``: an explicit run, or
+:class:`~skfem_efg.Model` itself, which builds the model and its
+stiffness) the first two terms are 480 bytes per FE coupling and 120 per
+EFG coupling (measured on the stiffness and mass of pure FE 400 × 100,
+hybrid 192 × 48, all EFG 96 × 24 and 192 × 48: 0.98 to 1.19 of the
+measured peak).
 :class:`~skfem_efg.Model` and ``skfem-efg run`` (also with ``--check``)
 refuse a model whose estimate exceeds :func:`available_memory`.
 """
@@ -31,11 +33,11 @@ import math
 from dataclasses import dataclass
 
 #: bytes per node · log₂(DOFs) · √(nodes coupled with it): the direct solver's factors
-PER_FILL = 184.0
+PER_FILL = 193.0
 #: bytes per (node couplings)^1.5: the factors' dense fronts
-PER_FRONT = 0.143
+PER_FRONT = 0.150
 #: bytes per EFG Gauss point and node it sees: shape functions, gradients, indices
-PER_EFG_SHAPE = 24.0
+PER_EFG_SHAPE = 25.2
 #: bytes per node coupling through FE / EFG cells of the stiffness and its assembly
 PER_FE_COUPLING, PER_EFG_COUPLING = 480.0, 120.0
 

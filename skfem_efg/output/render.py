@@ -35,6 +35,8 @@ if TYPE_CHECKING:
     from ..solvers.explicit import Explicit, State
 
 COMPONENTS = ("sigma_xx", "sigma_yy", "sigma_xy", "von_mises")
+#: largest window side [pixels]: VTK aborts the process (std::bad_alloc) on huge windows
+MAX_SIDE = 8192
 INSTALL_HINT = 'pip install "skfem_efg[viz]"'
 
 
@@ -117,7 +119,8 @@ def render(path: str | Path, model: Model, u: ndarray, component: str = "von_mis
     units of the model); scale : displacement magnification (None: the
     largest displacement drawn as 5 % of the body's size; 0: undeformed);
     cracks : None (the model's), a list or a callable; window_size :
-    (width, height) in pixels; regions : draw FE/EFG/interface outlines;
+    (width, height) in pixels, 16 to :data:`MAX_SIDE` each; regions :
+    draw FE/EFG/interface outlines;
     cmap : a matplotlib colour map (default ``coolwarm`` for signed
     components, ``viridis`` for von Mises); view : (x0, x1, y0, y1) window
     to show (default: the whole body; the colour range is then that of
@@ -130,6 +133,9 @@ def render(path: str | Path, model: Model, u: ndarray, component: str = "von_mis
     w, h = (int(v) for v in window_size)
     if w < 16 or h < 16:
         raise ValueError(f"window_size must be at least 16×16 pixels, got {window_size}")
+    if w > MAX_SIDE or h > MAX_SIDE:
+        raise ValueError(f"window_size must be at most {MAX_SIDE}×{MAX_SIDE} pixels, got "
+                         f"{window_size}")
     u = np.asarray(u, dtype=float)
     if u.shape != (model.N,):
         raise ValueError(f"u must have shape ({model.N},), got {u.shape}")

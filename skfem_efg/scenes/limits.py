@@ -116,9 +116,22 @@ def _points_outside(scene: dict, x: np.ndarray, y: np.ndarray) -> list:
               if r.get("point") is not None]
     where += [(f"loads[{i}].point", ld["point"]) for i, ld in enumerate(scene["loads"])
               if ld.get("point") is not None and ld["type"] == "point"]
-    return [(key, f"{p} lies outside the body [{x[0]:g}, {x[-1]:g}] × [{y[0]:g}, {y[-1]:g}]")
-            for key, p in where
-            if not (x[0] - tol <= p[0] <= x[-1] + tol and y[0] - tol <= p[1] <= y[-1] + tol)]
+    body = f"[{x[0]:g}, {x[-1]:g}] × [{y[0]:g}, {y[-1]:g}]"
+    out = [(key, f"{p} lies outside the body {body}") for key, p in where
+           if not (x[0] - tol <= p[0] <= x[-1] + tol and y[0] - tol <= p[1] <= y[-1] + tol)]
+    cracks = {c["name"]: c for c in scene["cracks"]}
+    for i, r in enumerate(scene["report"]):
+        if r["type"] != "sif" or r.get("d") is None or r.get("crack") not in cracks:
+            continue
+        pts = cracks[r["crack"]]["points"]
+        tip, d = pts[-1 if r["tip"] == "end" else 0], r["d"]
+        # the disc of radius d lies inside the J-domain (a square of half side d)
+        if tip[0] - d < x[0] - tol or tip[0] + d > x[-1] + tol or tip[1] - d < y[0] - tol \
+                or tip[1] + d > y[-1] + tol:
+            out.append((f"report[{i}].d", f"the J-domain of half side {d:g} around the "
+                                          f"{r['tip']} tip {tip} leaves the body {body}; use "
+                                          "a smaller d"))
+    return out
 
 
 def min_steps(scene: dict, x: np.ndarray, y: np.ndarray) -> int:

@@ -135,9 +135,7 @@ def run_scene(scene: dict, source: str = "scene", folder: str | Path | None = No
     then (``model.cracks``), grown or not."""
     say = echo if echo is not None else (lambda *_: None)
     out = scene["output"]
-    lim = limits.check(scene, source)  # memory, points, steps: before the folder is made
-    for w in lim.warnings:
-        warnings.warn(f"{source}: {w}", UserWarning, stacklevel=2)
+    limits.check(scene, source)  # memory, points, steps: before the folder is made
     folder = check_folder(out["folder"] if folder is None else folder)
     if out["render"]:
         import_pyvista()  # ImportError with the install hint before any work
@@ -381,7 +379,7 @@ def _announce(scene: dict, solver: Explicit, steps: int, source: str, say) -> No
                                      volume > limits.OUTPUT_WARN)) if above]
     if why:
         warnings.warn(f"{source}: a long run: {', '.join(why)} (solver.t_end = {sv['t_end']:g})",
-                      UserWarning, stacklevel=4)
+                      UserWarning, stacklevel=5)  # run_scene's caller
 
 
 def _duration(seconds: float) -> str:
