@@ -180,7 +180,7 @@ def scenes() -> str:
              "solver and the outputs. Run one with", "",
              "```bash", "skfem-efg run scene.toml            # or: python -m skfem_efg run ...",
              "skfem-efg run scene.toml --set geometry.nx=40 -o out/fine",
-             "skfem-efg run scene.toml --check    # validate only", "```", "",
+             "skfem-efg run scene.toml --check    # validate and estimate only", "```", "",
              "and start from a built-in one:", "", "```bash",
              "skfem-efg scenes                    # list them",
              "skfem-efg scenes sent -o sent.toml  # write one as TOML", "```", "",
@@ -201,7 +201,18 @@ def scenes() -> str:
               "Static runs take constant loads and displacement motions; explicit runs "
               "multiply each load and motion by its `time` function. Supports and motions act "
               "on FE nodes: where the EFG region reaches an edge, set `partition.fe_edges` so "
-              "the edge gets a row of interface cells with FE nodes.", ""]
+              "the edge gets a row of interface cells with FE nodes.", "",
+              "Before the build (and with `--check`) the scene's cost is estimated from "
+              "the grid alone: the memory of the model (nodes, support size and Gauss "
+              "points; `skfem_efg.model.resources`), refused, naming the grid keys, "
+              "when it exceeds the machine's available memory; report, history and "
+              "point-load points outside the body; for explicit runs the step count "
+              "(refused above `solver.max_steps`) and the volume of VTU and PNG frames. "
+              "Once the stable time step is known the exact step count, an ETA and the "
+              "output volume are printed, with a warning above 10⁷ steps, 2 hours or "
+              "5 GB. A run that fails after writing files leaves `FAILED.txt` in the "
+              "output folder, naming the error and those files (each complete, the set "
+              "not); a complete run removes it.", ""]
 
     def table(name: str, t: Table, many: bool = False):
         head = f"[[{name}]]" if many else f"[{name}]"

@@ -157,8 +157,8 @@ def test_estimate_against_measured_peaks():
 def test_model_refuses_before_allocating(monkeypatch):
     mesh = skfem.MeshQuad.init_tensor(np.linspace(0, 1, 41), np.linspace(0, 1, 41))
     monkeypatch.setattr(resources, "available_memory", lambda: 10**6)
-    with pytest.raises(ResourceError, match=r"Model: the model needs about .* MB \(400 FE, "
-                                            r"1200 EFG/interface cells, 3362 DOFs\) and the "
+    with pytest.raises(ResourceError, match=r"Model: the model needs about .* MB \(720 FE, "
+                                            r"880 EFG/interface cells, 3362 DOFs\) and the "
                                             r"machine has 1 MB available; pass "
                                             r"check_memory=False"):
         Model(mesh, Elastic(1.0, 0.3), efg=(0.25, 0.75, None, None))
