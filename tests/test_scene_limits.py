@@ -11,6 +11,7 @@ import skfem
 
 from skfem_efg import Elastic, Model
 from skfem_efg.cli import main
+from skfem_efg.files import write_atomically
 from skfem_efg.model import resources
 from skfem_efg.model.resources import ResourceError, estimate
 from skfem_efg.output import render
@@ -194,3 +195,16 @@ def test_a_run_failing_after_writing_marks_its_folder(tmp_path, capsys, monkeypa
         assert main(["run", str(path), "-o", str(out), "-q"]) == 0
     assert not (out / FAILED).exists()
     assert not list(out.glob(".*"))
+
+
+def test_a_failed_write_leaves_no_temporary_file(tmp_path):
+    """write_atomically (every PNG, VTU and CSV) removes its temporary file
+    when the writer fails, e.g. a render that raises mid-screenshot."""
+    def half(tmp):
+        with open(tmp, "wb") as fh:
+            fh.write(b"\x89PNG")
+        raise MemoryError("std::bad_alloc")
+
+    with pytest.raises(MemoryError):
+        write_atomically(tmp_path / "render.png", half)
+    assert not list(tmp_path.iterdir())

@@ -95,9 +95,14 @@ def _check_memory(mesh, part: Partition, options) -> None:
     """ResourceError before any basis is built when the estimate of
     :mod:`.resources` exceeds the available memory."""
     n_fe = part.cells(FE).size
-    est = estimate(mesh.nvertices, n_fe, mesh.nelements - n_fe, options.efg.gauss,
-                   options.efg.dmax, options.efg.weight, solve=False)
-    why = too_big(est)
+    try:
+        if not options.efg.dmax > 0:
+            return  # a bad dmax: the EFG side names it
+        est = estimate(mesh.nvertices, n_fe, mesh.nelements - n_fe, options.efg.gauss,
+                       options.efg.dmax, options.efg.weight, solve=False)
+    except (TypeError, ValueError):  # a bad option (e.g. dmax = "3.5"): named when it is used
+        return
+    why = too_big(est) if np.isfinite(est.bytes) else None
     if why:
         raise ResourceError(f"Model: {why}; pass check_memory=False to build it anyway")
 

@@ -47,13 +47,14 @@ class Limits:
     steps: int | None = None
     output: float = 0.0
     warnings: list = field(default_factory=list)
+    exact: bool = False  # steps from a given solver.dt
 
     def lines(self) -> list[str]:
         """Summary lines for the command line."""
         out = [f"memory: {self.memory}"]
         if self.steps is not None:
-            out.append(f"explicit run: at least {self.steps:.4g} steps, output about "
-                       f"{_gb(self.output)}")
+            out.append(f"explicit run: {'' if self.exact else 'at least '}{self.steps:.4g} "
+                       f"steps, output about {_gb(self.output)}")
         return out + [f"warning: {w}" for w in self.warnings]
 
 
@@ -177,6 +178,7 @@ def check(scene: dict, source: str = "scene") -> Limits:
     sv = scene["solver"]
     if sv["type"] == "explicit":
         lim.steps = min_steps(scene, x, y)
+        lim.exact = sv["dt"] is not None
         lim.output = output_volume(scene, est.nodes, lim.steps)
         what = "steps" if sv["dt"] is not None else "steps at least"
         if lim.steps > sv["max_steps"]:
