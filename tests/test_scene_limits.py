@@ -50,6 +50,12 @@ def test_a_grid_too_big_for_the_memory_is_refused_by_check(tmp_path, capsys, n):
     assert " TB (" in err and "GB available; use a coarser grid" in err
 
 
+def test_a_grid_with_10_billion_cells_per_side(tmp_path, capsys):
+    err = refused(tmp_path, capsys, lambda d: d["geometry"].update(nx=10**10))
+    assert "geometry.nx: 10000000000 cells along one side are more than 1e+07: the model " \
+           "cannot fit in memory" in err
+
+
 def test_a_graded_grid_too_big_names_its_keys(tmp_path, capsys):
     def edit(d):
         g = d["geometry"]

@@ -35,6 +35,9 @@ VTU_BYTES_PER_NODE = 200.0
 PNG_BYTES_PER_PIXEL = 1.0
 #: the stable step of lumped Q4 and EFG cells is below DT_BOUND · h_min / c_d
 DT_BOUND = 4.0
+#: cells along one side above which a grid is refused without making its node lines
+#: (2·10⁷ nodes or more: tens of GB for the stiffness alone)
+MAX_CELLS_PER_SIDE = 10_000_000
 
 
 @dataclass
@@ -168,7 +171,13 @@ def check(scene: dict, source: str = "scene") -> Limits:
     each with its key path) for a model that cannot fit in the available
     memory, points outside the body or an explicit run above
     ``solver.max_steps``."""
-    x, y = node_lines(scene["geometry"])
+    geom = scene["geometry"]
+    huge = [(f"geometry.{k}", f"{geom[k]} cells along one side are more than "
+                              f"{MAX_CELLS_PER_SIDE:.0e}: the model cannot fit in memory")
+            for k in ("nx", "ny") if (geom.get(k) or 0) > MAX_CELLS_PER_SIDE]
+    if huge:
+        raise SceneError(huge, source)
+    x, y = node_lines(geom)
     errors = _points_outside(scene, x, y)
     est = memory(scene)
     why = too_big(est)
