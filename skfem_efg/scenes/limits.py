@@ -129,6 +129,8 @@ def _points_outside(scene: dict, x: np.ndarray, y: np.ndarray) -> list:
             continue
         pts = cracks[r["crack"]]["points"]
         tip, d = pts[-1 if r["tip"] == "end" else 0], r["d"]
+        if not (x[0] <= tip[0] <= x[-1] and y[0] <= tip[1] <= y[-1]):
+            continue  # a crack leaving the body: the build names it
         # the disc of radius d lies inside the J-domain (a square of half side d)
         if tip[0] - d < x[0] - tol or tip[0] + d > x[-1] + tol or tip[1] - d < y[0] - tol \
                 or tip[1] + d > y[-1] + tol:
