@@ -2,6 +2,9 @@ import numpy as np
 import pytest
 import skfem
 
+from skfem_efg.scenes import builtin
+from skfem_efg.scenes.tomlfile import dumps
+
 
 def grid(nx=8, ny=4, L=2.0, H=1.0, perturb=0.0, seed=0):
     """nx × ny quad cells on [0, L] × [0, H]; interior nodes moved by up to
@@ -24,3 +27,13 @@ def mesh():
 @pytest.fixture
 def perturbed_mesh():
     return grid(perturb=0.3)
+
+
+def write_scene(tmp_path, name, edit=None):
+    """A built-in scene (after ``edit(dict)``) written as TOML in tmp_path."""
+    data = builtin.scene(name)
+    if edit is not None:
+        edit(data)
+    path = tmp_path / f"{name}.toml"
+    path.write_text(dumps(data))
+    return path

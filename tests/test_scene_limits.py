@@ -8,6 +8,7 @@ import warnings
 import numpy as np
 import pytest
 import skfem
+from conftest import write_scene
 
 from skfem_efg import Elastic, Model
 from skfem_efg.cli import main
@@ -18,16 +19,6 @@ from skfem_efg.output import render
 from skfem_efg.scenes import builtin, limits
 from skfem_efg.scenes.run import FAILED, run_scene
 from skfem_efg.scenes.schema import MAX_RENDER_SIDE, validate
-from skfem_efg.scenes.tomlfile import dumps
-
-
-def write_scene(tmp_path, name, edit=None):
-    data = builtin.scene(name)
-    if edit is not None:
-        edit(data)
-    path = tmp_path / f"{name}.toml"
-    path.write_text(dumps(data))
-    return path
 
 
 def refused(tmp_path, capsys, edit, *extra, name="sent"):

@@ -9,21 +9,13 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from conftest import write_scene
 
 from skfem_efg import Elastic
 from skfem_efg.cli import main
 from skfem_efg.scenes import builtin
 from skfem_efg.scenes.schema import SceneError, validate
-from skfem_efg.scenes.tomlfile import dumps, loads
-
-
-def write_scene(tmp_path, name, edit=None):
-    data = builtin.scene(name)
-    if edit is not None:
-        edit(data)
-    path = tmp_path / f"{name}.toml"
-    path.write_text(dumps(data))
-    return path
+from skfem_efg.scenes.tomlfile import loads
 
 
 @pytest.mark.parametrize("name", builtin.names())
