@@ -142,12 +142,15 @@ def test_dynamic_interaction_integral_of_exact_moving_fields(mat, frac):
 
 def test_freund_suddenly_loaded_crack():
     """Freund's K_I(t) on an EFG plate (121×41 nodes, h = 0.1, β₁ = 0.99),
-    dynamic interaction integral with the ρü term, d = 2h and 3h: within
-    5 % of the exact history over c_d(t − t₀) ∈ [10h, H = 40h] (measured
-    ≤ 1.3 % for d = 2h, ≤ 1.0 % for 3h; before 10h the front, smeared over a
-    few h by dispersion, is still passing: −18 % at 2h, −5 % at 6h); the two
-    d agree within 3 % (measured ≤ 1.9 %). d = 1.5h: +5.7 % at 11h, ≤ 1.6 %
-    from 16h on."""
+    dynamic interaction integral with the ρü term, d = 2h and 3h, against
+    the exact history over c_d(t − t₀) ∈ [10h, H = 40h]. Measured
+    2026-12-17: max error 1.84 % for d = 2h (at 10.9h), 0.66 % for 3h; the
+    two d agree within 1.74 %; held at 1.5× these (the issue's target was
+    5 % and 3 %). Before 10h the front, smeared over a few h by dispersion,
+    is still passing: −17 % at 1.6h, −4.3 % (2h) / −6.2 % (3h) at 6.3h.
+    d = 1.5h: +6.3 % at 11h, ≤ 2.0 % from 16h on. (The first measurement,
+    1.3 % / 1.0 %, was of a plate whose tip cell missed half its area: the
+    cut-cell fix of 7a46db7 moved it here.)"""
     from skfem_efg.problems.freund import freund_plate
 
     r = freund_plate(h=0.1, d_factors=(2.0, 3.0))
@@ -155,10 +158,10 @@ def test_freund_suddenly_loaded_crack():
     s = cd * r["t"]
     win = (s >= 10 * r["h"]) & (s <= cd * r["window"] * (1 + 1e-9))
     assert win.sum() >= 10
-    err = r["KI"][win] / r["K_freund"][win, None] - 1
-    assert np.abs(err).max() < 0.05, err
+    err = np.abs(r["KI"][win] / r["K_freund"][win, None] - 1).max(axis=0)
+    assert err[0] < 1.5 * 0.0184 and err[1] < 1.5 * 0.0066, err
     spread = np.abs(r["KI"][win, 0] / r["KI"][win, 1] - 1)
-    assert spread.max() < 0.03, spread
+    assert spread.max() < 1.5 * 0.0174, spread
     assert np.all(np.isfinite(r["KI"]))
 
 
