@@ -186,7 +186,11 @@ def test_resume_after_kill(tmp_path):
 
 
 def test_parquet_table(tmp_path):
-    pq = pytest.importorskip("pyarrow.parquet")
+    """results.parquet (docs/studies.md) holds the same rows as the CSV,
+    failures included. pyarrow is in the test extra: a missing pyarrow
+    fails here instead of skipping."""
+    import pyarrow.parquet as pq
+
     res = run_study(square_scene, [{"x": 1}, {"x": 2, "fail": True}], tmp_path,
                     max_workers=1, progress=False)
     table = pq.read_table(res.parquet).to_pylist()
