@@ -58,15 +58,12 @@ def test_wave_example(tmp_path):
     assert set(results) == {"FE", "FE|EFG|FE", "EFG"}
     for png in ("wave_profiles.png", "wave_energy.png"):
         assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG"
-    try:
-        import pyvista  # noqa: F401
-    except ImportError:
-        pass
-    else:  # the off-screen render of the hybrid bar, at its requested size
-        import matplotlib.image as mpimg
+    # the off-screen render of the hybrid bar, at its requested size; pyvista is
+    # in the test extra, so a missing render fails here instead of passing silently
+    import matplotlib.image as mpimg
 
-        img = mpimg.imread(tmp_path / "wave_hybrid.png")
-        assert img.shape[:2] == (260, 1600) and img[..., :3].std() > 0.05
+    img = mpimg.imread(tmp_path / "wave_hybrid.png")
+    assert img.shape[:2] == (260, 1600) and img[..., :3].std() > 0.05
     import xml.etree.ElementTree as ET
 
     import meshio
@@ -100,7 +97,7 @@ def test_parameter_study_example(tmp_path):
         assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG"
     again, _ = ex.main(["--quick", "--out", str(tmp_path)])
     assert (again.ran, again.skipped) == (0, 12)
-    pytest.importorskip("distributed")
+    import distributed  # noqa: F401  (in the test extra: the --dask check is not optional)
     dask, _ = ex.main(["--quick", "--dask", "--out", str(tmp_path / "dask")])
     assert dask.failed == 0 and dask.column("K_I") == res.column("K_I")  # same numbers
 

@@ -24,8 +24,8 @@ def bent_bar():
 def test_render_png(tmp_path):
     """A PNG of the requested size, not blank: many colours, the body's
     colour map and the black region outlines."""
-    pytest.importorskip("pyvista")
     import matplotlib.image as mpimg
+    import pyvista  # noqa: F401  (in the test extra: a missing pyvista fails, not skips)
 
     from skfem_efg.geometry import Crack
     from skfem_efg.output.render import render

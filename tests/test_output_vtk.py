@@ -94,7 +94,7 @@ def test_nodal_values_not_raw_parameters(hybrid, tmp_path):
 
 def test_read_back_with_pyvista(hybrid, tmp_path):
     """pyvista reads the VTU and the PVD (a multiblock with the body)."""
-    pv = pytest.importorskip("pyvista")
+    import pyvista as pv  # in the test extra: a missing pyvista fails, not skips
     model = hybrid
     u = linear(model.mesh.p).T.ravel()
     write_state(tmp_path / "s.pvd", model, u, time=2.5)

@@ -66,7 +66,7 @@ def test_render_larger_than_the_limit(tmp_path, capsys):
 
 
 def test_render_api_refuses_a_huge_window():
-    pytest.importorskip("pyvista")
+    import pyvista  # noqa: F401  (in the test extra: a missing pyvista fails, not skips)
     m = Model(skfem.MeshQuad.init_tensor(np.linspace(0, 1, 3), np.linspace(0, 1, 3)),
               Elastic(1.0, 0.3))
     with pytest.raises(ValueError, match="window_size must be at most 8192×8192 pixels"):

@@ -279,8 +279,8 @@ def test_explicit_scene_with_render_frames(tmp_path):
     """An explicit scene asking for frames every 40 steps and a final render:
     PNG files of the requested size (frames at steps 0, 40, 80 and the
     last)."""
-    pytest.importorskip("pyvista")
     import matplotlib.image as mpimg
+    import pyvista  # noqa: F401  (in the test extra: a missing pyvista fails, not skips)
 
     path = write_scene(tmp_path, "wave_in_a_bar", lambda d: d["output"].update(
         vtu=False, history={}, render=[{"component": "sigma_xx", "every": 40, "width": 320,

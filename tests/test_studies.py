@@ -208,8 +208,8 @@ def test_studies_do_not_import_dask():
 
 @pytest.fixture(scope="module")
 def client():
-    distributed = pytest.importorskip("distributed")
     import cloudpickle
+    import distributed  # in the test extra: a missing dask fails, not skips
 
     # workers need not import this test module: ship its scenes by value
     cloudpickle.register_pickle_by_value(sys.modules[__name__])
