@@ -272,30 +272,56 @@ def test_fracture_metrics():
         crack_path_metrics([0, 1])
 
 
-def test_sent_scene_by_name(tmp_path):
+@pytest.fixture(scope="module")
+def sent_study(tmp_path_factory):
     """The built-in SENT scene by its short name: Fleming basis, 10 cells
-    across W, d = 3Δx: F = 2.8006, −1.0 % against Tada's 2.8291 and −0.85 %
-    against F* = 2.8246; an unknown parameter fails that run only."""
+    across W, d = 3Δx, and a run with an unknown parameter."""
+    root = tmp_path_factory.mktemp("sent")
+    res = run_study("sent", [{"nx": 10, "enrich": "fleming", "d": 3.0}, {"nx": 10, "foo": 1}],
+                    root, max_workers=1, progress=False)
+    return res, root
+
+
+def test_sent_scene_by_name(sent_study):
+    """The built-in SENT scene by its short name: its columns are what
+    docs/studies.md says; F against Tada's published F(0.5) = 2.8291
+    (0.5 % for a/W ≤ 0.6) within 1.5 %, 1.5× the measured −1.0 % at 10
+    cells (verification: Tada is independent of this code); an unknown
+    parameter fails that run only."""
     import numpy as np
 
     from skfem_efg.problems.edge_crack import F_STAR, tada_sent_factor
 
-    res = run_study("sent", [{"nx": 10, "enrich": "fleming", "d": 3.0}, {"nx": 10, "foo": 1}],
-                    tmp_path, max_workers=1, progress=False)
+    res, root = sent_study
     ok, bad = res.rows
     assert ok["F"] == pytest.approx(ok["K_I"] / np.sqrt(np.pi * 0.5), rel=1e-12)
-    assert ok["F_tada"] == pytest.approx(2.829125, rel=1e-12) == tada_sent_factor(0.5)
+    # Tada's polynomial at a/W = 0.5, evaluated by hand: 1.122 − 0.231/2 + 10.55/4
+    # − 21.71/8 + 30.382/16
+    assert tada_sent_factor(0.5) == pytest.approx(2.829125, rel=1e-12) == ok["F_tada"]
+    assert ok["error_tada"] == pytest.approx(ok["F"] / ok["F_tada"] - 1, rel=1e-12)
+    assert abs(ok["error_tada"]) < 0.015, ok["error_tada"]
     assert ok["error_ref"] == pytest.approx(ok["F"] / F_STAR - 1, rel=1e-12)
-    assert ok["F"] == pytest.approx(2.8006, abs=1e-3)
     assert abs(ok["K_II"]) < 1e-2 * ok["K_I"]  # mode I by symmetry
     assert ok["nodes"] == 242 and ok["artefacts"] == "displacement.vtu"
     import meshio
 
-    u = meshio.read(tmp_path / ok["folder"] / "displacement.vtu").point_data["u"]
+    u = meshio.read(root / ok["folder"] / "displacement.vtu").point_data["u"]
     assert u.shape == (242, 3) and np.all(np.isfinite(u))
     assert bad["status"] == "failed" and "unknown parameters ['foo']" in bad["error_message"]
     with pytest.raises(ValueError, match="unknown scene"):
-        run_study("nope", [{"x": 1}], tmp_path / "x", progress=False)
+        run_study("nope", [{"x": 1}], root / "x", progress=False)
+
+
+def test_sent_scene_F_regression_guard(sent_study):
+    """Regression guard (value recorded 2026-12-17 from this code, not an
+    independent reference): F = 2.8006 for the Fleming basis at 10 cells,
+    d = 3Δx (−1.0 % against Tada, −0.85 % against F* = 2.8246). It guards
+    the SENT scene's discretisation (basis, J-domain, quadrature) against
+    unintended change at 3.6e-4 relative (abs 1e-3); the verification is
+    the Tada bound in test_sent_scene_by_name. Update it on a deliberate
+    change, with the new value and date."""
+    ok = sent_study[0].rows[0]
+    assert ok["F"] == pytest.approx(2.8006, abs=1e-3)
 
 
 def test_one_process_per_study_folder(tmp_path):
