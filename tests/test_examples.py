@@ -78,18 +78,38 @@ def test_wave_example(tmp_path):
     assert not list((tmp_path / "hybrid").glob(".*"))
 
 
-def test_parameter_study_example(tmp_path):
-    """Quick SENT study (12 runs on 2 local workers): every run ok, the
-    reference (10 cells, linear) and the Fleming basis are where the
-    library puts them (F −7.2 % and −1.4 % against F*), a rerun computes
-    nothing, and ``--dask`` (a LocalCluster) gives identical K_I."""
+@pytest.fixture(scope="module")
+def parameter_study(tmp_path_factory):
+    """The quick SENT study of examples/parameter_study.py (12 runs on 2
+    local workers) and its output folder."""
+    out = tmp_path_factory.mktemp("parameter_study")
     ex = _example("parameter_study")
-    res, _ = ex.main(["--quick", "--out", str(tmp_path)])
-    assert len(res.rows) == 12 and res.failed == 0
+    res, _ = ex.main(["--quick", "--out", str(out)])
+    return ex, res, out
+
+
+def test_parameter_study_regression_guard(parameter_study):
+    """Regression guard (values recorded from this code, first in the
+    example's test, relabelled 2026-12-17; not an independent reference):
+    at 10 cells, d = 1.5Δx, the linear basis gives F −7.15 % and the
+    Fleming basis −1.36 % against the code's own converged F* = 2.8246.
+    It guards the example's two reference rows (basis, J-domain,
+    quadrature) against unintended change at ±0.2 % of F; what the SENT
+    numbers are worth is verified against Tada in test_studies.py
+    (test_sent_scene_by_name) and docs/benchmarks.md."""
+    _, res, _ = parameter_study
     ref = res.select(nx=10, d=1.5, dmax=3.5, enrich=None)[0]
     fleming = res.select(nx=10, d=1.5, dmax=3.5, enrich="fleming")[0]
     assert ref["error_ref"] == pytest.approx(-0.0715, abs=2e-3)
     assert fleming["error_ref"] == pytest.approx(-0.0136, abs=2e-3)
+
+
+def test_parameter_study_example(parameter_study):
+    """Quick SENT study (12 runs on 2 local workers): every run ok, the
+    tidy table and the plots are written, a rerun computes nothing, and
+    ``--dask`` (a LocalCluster) gives identical K_I."""
+    ex, res, tmp_path = parameter_study
+    assert len(res.rows) == 12 and res.failed == 0
     with open(tmp_path / "study" / "results.csv") as fh:
         table = list(csv.DictReader(fh))
     assert len(table) == 12 and {"K_I", "F", "error_tada", "run_time_s"} <= set(table[0])
