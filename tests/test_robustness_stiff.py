@@ -1,6 +1,7 @@
 """Robustness, stiff cases: volumetric locking and its remedy, a 10⁴
 stiffness contrast, and the seed's steel bar in concrete (issue 9, docs/robustness.md)."""
 
+import functools
 import warnings
 
 import numpy as np
@@ -252,45 +253,69 @@ def bar(c):
     return (c[0] > 0.15) & (c[0] < 0.45) & (c[1] > 0.39)
 
 
-@pytest.mark.parametrize("efg", [None, (0.1, 0.5, 0.0, 0.3)])  # the bar stays in FE cells
+HYBRID = (0.1, 0.5, 0.0, 0.3)  # EFG cells below the bar; the bar stays in FE cells
+
+
+@functools.cache
+def steel_bar_problem(efg):
+    """Top pressure 250 MPa over 40 mm at the centre, vertical supports over
+    50 mm at both bottom ends (one x fixed): model, K, f, the supported
+    nodes, the fixed dofs and the solution (cached: two tests use it)."""
+    m = shear_wall_mesh()
+    model = Model(m, [(STEEL, bar), (CONCRETE, lambda c: ~bar(c))], efg=efg)
+    K = model.stiffness()
+    top = m.facets_satisfying(lambda x: np.isclose(x[1], 0.4) & (abs(x[0] - 0.3) < 0.02 + 1e-9))
+    f = model.pressure(top, 250e6)
+    sup = np.nonzero(np.isclose(m.p[1], 0.0) & ((m.p[0] < 0.05 + 1e-9)
+                                                 | (m.p[0] > 0.55 - 1e-9)))[0]
+    D = np.concatenate([model.dofs(nodes=sup, components="y"), [2 * sup[0]]])
+    return model, K, f, top, sup, D, model.solve(K, f, D=D)
+
+
+@pytest.mark.parametrize("efg", [None, HYBRID])
 def test_steel_bar_in_concrete_static(efg):
     """Top pressure 250 MPa over 40 mm at the centre, vertical supports over
     50 mm at both bottom ends: finite, reactions equal the load to 1e-8
     (measured 1.5e-13 FE, 2.9e-15 hybrid), residual 1.8e-13 / 1.3e-13 of
-    |f|, largest deflection 1.3142 / 1.3147 mm. 1-norm condition estimate of
-    the condensed K: 4.7e5 pure FE (1.3e5 without the bar), 1.5e12 with EFG
-    cells below the bar (4.0e11 without it): the EFG part, not the steel,
-    dominates the conditioning."""
-    from scipy.sparse.linalg import onenormest, splu
+    |f|. 1-norm condition estimate of the condensed K: 4.7e5 pure FE
+    (1.3e5 without the bar), 1.5e12 with EFG cells below the bar (4.0e11
+    without it): the EFG part, not the steel, dominates the conditioning.
+    The deflection: test_steel_bar_deflection_regression_guard."""
+    from scipy.sparse.linalg import LinearOperator, onenormest, splu
 
-    m = shear_wall_mesh()
-    model = Model(m, [(STEEL, bar), (CONCRETE, lambda c: ~bar(c))], efg=efg)
+    model, K, f, top, sup, D, u = steel_bar_problem(efg)
+    m = model.mesh
     steel = model.cell_material == 0
     x, y = m.p[0, m.t[:, steel]], m.p[1, m.t[:, steel]]
     assert (x.max() - x.min(), y.max() - y.min()) == pytest.approx((0.3, 0.01), rel=1e-12)
     assert steel.sum() == 31  # one row of 31 cells of 9.68 mm
-    K = model.stiffness()
-    top = m.facets_satisfying(lambda x: np.isclose(x[1], 0.4) & (abs(x[0] - 0.3) < 0.02 + 1e-9))
-    f = model.pressure(top, 250e6)
     load = f[1::2].sum()
     ends = m.p[0, m.facets[:, top]]
     width = float(np.abs(ends[1] - ends[0]).sum())  # whole facets: 4 × 9.68 mm
     assert abs(width - 0.04) < 0.01
     assert load == pytest.approx(-250e6 * width, rel=1e-12)
-    sup = np.nonzero(np.isclose(m.p[1], 0.0) & ((m.p[0] < 0.05 + 1e-9)
-                                                 | (m.p[0] > 0.55 - 1e-9)))[0]
-    D = np.concatenate([model.dofs(nodes=sup, components="y"), [2 * sup[0]]])
-    u = model.solve(K, f, D=D)
     assert np.all(np.isfinite(u))
     r = K @ u - f
     assert abs(r[2 * sup + 1].sum() + load) < 1e-8 * abs(load)
     free = np.setdiff1d(np.arange(model.N), D)
     Kf = K[free][:, free].tocsc()
     lu = splu(Kf)
-    from scipy.sparse.linalg import LinearOperator
-
     inv = LinearOperator(Kf.shape, matvec=lu.solve, rmatvec=lambda x: lu.solve(x, trans="T"))
     cond = onenormest(Kf) * onenormest(inv)
     assert cond < (2e6 if efg is None else 5e12), cond
     assert np.linalg.norm(r[free]) < 1e-11 * np.linalg.norm(f)
-    assert -u[1::2].min() == pytest.approx(1.3145e-3, rel=5e-4)
+
+
+def test_steel_bar_deflection_regression_guard():
+    """Regression guard (values recorded from this code, relabelled
+    2026-12-17; no closed form exists for this wall, so this is not
+    verification): largest deflection 1.3142 mm pure FE and 1.3147 mm with
+    EFG cells below the bar, both held at 1.3145 mm ± 0.05 %. It guards the
+    two-material stiffness, the pressure load and the EFG|FE coupling of
+    the shear wall against unintended change. The one check independent of
+    a recorded value: the FE and the hybrid discretisations agree to
+    0.05 % (measured 0.04 %)."""
+    fe, hybrid = (-steel_bar_problem(e)[-1][1::2].min() for e in (None, HYBRID))
+    assert fe == pytest.approx(1.3145e-3, rel=5e-4)
+    assert hybrid == pytest.approx(1.3145e-3, rel=5e-4)
+    assert hybrid == pytest.approx(fe, rel=5e-4)
