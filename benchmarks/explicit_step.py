@@ -2,12 +2,15 @@
 
 The sparse matrix–vector product K·u is the memory-bound floor of an
 explicit step. For pure-FE and hybrid (EFG in the middle third) strips of
-~10⁴ and ~10⁵ DOFs, measured in one run: scipy's K @ u, the integrator's
-step (fused numba predictor + parallel CSR product + update, prescribed
-DOFs, load), steps per second, the step on one thread (the kernel used
-for small systems) and peak memory (RSS of this process).
+~10⁴ and ~10⁵ DOFs, measured in one run: scipy's K @ u (one thread),
+the integrator's step with the kernel a user gets by default (fused numba
+predictor + CSR product + update, prescribed DOFs, load; one thread below
+``explicit.PARALLEL_NNZ`` stiffness entries, all numba threads from it),
+steps per second and peak memory (RSS of this process); then, separately
+labelled, the step with each kernel forced (one thread; all threads) and
+its ratio to the same one-thread K @ u.
 
-Target (issue 4): step / matvec ≤ 1.3.
+Target (issue 4): default step / matvec ≤ 1.3.
 
     python benchmarks/explicit_step.py [--dofs 10000 100000]
 """
@@ -39,10 +42,17 @@ def main(argv=None):
     ap.add_argument("--dofs", type=int, nargs="+", default=[10_000, 100_000])
     args = ap.parse_args(argv)
     mat = Elastic(31.37e9, 0.2, 2400.0)
+    import numba
+
     from skfem_efg.solvers import explicit
 
-    print(f"{'model':>10} {'DOFs':>7} {'nnz/row':>7} {'K@u [ms]':>9} {'step [ms]':>9} "
-          f"{'ratio':>6} {'steps/s':>8} {'1 thread':>9} {'RSS MB':>7}")
+    nt = numba.get_num_threads()
+    print(f"scipy K@u: 1 thread; numba: {nt} threads available; default kernel: 1 thread "
+          f"below {explicit.PARALLEL_NNZ:.0e} stiffness entries, {nt} from it")
+    print(f"{'model':>10} {'DOFs':>7} {'nnz/row':>7} {'K@u [ms]':>9} {'default':>8} "
+          f"{'step [ms]':>9} {'ratio':>6} {'steps/s':>8} | {'forced 1 thr':>12} {'ratio':>6} "
+          f"{f'forced {nt} thr':>12} {'ratio':>6} {'RSS MB':>7}")
+    rows = []
     for dofs in args.dofs:
         ny = max(4, int(round(np.sqrt(dofs / 2 / 3))))
         nx = int(round(dofs / 2 / (ny + 1))) - 1
@@ -61,19 +71,27 @@ def main(argv=None):
             u = np.random.default_rng(0).normal(size=K.shape[0])
             Kc = s.K
             t_mv = timed(lambda Kc=Kc, u=u: Kc @ u, 50)
-            s.step(st)
             saved = explicit.PARALLEL_NNZ
-            explicit.PARALLEL_NNZ = 0  # all threads
+            for force in (0, 1 << 62):  # compile both kernels before timing
+                explicit.PARALLEL_NNZ = force
+                s.step(st)
+            explicit.PARALLEL_NNZ = saved
+            # the default: what a user's run picks
+            default = f"{nt} thr" if Kc.nnz >= explicit.PARALLEL_NNZ else "1 thr"
             t_st = timed(lambda s=s, st=st: s.step(st), 50)
-            explicit.PARALLEL_NNZ = 1 << 62  # one thread
+            explicit.PARALLEL_NNZ = 1 << 62  # forced: one thread
             t_1 = timed(lambda s=s, st=st: s.step(st), 50)
+            explicit.PARALLEL_NNZ = 0  # forced: all threads
+            t_n = timed(lambda s=s, st=st: s.step(st), 50)
             explicit.PARALLEL_NNZ = saved
             rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
             print(f"{name:>10} {K.shape[0]:>7} {K.nnz / K.shape[0]:7.0f} {1e3 * t_mv:9.3f} "
-                  f"{1e3 * t_st:9.3f} {t_st / t_mv:6.2f} {1 / t_st:8.0f} {1e3 * t_1:8.3f}ms "
+                  f"{default:>8} {1e3 * t_st:9.3f} {t_st / t_mv:6.2f} {1 / t_st:8.0f} | "
+                  f"{1e3 * t_1:10.3f}ms {t_1 / t_mv:6.2f} {1e3 * t_n:10.3f}ms {t_n / t_mv:6.2f} "
                   f"{rss:7.0f}")
-    print("target step / matvec <= 1.3; '1 thread' is the serial kernel used below "
-          f"{explicit.PARALLEL_NNZ:.0e} stiffness entries")
+            rows.append(t_st / t_mv)
+    print(f"target default step / matvec <= 1.3: {'met' if max(rows) <= 1.3 else 'NOT met'} "
+          f"(worst {max(rows):.2f}); every ratio is against scipy's one-thread K@u")
 
 
 if __name__ == "__main__":
