@@ -1,14 +1,23 @@
 """Benchmark (a): MLS shape functions + gradients per second, linear basis.
 
 Regular 100×100-node grid, d_max = 3.5, tensor cubic weights: every
-Gauss point sees 7 × 7 = 49 nodes. Measured in one run, best of 3, warm:
+Gauss point sees 7 × 7 = 49 nodes. Measured in one run, best of 3, warm
+(compiled), all numba threads:
 
-- per-point neighbour lists (49 candidates each), the production kernel;
-- per-cell lists (64 candidates, 49 nonzero), as ``EFGBasis`` uses them;
+- the headline: a whole ``EFGBasis(mesh)`` build (quadrature points,
+  neighbour search, allocation of the output arrays, the kernel), what a
+  user pays for a basis;
+- kernel only (the neighbour lists and output arrays given):
+  per-point neighbour lists (49 candidates each), the production kernel;
+- per-cell lists (64 candidates, 49 nonzero), the lists ``EFGBasis`` uses;
 - a straightforward numba kernel (generic m×m Gauss–Jordan per point);
 - naive NumPy (a Python loop over points, vectorised over neighbours).
 
-Target (issue 2): ≥ 2,000,000 points/s on 2 cores.
+and the neighbour search for each kind of list, which the kernel-only rows
+leave out.
+
+Target (issue 2): ≥ 2,000,000 points/s on 2 cores (set for the kernel;
+the whole build is reported against it too).
 
     python benchmarks/mls_throughput.py [--n 100]
 """
@@ -102,17 +111,23 @@ def main(argv=None):
     t_np, _ = best(lambda: naive_numpy(pts[:k, 0], c.x, c.supp, lists), repeat=1)
     t_np *= npts / k
     t_search, _ = best(lambda: c.neighbours(pts), repeat=1)
+    t_search_c, _ = best(lambda: c.neighbours(xq))
+    t_basis, _ = best(lambda: EFGBasis(m))
     print(f"MLS throughput, linear basis, {n}×{n} nodes, {npts} points, "
-          f"{int(np.median(nnb_p))} candidates per point, {get_num_threads()} threads")
-    print(f"{'kernel':44} {'time [s]':>9} {'points/s':>12} {'vs naive':>9}")
-    for name, t in [("production, per-point lists (49)", t_pp),
-                    ("production, per-cell lists (64, as EFGBasis)", t_pc),
-                    ("straightforward numba (generic m×m)", t_gen),
-                    ("naive NumPy (extrapolated from 2000 pts)", t_np)]:
-        print(f"{name:44} {t:9.3f} {npts / t:12,.0f} {t_np / t:9.0f}×")
-    print(f"neighbour search (KD-tree + filter, per point): {t_search:.3f} s")
-    print(f"target >= 2,000,000 points/s: {'met' if npts / t_pp >= 2e6 else 'NOT met'} "
-          f"({npts / t_pp:,.0f})")
+          f"{int(np.median(nnb_p))} candidates per point, {get_num_threads()} numba threads "
+          "(naive NumPy: one thread)")
+    print(f"{'':52} {'time [s]':>9} {'points/s':>12} {'vs naive':>9}")
+    for name, t in [("whole EFGBasis build (search + alloc + kernel)", t_basis),
+                    ("kernel only, per-point lists (49)", t_pp),
+                    ("kernel only, per-cell lists (64, EFGBasis's)", t_pc),
+                    ("kernel only, straightforward numba (generic m×m)", t_gen),
+                    ("naive NumPy kernel (extrapolated from 2000 pts)", t_np)]:
+        print(f"{name:52} {t:9.3f} {npts / t:12,.0f} {t_np / t:9.0f}×")
+    print(f"neighbour search (KD-tree + filter), not in the kernel rows: per-cell lists "
+          f"{t_search_c:.3f} s, per-point lists {t_search:.3f} s")
+    for name, t in (("whole EFGBasis build", t_basis), ("kernel only, per-point", t_pp)):
+        print(f"target >= 2,000,000 points/s, {name}: "
+              f"{'met' if npts / t >= 2e6 else 'NOT met'} ({npts / t:,.0f})")
 
 
 if __name__ == "__main__":
