@@ -3,8 +3,12 @@
 The seed's three-point-bend beam (74 × 25 nodes, EFG x ∈ [0.0251, 0.2067] m,
 d = 1.5Δx): a crack from the bottom at midspan advances by d/2. "Full"
 builds the model for the new crack (EFG basis of all EFG cells, stiffness
-and lumped mass); "update" is ``Model.update_cracks`` (rebuild the affected
-cells, patch K and m in place, as the growth driver does). Rows: the first
+and lumped mass); "update" is what the growth driver pays at each update
+(``CrackGrowth._update``): ``Model.update_cracks`` on the solver's K and m
+(rebuild the affected cells, patch them in place), then
+``solver.update_matrices`` on an ``Explicit`` built from the model (its
+share of the update is printed; the solver's fingerprint is taken before
+the clock starts, as ``Explicit.run`` does). Rows: the first
 update after a build, straight and kinked; then a crack growing by
 ``--advances`` steps of d/2 with a 10° kink every third (the median update
 after the first). Both in the same run, best of ``--repeat``; the ratio is
@@ -52,6 +56,27 @@ def growing_path(x0, a0, d, n):
     return out
 
 
+def driver_update(model, solver, cracks):
+    """One update as the growth driver does it: the model patches the
+    solver's K and m in place, the solver takes them back. Returns K, m,
+    the affected cells, the total time and the update_matrices time."""
+    t0 = time.perf_counter()
+    K, m, cells = model.update_cracks(cracks, solver.K, solver.m, inplace=True)
+    t1 = time.perf_counter()
+    solver.update_matrices(K, m)
+    t2 = time.perf_counter()
+    return solver.K, solver.m, cells, t2 - t0, t2 - t1
+
+
+def new_solver(model):
+    """An integrator on the model, as a run starts it (fingerprint taken)."""
+    from skfem_efg import Explicit
+
+    solver = Explicit.from_model(model)
+    solver.fingerprint()
+    return solver
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeat", type=int, default=3)
@@ -67,10 +92,7 @@ def main(argv=None) -> None:
               np.array([[x0, 0.0], [x0, a0 + d / 2], [x0 + 0.3 * d, a0 + d]])]  # kinked
     crack = lambda p: [Crack(p, tips="end", name="notch")]  # noqa: E731
     model = beam_model(crack(states[0]))
-    K, m = model.stiffness(), model.mass()
-    model.update_cracks(crack(states[1]), K, m)  # warm-up (compilation)
-    model = beam_model(crack(states[0]))
-    K, m = model.stiffness(), model.mass()
+    driver_update(model, new_solver(model), crack(states[1]))  # warm-up (compilation)
     import numba
 
     rows = []
@@ -84,34 +106,35 @@ def main(argv=None) -> None:
 
     # full builds and updates alternate, so that both see the same machine
     for k in (1, 2):  # the first update after a build
-        full, upd, ratios = [], [], []
+        full, upd, ratios, shares = [], [], [], []
         for _ in range(args.repeat):
             ref, Kf, mf, t_full = full_build(states[k])
             trial = beam_model(crack(states[k - 1]))
             if k == 2:
                 trial.update_cracks(crack(states[1]))
-            K0, m0 = trial.stiffness(), trial.mass()
-            t0 = time.perf_counter()
-            K1, m1, cells = trial.update_cracks(crack(states[k]), K0, m0, inplace=True)
-            upd.append(time.perf_counter() - t0)
+            solver = new_solver(trial)
+            K1, m1, cells, t_upd, t_um = driver_update(trial, solver, crack(states[k]))
+            upd.append(t_upd)
+            shares.append(t_um / t_upd)
             full.append(t_full)
             ratios.append(upd[-1] / t_full)
         err = abs(K1 - Kf).max() / abs(Kf).max()
         n_cells = int((ref.partition.kind != 0).sum())
         rows.append((("first, straight", "first, kinked")[k - 1], cells.size, n_cells, min(full),
-                     min(upd), float(np.median(ratios)), err, np.abs(m1 - mf).max() / mf.max()))
+                     min(upd), float(np.median(ratios)), err, np.abs(m1 - mf).max() / mf.max(),
+                     float(np.median(shares))))
     # a growing crack: the median update after the first
     path = growing_path(x0, a0, d, args.advances)
-    full, times, ratios = [], [], []
+    full, times, ratios, shares = [], [], [], []
     for _ in range(args.repeat):
         ref, Kf, mf, t_full = full_build(path[-1])
         trial = beam_model(crack(path[0]))
-        K1, m1 = trial.stiffness(), trial.mass()
+        solver = new_solver(trial)
         run, sizes = [], []
         for pts in path[1:]:
-            t0 = time.perf_counter()
-            K1, m1, cells = trial.update_cracks(crack(pts), K1, m1, inplace=True)
-            run.append(time.perf_counter() - t0)
+            K1, m1, cells, t_upd, t_um = driver_update(trial, solver, crack(pts))
+            run.append(t_upd)
+            shares.append(t_um / t_upd)
             sizes.append(cells.size)
         times.append(run[1:])
         full.append(t_full)
@@ -119,17 +142,20 @@ def main(argv=None) -> None:
     upd = float(np.median(np.min(times, axis=0)))
     err = abs(K1 - Kf).max() / abs(Kf).max()
     rows.append((f"growing ×{args.advances}", int(np.median(sizes[1:])), n_cells, min(full), upd,
-                 float(np.median(ratios)), err, np.abs(m1 - mf).max() / mf.max()))
+                 float(np.median(ratios)), err, np.abs(m1 - mf).max() / mf.max(),
+                 float(np.median(shares))))
     print(f"{'advance d/2':16s} {'cells':>6s} {'of':>6s} {'full s':>8s} {'update s':>9s} "
-          f"{'ratio':>6s} {'paired':>7s} {'|ΔK|/|K|':>9s} {'|Δm|/|m|':>9s}")
+          f"{'ratio':>6s} {'paired':>7s} {'upd_mat':>7s} {'|ΔK|/|K|':>9s} {'|Δm|/|m|':>9s}")
     for r in rows:
         print(f"{r[0]:16s} {r[1]:6d} {r[2]:6d} {r[3]:8.3f} {r[4]:9.4f} {r[4] / r[3]:6.3f} "
-              f"{r[5]:7.3f} {r[6]:9.1e} {r[7]:9.1e}")
+              f"{r[5]:7.3f} {r[8]:7.1%} {r[6]:9.1e} {r[7]:9.1e}")
     print(f"numba threads {threads} (below 2000 cells the build and the update run on one); "
           "full builds and updates alternate; ratio: best update / best full build of "
           "--repeat; paired: the median ratio of an update to the build timed next to it. "
-          "first: the first update after a build; growing: the median of updates 2… of a "
-          "crack advancing as in the growth driver. Target ratio <= 0.10")
+          "update: update_cracks + solver.update_matrices, as the driver pays it; upd_mat: "
+          "the median share of update_matrices in it. first: the first update after a "
+          "build; growing: the median of updates 2… of a crack advancing as in the growth "
+          "driver. Target ratio <= 0.10")
 
 
 if __name__ == "__main__":
