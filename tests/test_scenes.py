@@ -313,6 +313,17 @@ def _growing(d):
     d["growth"] = {"K_Ic": 0.5, "speed": 0.2, "n_c": 10, "L_n": 20, "d": 0.1, "sif_every": 10}
 
 
+def _small_growing(enrich):
+    """An edit: the growing SENT scene at 10 × 21 cells with ``enrich``, no VTU or plots."""
+    def edit(d):
+        _growing(d)
+        d["partition"]["enrich"] = enrich
+        d["geometry"].update(nx=10, ny=21)
+        d["output"].update(vtu=False, plots=False)
+
+    return edit
+
+
 def test_growth_table_grows_the_crack(tmp_path, capsys):
     """A [growth] table: the edge crack of the SENT scene grows under a
     tension step; sif.csv, cracks.csv, their charts and a VTU series whose
@@ -406,12 +417,7 @@ def test_row_sum_masses_gone_non_positive_after_a_crack_update_are_a_run_failure
 def test_enriched_growth_runs_with_the_default_lumping(tmp_path, capsys):
     """√r enrichment with the default lumping ("auto" = "hrz"): the crack
     grows and the run ends."""
-    def edit(d):
-        _growing(d)
-        d["partition"]["enrich"] = "sqrt"
-        d["geometry"].update(nx=10, ny=21)
-        d["output"].update(vtu=False, plots=False)
-
+    edit = _small_growing("sqrt")
     path = write_scene(tmp_path, "sent", edit)
     assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
     assert "crack edge (end tip): grew 0.21" in capsys.readouterr().out
@@ -421,15 +427,14 @@ def test_fleming_growth_runs_past_the_kinks(tmp_path, capsys):
     """Fleming's θ follows the kinked crack (its branch cut is the crack):
     the growing SENT scene with enrich = "fleming" runs to its end (it
     blew up at step 83 while the branch cut lay along the last segment)."""
-    def edit(d):
-        _growing(d)
-        d["partition"]["enrich"] = "fleming"
-        d["geometry"].update(nx=10, ny=21)
-        d["output"].update(vtu=False, plots=False)
-
+    edit = _small_growing("fleming")
     path = write_scene(tmp_path, "sent", edit)
     assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
     assert "the run failed" not in capsys.readouterr().err
+    with open(tmp_path / "out" / "cracks.csv") as fh:
+        tip = [row for row in csv.DictReader(fh)]
+    assert len(tip) >= 4  # kinked twice: the mouth, the notch tip and two new vertices
+    assert float(tip[-1]["x"]) > 0.65  # measured 0.693 (from 0.5)
 
 
 def test_a_blow_up_of_fleming_growth_names_the_enrich_key(tmp_path, capsys, monkeypatch):
@@ -438,12 +443,7 @@ def test_a_blow_up_of_fleming_growth_names_the_enrich_key(tmp_path, capsys, monk
     from skfem_efg.solvers.errors import BlowUpError
     from skfem_efg.solvers.explicit import Explicit
 
-    def edit(d):
-        _growing(d)
-        d["partition"]["enrich"] = "fleming"
-        d["geometry"].update(nx=10, ny=21)
-        d["output"].update(vtu=False, plots=False)
-
+    edit = _small_growing("fleming")
     def blow_up(self, *args, **kwargs):
         raise BlowUpError("energy 1e77 exceeds 1e35", 83, 2.5, None)
 
