@@ -63,28 +63,63 @@ def front_lag(xs, s, t):
     return (STEEL.c_d * t - xs[np.argmax(s < 0.5)]) / (L / NX)
 
 
-# Measured, front lag (half-amplitude point behind c_d t) / plateau error:
-# β₁ = 0.99: FE 0.20 h / −0.14 %, EFG 0.53 h / −0.15 %, hybrid ≈ FE;
-# β₁ = 0.5: FE 0.55 h / −0.06 %, EFG 1.8 h / +0.8 % (undamped high-frequency
-# noise of ±27 % rides on the EFG plateau: why the seed damps with 0.99).
+#: Measured 2026-12-17 (docs/index.md, table wave-front): front lag
+#: (half-amplitude point behind c_d t) in cells and plateau error, per layout
+#: and β₁. The tests hold each at 1.5× its measured value.
+MEASURED = {
+    ("FE", 0.99): (0.195, -0.00140), ("FE|EFG|FE", 0.99): (0.459, 0.00020),
+    ("EFG", 0.99): (0.529, -0.00154),
+    ("FE", 0.5): (0.550, -0.00057), ("FE|EFG|FE", 0.5): (1.561, 0.00726),
+    ("EFG", 0.5): (1.834, 0.00818),
+}
+#: docs/index.md: "plateaus within 0.15 %" (β₁ = 0.99, every layout)
+PLATEAU_DOC = 0.0015
+
+
+def behind_front(xs, res):
+    return (xs > 0.01) & (xs < STEEL.c_d * res.state.t - 0.01)
+
+
 @pytest.mark.parametrize("name", list(LAYOUTS))
-def test_p_wave_front_and_plateau(waves, name):
-    xs, s, res = waves[(name, 0.99)]
-    behind = (xs > 0.01) & (xs < STEEL.c_d * res.state.t - 0.01)
-    assert abs(s[behind].mean() - 1) < 0.02
-    assert front_lag(xs, s, res.state.t) < 1.0
-    xs, s, res = waves[(name, 0.5)]
-    assert abs(s[behind].mean() - 1) < 0.02
-    assert front_lag(xs, s, res.state.t) < (1.0 if name == "FE" else 2.0)
+@pytest.mark.parametrize("beta1", [0.99, 0.5])
+def test_p_wave_front_and_plateau(waves, name, beta1):
+    """Front lag and mean plateau error behind the front at 1.5× what they
+    measure (2026-12-17, MEASURED: β₁ = 0.99 lags 0.20 h FE, 0.46 h hybrid,
+    0.53 h EFG, plateaus −0.14 %, +0.02 %, −0.15 %; β₁ = 0.5 lags 0.55 h,
+    1.56 h, 1.83 h, plateaus −0.06 %, +0.73 %, +0.82 %), and the guide's
+    "plateaus within 0.15 %" at β₁ = 0.99 at 1.5× (0.225 %)."""
+    xs, s, res = waves[(name, beta1)]
+    lag, plateau = MEASURED[(name, beta1)]
+    err = s[behind_front(xs, res)].mean() - 1
+    assert abs(err) <= 1.5 * max(abs(plateau), 1e-4), err
+    assert front_lag(xs, s, res.state.t) <= 1.5 * lag
+    if beta1 == 0.99:
+        assert abs(err) <= 1.5 * PLATEAU_DOC
+
+
+def test_undamped_efg_keeps_high_frequency_noise(waves):
+    """docs/index.md: with β₁ = 0.5 the EFG plateau carries ±27 % pointwise
+    noise (measured 26.7 % on 2026-12-17) and the front sits 1.8 h behind
+    (1.83 h); with β₁ = 0.99 the noise is 7.7 % (the Gibbs overshoot of
+    the front). Held at 1.5× both ways: the claim is that the noise is
+    there."""
+    xs, s, res = waves[("EFG", 0.5)]
+    noise = abs(s[behind_front(xs, res)] - 1).max()
+    assert 0.267 / 1.5 <= noise <= 1.5 * 0.267, noise
+    assert 1.834 / 1.5 <= front_lag(xs, s, res.state.t) <= 1.5 * 1.834
+    xs, s, res = waves[("EFG", 0.99)]
+    assert abs(s[behind_front(xs, res)] - 1).max() <= 1.5 * 0.077
 
 
 def test_spurious_reflection_at_interfaces(waves):
     """The hybrid minus the pure-FE stress in the first FE region (where only
     a wave reflected at the FE/EFG interface x = 0.05 can make them differ),
-    after the front has crossed the interface. Measured: 0.1 % pointwise
-    with β₁ = 0.99; with β₁ = 0.5 the undamped high-frequency part reflects
-    up to 30 % pointwise, and the 10-h average is what is bounded."""
-    for beta1, tol, width in ((0.99, 0.03, 0.0), (0.5, 0.03, 10 * L / NX)):
+    after the front has crossed the interface, held at 1.5× what it
+    measures (2026-12-17): 0.104 % pointwise with β₁ = 0.99 (docs/index.md:
+    0.10 %); with β₁ = 0.5 the undamped high-frequency part reflects 32.5 %
+    pointwise, and its 10-h average, 2.79 %, is what is bounded (at 3 %,
+    1.08×)."""
+    for beta1, tol, width in ((0.99, 1.5 * 0.00104, 0.0), (0.5, 0.03, 10 * L / NX)):
         xs, s_fe, _ = waves[("FE", beta1)]
         window = max(1, int(round(width / (xs[1] - xs[0]))))
         _, s_hy, _ = waves[("FE|EFG|FE", beta1)]
@@ -96,11 +131,14 @@ def test_spurious_reflection_at_interfaces(waves):
 
 @pytest.mark.parametrize("name", ["FE", "EFG"])
 def test_piston_reaction_is_rho_cd_v0_area(waves, name):
+    """The piston reaction after the start equals ρ c_d v₀ A (docs/index.md
+    and docs/gallery.md: within 2e-5): measured 2026-12-17 +2e-13 (FE) and
+    +1.9e-5 (EFG), held at 1.5× the larger, 2.9e-5."""
     _, _, res = waves[(name, 0.99)]
     h = res.histories["reaction piston"]
     late = h["t"] > 0.3 * res.state.t
     force = h["force"][late, 0].mean()
-    assert force == pytest.approx(STEEL.rho * STEEL.c_d * 1.0 * H, rel=0.02)
+    assert force == pytest.approx(STEEL.rho * STEEL.c_d * 1.0 * H, rel=1.5 * 1.9e-5)
 
 
 def cantilever(efg=(1.0, 3.0, None, None)):
