@@ -41,6 +41,9 @@ def test_timoshenko_example(tmp_path):
 
 
 def test_pure_fe_and_import_do_not_load_numba():
+    """A pure-FE run never imports numba or the MLS code; its Q4 energy error
+    on 12×3 is REFERENCES §8's 23.1 % (an independent script; measured
+    0.23113 on 2026-12-17, 0.056 % from the anchor, held at 1.5× that)."""
     code = ("import sys, skfem_efg\n"
             "from skfem_efg.problems.timoshenko import solve_fe\n"
             "r = solve_fe(12, 3)\n"
@@ -49,7 +52,7 @@ def test_pure_fe_and_import_do_not_load_numba():
             "print(r.energy_error)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert float(out.stdout) == pytest.approx(0.2311, rel=1e-3)
+    assert float(out.stdout) == pytest.approx(0.231, rel=1.5 * 5.6e-4)
 
 
 def test_wave_example(tmp_path):

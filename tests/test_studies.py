@@ -222,16 +222,18 @@ def client():
 
 def test_dask_cantilever_study(client, tmp_path):
     """The Timoshenko scene on the 12×3 grid through two Dask workers: Q4
-    23.1 % and EFG 1.16e-2 energy error (REFERENCES §8); nx = 0 fails with
-    the scene's ValueError and is recorded."""
+    23.1 % and EFG 1.16e-2 energy error, the anchors of REFERENCES §8 (an
+    independent script; measured 2026-12-17: 0.23113 and 1.1587e-2, 0.056 %
+    and 0.11 % from them, held at 1.5× that); nx = 0 fails with the scene's
+    ValueError and is recorded."""
     from skfem_efg.problems.timoshenko import cantilever_scene
 
     params = [{"method": "FE", "nx": 12}, {"method": "EFG", "nx": 12},
               {"method": "FE", "nx": 0}]
     res = run_study(cantilever_scene, params, tmp_path, executor=client, progress=False)
     ok = {r["method"]: r["energy_error"] for r in res.ok()}
-    assert ok["FE"] == pytest.approx(0.2311, rel=2e-3)
-    assert ok["EFG"] == pytest.approx(1.16e-2, rel=5e-3)
+    assert ok["FE"] == pytest.approx(0.231, rel=1.5 * 5.6e-4)
+    assert ok["EFG"] == pytest.approx(1.16e-2, rel=1.5 * 1.1e-3)
     bad = res.select(nx=0)[0]
     assert bad["status"] == "failed" and bad["error_type"] == "ValueError"
     assert "at least one cell" in bad["error_message"]
@@ -354,3 +356,54 @@ def test_beam_scene_in_a_study(tmp_path):
     with open(tmp_path / "study" / "results.csv") as fh:
         table = list(csv.DictReader(fh))
     assert {"notch_peak_K_I", "midspan_peak_K_I", "time_updates_s"} <= set(table[0])
+
+
+#: docs/studies.md, table studies-sent-series (measured 2026-12-17): F/F* − 1
+#: and F/F_Tada − 1 of each run of examples/parameter_study.py's full study.
+SENT_SERIES = {
+    ("d", 0.5): (-0.0520, -0.0535), ("d", 1.0): (-0.0008, -0.0024),
+    ("d", 1.5): (-0.0296, -0.0311), ("d", 3.0): (-0.0344, -0.0359),
+    ("dmax", 2.0): (-0.0175, -0.0191), ("dmax", 2.5): (-0.0125, -0.0141),
+    ("dmax", 4.5): (-0.0385, -0.0401),
+    ("enrich", "sqrt-r"): (-0.0332, -0.0348), ("enrich", "fleming"): (-0.0031, -0.0047),
+    ("nx", 10): (-0.0715, -0.0730), ("nx", 40): (-0.0123, -0.0139),
+    ("nx", 60): (-0.0061, -0.0077),
+}
+
+
+@pytest.mark.slow
+def test_sent_series_of_the_study_page(tmp_path):
+    """Every K error of docs/studies.md's table (the example's twelve runs
+    around Sim-03; values in SENT_SERIES, measured 2026-12-17) at 1.5× what
+    it measures, against F* = 2.8246 (converged FE, REFERENCES §7) and
+    Tada's published F(0.5) = 2.8291 (both independent of this code): e.g.
+    Sim-03 −2.96 % / −3.11 %, Fleming −0.31 % / −0.47 %, 60 cells −0.61 % /
+    −0.77 %. The page's prose: the linear basis's error falls with the node
+    density (10 → 20 → 40 → 60 cells) and Fleming is within 0.47 % of both
+    references on the 20-cell grid (held at 0.70 %)."""
+    from skfem_efg.problems.edge_crack import sent_scene
+
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        from parameter_study import series
+    finally:
+        sys.path.pop(0)
+    ref, groups = series(quick=False)
+    key = {"d": "d", "dmax": "dmax", "basis": "enrich", "nx": "nx"}
+    got = {}
+    for name, sets in groups.items():
+        for p in sets:
+            k = (key[name], p[key[name]])
+            if k in SENT_SERIES and k not in got:
+                folder = tmp_path / str(len(got))
+                folder.mkdir()
+                got[k] = sent_scene(p, folder)
+    assert set(got) == set(SENT_SERIES)
+    for k, (e_ref, e_tada) in SENT_SERIES.items():
+        assert abs(got[k]["error_ref"]) <= 1.5 * abs(e_ref), (k, got[k]["error_ref"])
+        assert abs(got[k]["error_tada"]) <= 1.5 * abs(e_tada), (k, got[k]["error_tada"])
+    linear = [abs(got[("nx", 10)]["error_ref"]), abs(got[("d", 1.5)]["error_ref"]),
+              abs(got[("nx", 40)]["error_ref"]), abs(got[("nx", 60)]["error_ref"])]
+    assert linear == sorted(linear, reverse=True)
+    fl = got[("enrich", "fleming")]
+    assert max(abs(fl["error_ref"]), abs(fl["error_tada"])) <= 1.5 * 0.0047

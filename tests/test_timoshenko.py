@@ -6,9 +6,20 @@ import pytest
 from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_fe
 
 GRIDS = [(12, 3), (24, 6), (48, 12), (96, 24)]
-# REFERENCES §8 anchors: relative energy errors on these grids
+# REFERENCES §8 anchors (computed with an independent script): relative
+# energy errors on these grids
 EFG_ANCHOR = [1.16e-2, 6.05e-3, 3.20e-3, 1.65e-3]
 Q4_ANCHOR = [0.231, 0.118, 0.059, 0.0297]
+# measured 2026-12-17 (README table timoshenko-error-vs-time)
+Q4_MEASURED = [0.23113, 0.11793, 0.059275, 0.029676]
+EFG_MEASURED = [1.1587e-2, 6.0464e-3, 3.1951e-3, 1.6546e-3]
+HYBRID_MEASURED = [0.18253, 0.097147, 0.049836, 0.025199]
+
+
+def _held(measured, anchors):
+    """Relative tolerance per grid: 1.5× the measured distance from the
+    anchor (at least 2e-4, so a last-bit change cannot flip it)."""
+    return [max(1.5 * abs(m / a - 1), 2e-4) for m, a in zip(measured, anchors)]
 
 
 def rate(errors):
@@ -34,16 +45,39 @@ def test_exact_solution_is_consistent():
 
 
 def test_fe_q4_matches_anchors():
+    """README: "Q4 ... match[es] the REFERENCES anchors (Q4 23.1 % … 2.97 %)".
+    Measured 2026-12-17: 0.23113, 0.11793, 0.059275, 0.029676 against
+    REFERENCES §8's 23.1 %, 11.8 %, 5.9 %, 2.97 % (0.06, 0.06, 0.47, 0.08 %
+    apart); each held at 1.5× its distance from the anchor; rate ≈ 1."""
     errors = [solve_fe(nx, ny).energy_error for nx, ny in GRIDS]
-    np.testing.assert_allclose(errors, Q4_ANCHOR, rtol=0.01)
+    for e, a, tol in zip(errors, Q4_ANCHOR, _held(Q4_MEASURED, Q4_ANCHOR)):
+        assert e == pytest.approx(a, rel=tol), (e, a)
     assert rate(errors) > 0.98
 
 
-def test_efg_lagrange_at_least_as_good_as_anchors():
+def test_efg_lagrange_matches_anchors():
+    """README: "EFG match[es] the REFERENCES anchors (EFG 1.16e-2 … 1.65e-3)".
+    Measured 2026-12-17: 1.1587e-2, 6.0464e-3, 3.1951e-3, 1.6546e-3 against
+    REFERENCES §8's 1.16e-2, 6.05e-3, 3.20e-3, 1.65e-3 (0.11, 0.06, 0.15,
+    0.28 % apart); each held at 1.5× its distance from the anchor."""
     errors = [solve_efg(nx, ny, bc="lagrange").energy_error for nx, ny in GRIDS]
-    for e, a in zip(errors, EFG_ANCHOR):
-        assert e <= a * 1.005, (e, a)
+    for e, a, tol in zip(errors, EFG_ANCHOR, _held(EFG_MEASURED, EFG_ANCHOR)):
+        assert e == pytest.approx(a, rel=tol), (e, a)
     assert rate(errors) >= 0.9
+
+
+def test_readme_states_the_anchors():
+    """The README's prose under its table quotes REFERENCES §8 as these tests
+    hold it (first and last grid of each method)."""
+    import re
+    from pathlib import Path
+
+    text = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    m = re.search(r"anchors \(Q4 ([\d.]+) % … ([\d.]+) %, EFG ([\d.e-]+) … ([\d.e-]+)\)", text)
+    assert m, "README: the anchor sentence under the Timoshenko table moved"
+    q0, q1, e0, e1 = (float(v) for v in m.groups())
+    assert (q0 / 100, q1 / 100, e0, e1) == (Q4_ANCHOR[0], Q4_ANCHOR[-1],
+                                            EFG_ANCHOR[0], EFG_ANCHOR[-1])
 
 
 @pytest.mark.parametrize("bc", ["nitsche", "penalty"])
@@ -87,15 +121,19 @@ def test_efg_on_perturbed_nodes_needs_finer_quadrature():
 
 def test_fe_hybrid_efg_on_the_same_nodes():
     """FE, FE|EFG|FE (EFG in the middle third, interface cells between) and
-    pure EFG through the same Model: the hybrid's error lies between."""
+    pure EFG through the same Model: the hybrid's error lies between, and is
+    at most 1.5× the README table's (measured 2026-12-17: 1.83e-1, 9.71e-2,
+    4.98e-2, 2.52e-2 on 12×3 … 96×24)."""
     from skfem_efg.problems.timoshenko import solve_model
 
     rows = []
-    for nx, ny in GRIDS[1:]:
+    for (nx, ny), hy_measured in zip(GRIDS, HYBRID_MEASURED):
         fe = solve_model(nx, ny, None)
         hy = solve_model(nx, ny, (16.0, 32.0, None, None))
         efg = solve_model(nx, ny, (None, None, None, None))
         assert efg.energy_error < hy.energy_error < fe.energy_error
+        # the README table's hybrid column, at 1.5× what it measures
+        assert hy.energy_error <= 1.5 * hy_measured
         assert hy.basis.partition.summary().count("interface") == 1
         rows.append((fe.energy_error, hy.energy_error, efg.energy_error))
     errors = np.array(rows)
