@@ -26,8 +26,11 @@ def _numbers(text: str) -> list[float]:
 
 
 def _readme_first(out: str):
+    """The README's first script is REFERENCES §7's Timoshenko cantilever in
+    EFG (48 × 12 cells): exact tip deflection 8.9000e-3; measured 2026-12-17
+    −8.90109e-3 (+0.012 %), held at 1.5× that."""
     ux, uy = _numbers(out)
-    assert abs(ux) < 1e-9 and uy == pytest.approx(-8.9e-3, rel=0.01)
+    assert abs(ux) < 1e-9 and uy == pytest.approx(-8.9e-3, rel=1.5 * 1.23e-4)
 
 
 def _readme_hybrid(out: str):
@@ -38,14 +41,32 @@ def _readme_hybrid(out: str):
 
 
 def _guide_first(out: str):
+    """docs/index.md's first script, a Q4 cantilever 2 × 0.5 m (40 × 10
+    cells, E = 210 GPa, ν = 0.3, end shear P = 5 kN on 10 mm thickness):
+    the numbers the text prints (6.32e-4 m, −17.8 MPa) to their digits, and
+    against beam theory (independent): Timoshenko's PL³/3EI + PL/(κGA),
+    κ = 5/6, is 6.392e-4 m, the Q4 deflection −6.3202e-4 is 1.13 % below
+    (measured 2026-12-17; its clamped edge and coarse cells stiffen it);
+    σ_xx = −P(L − x)c/I = −18.0 MPa at x = 0.5 on the bottom fibre, the Q4
+    value −17.762 MPa 1.32 % below. Both held at 1.5× those distances."""
     ux, uy, sxx, *_ = _numbers(out)
     assert uy == pytest.approx(-6.32e-4, rel=2e-3)  # "The tip deflection is 6.32e-4 m"
     assert sxx == pytest.approx(-17.8e6, rel=3e-3)  # "σ_xx = −17.8 MPa"
+    E, nu, L, D, t, P = 210e9, 0.3, 2.0, 0.5, 0.01, 1e6 * 0.5 * 0.01
+    inertia, area, G = t * D**3 / 12, t * D, E / (2 * (1 + nu))
+    bending = P * L**3 / (3 * E * inertia)
+    assert bending == pytest.approx(6.10e-4, abs=5e-7)  # the text's "PL³/3EI: 6.10e-4"
+    timoshenko = bending + P * L / (5 / 6 * G * area)
+    assert -uy == pytest.approx(timoshenko, rel=1.5 * 0.0113)
+    assert sxx == pytest.approx(-P * (L - 0.5) * (D / 2) / inertia, rel=1.5 * 0.0132)
 
 
 def _guide_sif(out: str):
+    """The guide's SENT block (Fleming, 20 cells across, d = 6h) against
+    Tada's K_I = 3.54578 at a/W = 0.5: measured 2026-12-17 3.5347
+    (−0.31 %), held at 1.5× that."""
     KI = _numbers(out)[0]
-    assert KI == pytest.approx(3.54578, rel=5e-3)  # Tada's K_I at a/W = 0.5
+    assert KI == pytest.approx(3.54578, rel=1.5 * 3.1e-3)  # Tada's K_I at a/W = 0.5
 
 
 def _guide_growth(out: str):
