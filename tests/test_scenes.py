@@ -6,6 +6,7 @@ import csv
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +17,8 @@ from skfem_efg.cli import main
 from skfem_efg.scenes import builtin
 from skfem_efg.scenes.schema import SceneError, validate
 from skfem_efg.scenes.tomlfile import loads
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("name", builtin.names())
@@ -34,16 +37,33 @@ def read_csv(path):
 
 
 def test_sent_scene_against_tada(tmp_path, capsys):
-    """The SENT scene (a/W = 0.5, 20 cells across, Fleming): K_I within
-    Tada's 0.5 % (measured −0.30 %; the converged F* is 0.16 % below
-    Tada's polynomial)."""
+    """The SENT scene (a/W = 0.5, 20 cells across, Fleming): K_I against
+    Tada's published F(0.5) = 2.8291 (independent; the converged F* is
+    0.16 % below the polynomial). README and docs/gallery.md: −0.30 %;
+    measured 2026-12-17 −0.302 %, held at 1.5× that."""
     path = write_scene(tmp_path, "sent")
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
     (rep,) = read_csv(tmp_path / "out" / "report.csv")
     assert rep["reference_name"] == "Tada"
     assert float(rep["reference"]) == pytest.approx(np.sqrt(np.pi / 2) * 2.8291, rel=1e-5)
-    assert abs(float(rep["relative_error"])) < 5e-3
-    assert "K_I" in capsys.readouterr().out
+    assert abs(float(rep["relative_error"])) <= 1.5 * 3.02e-3
+    log = capsys.readouterr().out
+    # regression guard, not verification: the line docs/index.md quotes, as
+    # printed on 2026-12-17 (the Tada bound above is the verification)
+    assert "K_I: 3.53506 (Tada 3.54578, -0.302%)" in log
+    guide = (ROOT / "docs" / "index.md").read_text()
+    assert "run sent.toml                  # K_I: 3.53506 (Tada 3.54578, -0.302%)" in guide
+
+
+def test_sent_scene_at_40_cells_against_tada(tmp_path, capsys):
+    """docs/gallery.md: the SENT scene with 40 cells across (the guide's
+    ``--set geometry.nx=40 --set geometry.ny=81``) is −0.14 % from Tada;
+    measured 2026-12-17 −0.139 %, held at 1.5× that."""
+    path = write_scene(tmp_path, "sent")
+    assert main(["run", str(path), "-o", str(tmp_path / "out"), "--no-progress",
+                 "--set", "geometry.nx=40", "--set", "geometry.ny=81"]) == 0
+    (rep,) = read_csv(tmp_path / "out" / "report.csv")
+    assert abs(float(rep["relative_error"])) <= 1.5 * 1.39e-3
     root = ET.parse(tmp_path / "out" / "sent.pvd").getroot()
     parts = [d.get("part") for d in root.iter("DataSet")]
     assert parts == ["0", "1"]  # the body and the crack
@@ -65,7 +85,8 @@ def test_timoshenko_scene(tmp_path):
 
 def test_wave_scene_small(tmp_path):
     """The wave scene on a 60×4 grid: the piston reaction equals ρ c_d v₀ A
-    after the start (measured +0.013 %), the bar ahead of the front is at
+    after the start (measured +0.013 % on 2026-12-17, held at 1.5×), the
+    bar ahead of the front is at
     rest (|σ_xx| < 5 % of the plateau; measured 1.5 %), VTU files are
     time-stamped, histories and charts written."""
     path = write_scene(tmp_path, "wave_in_a_bar")
@@ -78,7 +99,7 @@ def test_wave_scene_small(tmp_path):
     rows = read_csv(out / "reactions.csv")
     t = np.array([float(r["t"]) for r in rows])
     F = np.array([float(r["piston_x"]) for r in rows])
-    assert F[t > 0.3 * t[-1]].mean() / (plateau * 0.008) == pytest.approx(1.0, abs=5e-3)
+    assert F[t > 0.3 * t[-1]].mean() / (plateau * 0.008) == pytest.approx(1.0, abs=1.5 * 1.3e-4)
     hist = read_csv(out / "history.csv")
     assert abs(float(hist[-1]["sigma_xx[2]"])) < 0.05 * plateau
     root = ET.parse(out / "wave_in_a_bar.pvd").getroot()
