@@ -125,14 +125,26 @@ def test_parameter_study_example(parameter_study):
     assert dask.failed == 0 and dask.column("K_I") == res.column("K_I")  # same numbers
 
 
+#: measured 2026-12-17: (K_I, K_II) / infinite-plate − 1 per tip, by cell size
+INCLINED = {0.1: {"start": (0.01354, 0.01017), "end": (0.01124, 0.00730)},
+            0.05: {"start": (0.01309, 0.00969), "end": (0.01191, 0.00932)}}
+
+
+def _inclined_held(ks, exact, measured):
+    for tip, (KI, KII) in ks.items():
+        mI, mII = measured[tip]
+        assert abs(KI / exact[0] - 1) <= 1.5 * mI, (tip, KI / exact[0] - 1)
+        assert abs(KII / exact[1] - 1) <= 1.5 * mII, (tip, KII / exact[1] - 1)
+
+
 def test_inclined_crack_output_example(tmp_path):
-    """The output example: K at both tips within 2 % of the infinite-plate
-    values (measured at the quick size, h = 0.1a: K_I +1.40 / +1.17 %,
-    K_II +1.23 / +0.95 %; the finite plate adds ≈ +0.6 %), and its files."""
+    """The output example at the quick size (h = 0.1a): K at both tips
+    against the infinite-plate values (Griffith, REFERENCES §7) at 1.5×
+    what they measure (2026-12-17: K_I +1.35 / +1.12 %, K_II +1.02 /
+    +0.73 %; INCLINED), and its files."""
     ex = _example("inclined_crack_output")
     model, ks, exact = ex.main(["--quick", "--out", str(tmp_path)])
-    for KI, KII in ks.values():
-        assert abs(KI / exact[0] - 1) < 0.02 and abs(KII / exact[1] - 1) < 0.02
+    _inclined_held(ks, exact, INCLINED[0.1])
     import meshio
 
     crack = meshio.read(tmp_path / "plate_cracks.vtu")
@@ -141,6 +153,16 @@ def test_inclined_crack_output_example(tmp_path):
     assert np.all(np.isfinite(body.point_data["von_mises"]))
     assert (tmp_path / "plate_crack.png").read_bytes()[:4] == b"\x89PNG"
     assert not list(tmp_path.glob(".*"))
+
+
+def test_inclined_crack_at_the_gallery_size():
+    """docs/gallery.md: at the example's own size (h = 0.05a) K_I within
+    1.3 % and K_II within 1.0 % of the infinite-plate values; measured
+    2026-12-17 K_I +1.31 / +1.19 %, K_II +0.97 / +0.93 % (start / end
+    tip), each held at 1.5× that."""
+    ex = _example("inclined_crack_output")
+    _, _, _, ks, exact = ex.solve(0.05)
+    _inclined_held(ks, exact, INCLINED[0.05])
 
 
 def test_beam_crack_growth_example(tmp_path):
