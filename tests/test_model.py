@@ -43,9 +43,11 @@ def patch(layout, ramp="linear", perturb=0.0, efg_gauss=4):
     return model, eu, ee
 
 
-# Measured (relative to 3e-3), 4×4 Gauss, regular grid: displacement
-# 1.8e-5 … 3.0e-5, strain 2.2e-4 … 3.4e-4 (quadrature accuracy, REFERENCES
-# §2); pure FE: round-off.
+# docs/index.md, accuracy notes: the hybrid patch test on a regular grid,
+# 4×4 Gauss: displacement ≤ 3e-5, strain ≤ 3.4e-4 relative. Measured
+# 2026-12-17 (relative to 3e-3), every layout and both ramps: displacement
+# 2.07e-5 … 3.01e-5, strain 2.27e-4 … 3.37e-4 (quadrature accuracy,
+# REFERENCES §2); pure FE: round-off. Held at 1.5× the largest.
 @pytest.mark.parametrize("ramp", ["linear", "cubic"])
 @pytest.mark.parametrize("layout", list(LAYOUTS))
 def test_patch_test_every_layout(layout, ramp):
@@ -53,18 +55,25 @@ def test_patch_test_every_layout(layout, ramp):
     if layout == "FE":
         assert model.cloud is None and eu < 1e-12 and ee < 1e-11
     else:
-        assert eu < 6e-5 and ee < 6e-4, (eu, ee)
+        assert eu <= 1.5 * 3.01e-5 and ee <= 1.5 * 3.37e-4, (eu, ee)
 
 
-# 30 %-perturbed nodes, measured (displacement, strain) at 4×4 / 8×8 Gauss:
-# EFG 1.5e-3, 2.5e-2 / 1.5e-4, 1.3e-3; FE|EFG|FE 4.9e-4, 3.3e-3 /
-# 4.8e-5, 3.0e-4; island 2.4e-4, 2.1e-3 / 3.7e-5, 2.3e-4.
+#: 30 %-perturbed nodes, measured 2026-12-17 (displacement, strain) at 4×4 /
+#: 8×8 Gauss (docs/index.md: ≤ 1.5e-3 and 2.5e-2, falling 7–18× at 8×8).
+PERTURBED = {"EFG": ((1.53e-3, 2.48e-2), (1.49e-4, 1.34e-3)),
+             "FE|EFG|FE": ((4.88e-4, 3.33e-3), (4.84e-5, 2.95e-4)),
+             "island": ((2.41e-4, 2.14e-3), (3.66e-5, 2.31e-4))}
+
+
 @pytest.mark.parametrize("layout", ["EFG", "FE|EFG|FE", "island"])
 def test_patch_test_perturbed_and_quadrature(layout):
+    """Each error of PERTURBED at 1.5× what it measures, and 8×8 points at
+    least 4× better than 4×4 (it is quadrature error; measured 6.6–18×)."""
+    (mu, me), (mu8, me8) = PERTURBED[layout]
     _, eu, ee = patch(layout, perturb=0.3)
-    assert eu < 3e-3 and ee < 4e-2
+    assert eu <= 1.5 * mu and ee <= 1.5 * me, (eu, ee)
     _, eu8, ee8 = patch(layout, perturb=0.3, efg_gauss=8)
-    assert eu8 < 3e-4 and ee8 < 3e-3
+    assert eu8 <= 1.5 * mu8 and ee8 <= 1.5 * me8, (eu8, ee8)
     assert eu8 < eu / 4 and ee8 < ee / 4  # it is quadrature error
 
 

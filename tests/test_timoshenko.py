@@ -108,15 +108,35 @@ def test_fe_and_efg_agree_on_tip_deflection():
 
 
 def test_efg_on_perturbed_nodes_needs_finer_quadrature():
-    """On 30 %-perturbed nodes the support edges cut the background cells
-    anywhere, and 4×4 Gauss points stall at ~1e-2 (measured 2.2e-2, 1.1e-2,
-    1.0e-2, 1.0e-2); 11×11 points restore first-order convergence."""
+    """docs/index.md: on 30 %-perturbed nodes the support edges cut the
+    background cells anywhere, and 4×4 Gauss points stall the error near
+    1e-2 (measured 2026-12-17: 2.2e-2, 1.10e-2, 1.02e-2, 1.03e-2 on 12×3 …
+    96×24); 11×11 points restore first-order convergence (2.178e-2,
+    9.42e-3, 5.39e-3 on 12×3 … 48×12, rate 1.01). Held at 1.5×: the
+    stalled errors both ways, the 11×11 errors from above, the rate ≥ 0.85."""
     c = Cantilever()
+    stalled = [solve_efg(nx, ny, mesh=c.mesh(nx, ny, perturb=0.3, seed=1)).energy_error
+               for nx, ny in GRIDS[1:3]]
+    for e, m in zip(stalled, (1.10e-2, 1.02e-2)):
+        assert m / 1.5 <= e <= 1.5 * m, stalled
     fine_q = [solve_efg(nx, ny, intorder=21,
                         mesh=c.mesh(nx, ny, perturb=0.3, seed=1)).energy_error
               for nx, ny in GRIDS[:3]]
+    for e, m in zip(fine_q, (2.178e-2, 9.42e-3, 5.39e-3)):
+        assert e <= 1.5 * m, fine_q
     assert rate(fine_q) >= 0.85
-    assert fine_q[-1] < 2 * EFG_ANCHOR[2]
+
+
+def test_penalty_factor_trade_off():
+    """docs/index.md: penalty on the clamped edge of the 48×12 cantilever,
+    energy error 3.2e-3 at factor 1e3 (the default), 2.3e-2 at 1e6 (the
+    trial space locks on the edge); measured 2026-12-17 3.22e-3 and
+    2.26e-2, held at 1.5× (the 1e6 value both ways: the claim is that it
+    is worse)."""
+    e3 = solve_efg(48, 12, bc="penalty", factor=1e3).energy_error
+    e6 = solve_efg(48, 12, bc="penalty", factor=1e6).energy_error
+    assert e3 <= 1.5 * 3.22e-3
+    assert 2.26e-2 / 1.5 <= e6 <= 1.5 * 2.26e-2
 
 
 def test_fe_hybrid_efg_on_the_same_nodes():
