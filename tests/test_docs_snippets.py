@@ -75,9 +75,25 @@ def _guide_growth(out: str):
     assert x_tip > 0.6  # grown from 0.5
 
 
+def _guide_basis(out: str):
+    """EFG as a scikit-fem basis: M.sum()/2 = ρ·area = 500 and the area
+    0.5, exactly (row sums of MLS functions are 1: partition of unity)."""
+    assert out.startswith("(90, 90)")
+    mass, area = _numbers(out)
+    assert mass == pytest.approx(500.0, rel=1e-12) and area == pytest.approx(0.5, rel=1e-12)
+
+
+def _guide_fast_path(out: str):
+    """The fast path's lumped mass: ρ·area = 500 exactly (∫ρφ_I summed)."""
+    assert out.startswith("(90, 90)")
+    (mass,) = _numbers(out)
+    assert mass == pytest.approx(500.0, rel=1e-12)
+
+
 #: checks of the printed output: (doc, block index) -> check(stdout)
 CHECKS = {("README.md", 0): _readme_first, ("README.md", 1): _readme_hybrid,
-          ("docs/index.md", 0): _guide_first, ("docs/index.md", 5): _guide_sif,
+          ("docs/index.md", 0): _guide_first, ("docs/index.md", 1): _guide_basis,
+          ("docs/index.md", 2): _guide_fast_path, ("docs/index.md", 5): _guide_sif,
           ("docs/index.md", 6): _guide_growth}
 
 CASES = [(doc, k) for doc in DOCS for k in range(len(blocks(doc)))]
@@ -112,3 +128,17 @@ def test_the_guides_growth_scene_runs_with_the_defaults(tmp_path, capsys):
     rows = [r.split(",") for r in (out / "cracks.csv").read_text().splitlines()[1:]]
     assert float(rows[-1][2]) == pytest.approx(0.5 + 0.2157, abs=1e-4)
     assert np.isfinite([float(r[3]) for r in rows]).all()
+
+
+def test_regression_guard_the_guides_growth_scene_with_fleming(tmp_path, capsys):
+    """Regression guard, not verification: value from the code on
+    2026-12-17. docs/index.md: the [growth] scene with enrich = "fleming"
+    runs to its end and the crack grows 0.2427 m (a grown length has no
+    independent reference; that it runs at all is the claim)."""
+    (toml,) = [b for b in blocks("docs/index.md", "toml") if "[growth]" in b]
+    path = tmp_path / "growth.toml"
+    path.write_text(toml.replace('enrich = "sqrt"', 'enrich = "fleming"'))
+    assert main(["run", str(path), "-o", str(tmp_path / "out"), "--no-progress"]) == 0
+    assert "crack edge (end tip): grew 0.2427 m" in capsys.readouterr().out
+    text = " ".join((ROOT / "docs/index.md").read_text().split())
+    assert 'with `enrich = "fleming"` runs to its end (the crack grows 0.2427 m;' in text

@@ -1,0 +1,96 @@
+"""The accuracy numbers of docs/index.md that no other test holds at 1.5×
+what they measure: the EFG patch test, the Williams patch per J-domain
+size (Fleming and linear bases, and Fleming with visibility weights), and
+the circular hole with its weights cut (visibility). The SENT, inclined
+crack and diffraction-hole numbers of the same page are held in
+tests/test_cracks.py; the √r basis's in docs/theory.md's generated tables."""
+
+import numpy as np
+import pytest
+import skfem
+from test_boundary import patch_error
+from test_cracks import D_FACTORS, williams_patch
+
+from skfem_efg import Elastic, Model
+from skfem_efg.fracture import stress_intensity
+from skfem_efg.geometry import Circle
+
+
+@pytest.mark.parametrize("perturb, measured", [(0.0, 3.52e-5), (0.3, 6.74e-4)])
+def test_efg_patch_test(perturb, measured):
+    """docs/index.md: EFG passes the patch test to quadrature accuracy,
+    displacement error 3.5e-5 (4×4 Gauss, Lagrange edges) on a regular
+    grid, 6.7e-4 on 30 %-perturbed nodes (measured 2026-12-17: 3.52e-5,
+    6.74e-4; the page said 1.2e-3 before), held at 1.5×."""
+    assert patch_error("lagrange", 7, perturb)[0] <= 1.5 * measured
+
+
+#: |K/K_exact − 1| on the 42²-node Williams patch for d = 3, 4, 6, 8 Δx,
+#: (K_I, K_II), measured 2026-12-17 (docs/index.md "Accuracy")
+WILLIAMS = {
+    "fleming": (dict(dmax=3.0, enrich="fleming"),
+                [(2.316e-3, 1.887e-3), (1.293e-3, 1.111e-3), (5.71e-4, 5.02e-4),
+                 (3.17e-4, 2.91e-4)]),
+    "linear": (dict(dmax=3.5),
+               [(1.583e-2, 1.121e-2), (1.221e-2, 1.072e-2), (9.65e-3, 7.88e-3),
+                (8.77e-3, 6.90e-3)]),
+    "fleming-visibility": (dict(dmax=3.0, enrich="fleming", criterion="visibility"),
+                           [(1.537e-2, 3.444e-2), (1.212e-2, 2.231e-2),
+                            (7.44e-3, 1.324e-2), (5.14e-3, 9.91e-3)]),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(WILLIAMS))
+def test_williams_patch_per_domain_size(name):
+    """docs/index.md: Williams field (K_I = 1, K_II = 0.5) imposed on a
+    42²-node patch, d = 3 / 4 / 6 / 8 Δx: Fleming (d_max 3) 0.23 / 0.13 /
+    0.057 / 0.032 % (K_I), linear (d_max 3.5) 1.6 / 1.2 / 0.96 / 0.88 %;
+    Fleming with visibility weights 1.5 / 1.2 / 0.74 / 0.51 % (K_I) and
+    3.4 … 1.0 % (K_II). Each K error of WILLIAMS (measured 2026-12-17) at
+    1.5× what it measures; visibility also from below (the claim is that
+    it is worse than diffraction)."""
+    kw, measured = WILLIAMS[name]
+    model, u, crack, h = williams_patch(**kw)
+    for f, (mI, mII) in zip(D_FACTORS, measured):
+        KI, KII = stress_intensity(model, u, crack, d=f * h)
+        eI, eII = abs(KI - 1), abs(KII / 0.5 - 1)
+        assert eI <= 1.5 * mI and eII <= 1.5 * mII, (f, eI, eII)
+        if name == "fleming-visibility":
+            assert eI >= mI / 1.5, (f, eI)
+
+
+def _hole_edge_stress(cavity_criterion: str) -> float:
+    """σ_xx at r = 1.001a on the y-axis by a hole of radius a = 0.1 in an
+    8 × 8 plate under σ_xx = 1 (as tests/test_cracks.py's Kirsch test)."""
+    h, W = 0.02, 4.0
+    fine = np.arange(-0.6, 0.6 + 1e-9, h)
+    out, step = [0.6], h
+    while out[-1] < W - 1e-9:
+        step *= 1.2
+        out.append(min(W, out[-1] + step))
+    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
+    m = skfem.MeshQuad.init_tensor(c, c)
+    model = Model(m, Elastic(1.0, 0.3, plane="stress"), efg=(-0.5, 0.5, -0.5, 0.5),
+                  cavities=[Circle(0.0, 0.0, 0.1)], dmax=2.5,
+                  cavity_criterion=cavity_criterion)
+    f = (model.traction(lambda x: np.isclose(x[0], W), (1.0, 0.0))
+         + model.traction(lambda x: np.isclose(x[0], -W), (-1.0, 0.0)))
+    bl = int(np.argmin(np.hypot(m.p[0] + W, m.p[1] + W)))
+    br = int(np.argmin(np.hypot(m.p[0] - W, m.p[1] + W)))
+    D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
+    u = model.solve(model.stiffness(), f, D=D)
+    return float(model.stress(u, np.array([[0.0], [0.1001]]))[0, 0])
+
+
+@pytest.mark.slow
+def test_hole_with_cut_weights_overshoots():
+    """docs/index.md: at a wide hole cutting the weights (visibility) leaves
+    shadow-line jumps, the edge stress reads 3.25 against Kirsch's 2.99
+    at r = 1.001a (+8.6 %; measured 2026-12-17 3.2501), where not cutting
+    (the default "auto" here) reads 2.94 (−1.7 %, held in test_cracks.py).
+    The visibility error held at 1.5× both ways."""
+    r = 0.1001
+    kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
+    err = _hole_edge_stress("visibility") / kirsch - 1
+    assert 0.086 / 1.5 <= err <= 1.5 * 0.086, err
