@@ -163,6 +163,9 @@ def test_inclined_crack_at_the_gallery_size():
     ex = _example("inclined_crack_output")
     _, _, _, ks, exact = ex.solve(0.05)
     _inclined_held(ks, exact, INCLINED[0.05])
+    # "the finite plate alone adds ≈ 0.6 %": Tada's width correction
+    # √sec(πa/2b) of a centre crack 2a in a plate of width 2b = 20a
+    assert np.sqrt(1 / np.cos(np.pi / 20)) - 1 == pytest.approx(0.006, abs=5e-4)
 
 
 def test_beam_crack_growth_example(tmp_path):
