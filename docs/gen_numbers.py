@@ -76,6 +76,9 @@ def render(table: Table, block: Block) -> str:
     lines = [_row(table.header), _row(["---"] * width)]
     lines += [_row(r) for r in block.rows]
     notes = [*block.notes, *block.timed_notes]
+    for note in notes:
+        if "\n" in note:
+            raise ValueError(f"table {table.name}: a note spans lines: {note!r}")
     if notes:
         lines += [""] + [*notes]
     lines += ["", stamp()]
@@ -129,15 +132,17 @@ def _same_numbers(a: str, b: str) -> bool:
     return True
 
 
-def compare(table: Table, old: str, new: str) -> list[str]:
-    """Differences between a committed and a fresh block (run times skipped)."""
+def compare(table: Table, old: str, new: str, timed_notes: int = 0) -> list[str]:
+    """Differences between a committed and a fresh block: run-time columns and
+    the last ``timed_notes`` note lines (timed notes) are skipped."""
     problems = []
     o_lines = [ln for ln in old.splitlines() if not ln.startswith("*Measured")]
     n_lines = [ln for ln in new.splitlines() if not ln.startswith("*Measured")]
     skip = set(table.timing_columns)
     if len(o_lines) != len(n_lines):
         return [f"{len(o_lines)} lines committed, {len(n_lines)} now"]
-    timed = table.timing_columns or False
+    # the lines end: ..., notes, timed notes, "" (the stamp's blank line)
+    timed = set(range(len(n_lines) - 1 - timed_notes, len(n_lines) - 1))
     for k, (a, b) in enumerate(zip(o_lines, n_lines)):
         if a.startswith("|") and b.startswith("|"):
             ca, cb = _cells(a), _cells(b)
@@ -148,7 +153,7 @@ def compare(table: Table, old: str, new: str) -> list[str]:
                 if j not in skip and not _same_numbers(x, y):
                     problems.append(f"line {k + 1}, column {table.header[j]!r}: "
                                     f"committed {x!r}, now {y!r}")
-        elif not timed and not _same_numbers(a, b):
+        elif k not in timed and not _same_numbers(a, b):
             problems.append(f"line {k + 1}: committed {a!r}\n{'':10}now {b!r}")
     return problems
 
@@ -187,12 +192,13 @@ def main(argv=None) -> int:
         if args.check and not t.fast:
             problems = check_slow(t)
         else:
-            text = render(t, t.build())
+            block = t.build()
+            text = render(t, block)
             if not args.check:
                 write(t, text)
                 print(f"wrote {t.name} in {t.page}")
                 continue
-            problems = compare(t, committed(t), text)
+            problems = compare(t, committed(t), text, len(block.timed_notes))
         if problems:
             failed += 1
             print(f"{t.page}: table {t.name} is stale "

@@ -45,3 +45,17 @@ def test_a_row_of_the_wrong_width_is_refused():
     t = Table("t", "README.md", ("a", "b"), lambda: None)
     with pytest.raises(ValueError, match="row 0 has 3 cells"):
         gen.render(t, Block([("1", "2", "3")]))
+
+
+def test_notes_are_compared_and_timed_notes_are_not():
+    t = Table("t", "README.md", ("grid", "time"), lambda: None, timing_columns=(1,))
+    rows = [("12×3", "0.005 s")]
+    old = gen.render(t, Block(rows, notes=["EFG is 18× more accurate."],
+                              timed_notes=["EFG is 15× slower."]))
+    faster = gen.render(t, Block(rows, notes=["EFG is 18× more accurate."],
+                                 timed_notes=["EFG is 3× slower."]))
+    moved = gen.render(t, Block(rows, notes=["EFG is 25× more accurate."],
+                                timed_notes=["EFG is 15× slower."]))
+    assert gen.compare(t, old, faster, timed_notes=1) == []
+    (problem,) = gen.compare(t, old, moved, timed_notes=1)
+    assert "25×" in problem
