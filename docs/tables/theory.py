@@ -1,0 +1,209 @@
+"""docs/theory.md: what the seed's √r basis reaches (SENT against the
+weight criterion, d_max and the grid; the Williams patch; the crack opening
+near the tip), all with today's code (the diffraction round-off and
+tip-fan corrections included).
+
+SENT: tests/test_cracks.py and tests/test_theory_numbers.py hold the
+documented values; this module is where they are measured.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+import numpy as np
+
+from tables import Block, Table
+
+#: (label, criterion, diffraction power λ, d_max) of the SENT and patch rows
+SENT_ROWS = [("diffraction λ = 2", "diffraction", 2.0, d) for d in (2.5, 3.5, 4.0)] + \
+    [("diffraction λ = 4", "diffraction", 4.0, d) for d in (2.5, 3.5, 4.0)] + \
+    [("visibility", "visibility", 2.0, d) for d in (2.5, 3.5, 4.0)]
+
+
+@contextlib.contextmanager
+def diffraction_power(lam: float):
+    """Models built inside use diffraction weights ((s₁ + s₂)/s₀)^λ with
+    this λ (``Model`` keeps the library's λ = 2 and has no keyword for it:
+    the default of ``Discontinuities`` is swapped for the block)."""
+    from skfem_efg.bases.discontinuity import Discontinuities
+
+    init = Discontinuities.__init__
+    old = init.__defaults__
+    names = init.__code__.co_varnames[1:init.__code__.co_argcount]
+    new = list(old)
+    new[names[-len(old):].index("power")] = float(lam)
+    init.__defaults__ = tuple(new)
+    try:
+        yield
+    finally:
+        init.__defaults__ = old
+
+
+def _pct(v: float, digits=1) -> str:
+    return f"{100 * v:+.{digits}f}".replace("-", "−")
+
+
+def sent_errors(nx, enrich, dmax, criterion="diffraction", lam=2.0, alpha=0.5, dfacs=(3, 6)):
+    """K_I/K_ref − 1 of the SENT plate at d = dfacs·Δx (K_ref = √(πa) F* at
+    a/W = 0.5, Tada's F otherwise); None where the system is singular."""
+    from skfem_efg.fracture import stress_intensity
+    from skfem_efg.problems.edge_crack import F_STAR, sent, tada_sent_factor
+
+    ref = np.sqrt(np.pi * alpha) * (F_STAR if alpha == 0.5 else tada_sent_factor(alpha))
+    try:
+        with diffraction_power(lam):
+            model, u, crack = sent(nx, enrich, dmax, alpha=alpha, criterion=criterion,
+                                   solution=True)
+    except (ValueError, np.linalg.LinAlgError, RuntimeError) as e:
+        if "singular" not in str(e).lower():
+            raise
+        return None
+    return [stress_intensity(model, u, crack, d=f / nx)[0] / ref - 1 for f in dfacs]
+
+
+def _cell(errs):
+    return "singular system" if errs is None else " / ".join(_pct(e) for e in errs)
+
+
+def sent_table() -> Block:
+    rows = []
+    for label, crit, lam, dmax in SENT_ROWS:
+        cells = [_cell(sent_errors(nx, "sqrt-r", dmax, crit, lam)) for nx in (20, 40, 80)]
+        rows.append((label, f"{dmax}", *cells, _cell(sent_errors(40, None, dmax, crit, lam))))
+    alphas = (0.2, 0.3, 0.4, 0.5, 0.6)
+    notes = []
+    for dmax in (3.5, 4.0):
+        e = [sent_errors(40, "sqrt-r", dmax, alpha=a, dfacs=(6,))[0] for a in alphas]
+        notes.append(f"d_max {dmax}: {', '.join(_pct(v) for v in e)}")
+    return Block(rows, notes=[
+        "At 40 cells, d = 6Δx, over a/W = 0.2 … 0.6 against Tada (√r basis): "
+        + "; ".join(notes) + "."])
+
+
+# ------------------------------------------------------------ Williams patch
+D_FACTORS = (3, 4, 6, 8)
+
+
+def williams_patch(n=41, dmax=3.5, enrich="sqrt-r", criterion="diffraction", lam=2.0,
+                   load="displacement"):
+    """Williams field (K_I = 1, K_II = 0.5, plane strain ν = 0.3) on an
+    (n+1)²-node patch [-1, 1]² with an edge crack to the centre: its
+    displacements prescribed on the whole boundary (``load="displacement"``)
+    or only on x = 1 with its tractions on the other edges ("traction").
+    Returns [(K_I − 1, K_II/0.5 − 1) for d = 3, 4, 6, 8 Δx]."""
+    import skfem
+
+    from skfem_efg import Dirichlet, Elastic, Model
+    from skfem_efg.fracture import stress_intensity
+    from skfem_efg.fracture.fields import williams_displacement, williams_stress
+    from skfem_efg.geometry import Crack
+
+    mat = Elastic(1.0, 0.3, plane="strain")
+    m = skfem.MeshQuad.init_tensor(np.linspace(-1, 1, n + 1), np.linspace(-1, 1, n + 1))
+    crack = Crack(np.array([[-1.0, 0.0], [0.0, 0.0]]), tips="end")
+
+    def polar(x):
+        return np.hypot(x[0], x[1]), np.arctan2(x[1], x[0])
+
+    def exact(x):
+        return williams_displacement(*polar(x), 1.0, 0.5, mat.mu, mat.kappa)
+
+    with diffraction_power(lam):
+        model = Model(m, mat, efg=(None, None, None, None), cracks=[crack], dmax=dmax,
+                      enrich=enrich, criterion=criterion)
+    f = np.zeros(model.N)
+    if load == "displacement":
+        fixed = m.boundary_facets()
+    else:
+        fixed = m.facets_satisfying(lambda x: np.isclose(x[0], 1.0))
+        for k, side, normal in ((0, -1.0, (-1.0, 0.0)), (1, -1.0, (0.0, -1.0)),
+                                (1, 1.0, (0.0, 1.0))):
+            def t(x, nx=normal[0], ny=normal[1]):
+                s = williams_stress(*polar(x), 1.0, 0.5)
+                return np.array([s[0] * nx + s[2] * ny, s[2] * nx + s[1] * ny])
+            f += model.traction(lambda x, k=k, side=side: np.isclose(x[k], side), t)
+    u = model.solve(model.stiffness(), f, bcs=[Dirichlet(model.efg_boundary(fixed), exact)])
+    h = 2.0 / n
+    return [tuple(np.array(stress_intensity(model, u, crack, d=fd * h)) / [1.0, 0.5] - 1)
+            for fd in D_FACTORS]
+
+
+PATCH_ROWS = [("diffraction λ = 2", "diffraction", 2.0, d) for d in (2.5, 3.5, 4.0)] + \
+    [("diffraction λ = 4", "diffraction", 4.0, d) for d in (3.5, 4.0)] + \
+    [("visibility", "visibility", 2.0, d) for d in (2.5, 3.5)]
+
+
+def _pair(k):
+    return f"{_pct(k[0], 2)} / {_pct(k[1], 2)}"
+
+
+def _range(vals, digits=1):
+    lo, hi = sorted((min(vals), max(vals)), key=abs)
+    return f"{_pct(lo, digits)} … {_pct(hi, digits)} %"
+
+
+def patch_table() -> Block:
+    rows = []
+    for label, crit, lam, dmax in PATCH_ROWS:
+        K = williams_patch(dmax=dmax, criterion=crit, lam=lam)
+        rows.append((label, f"{dmax}", *(_pair(k) for k in K)))
+    K = williams_patch(n=81)
+    rows.append(("diffraction, 82² nodes", "3.5", *(_pair(k) for k in K)))
+    tr = {key: [k[0] for k in williams_patch(**kw, load="traction")] for key, kw in (
+        ("sqrt 3.5", dict()), ("sqrt 2.5", dict(dmax=2.5)), ("linear", dict(enrich=None)),
+        ("fleming", dict(enrich="fleming", dmax=3.0)))}
+    return Block(rows, notes=[
+        "Loaded by its tractions (displacements prescribed only on the far edge x = 1), "
+        f"at 42² nodes, K_I for d = 3 … 8Δx: {', '.join(_pct(v) for v in tr['sqrt 3.5'])} % "
+        f"with √r (d_max 3.5; {_range(tr['sqrt 2.5'])} at d_max 2.5), "
+        f"{_range(tr['linear'])} with the linear basis (d_max 3.5) and "
+        f"{_range(tr['fleming'], 2)} with Fleming's (d_max 3)."])
+
+
+# ------------------------------------------------------------ crack opening
+COD_R = (8, 4, 2, 1, 1 / 2, 1 / 5, 1 / 10)
+COD_ROWS = [("linear", None, 3.5, "diffraction"), ("√r", "sqrt-r", 3.5, "diffraction"),
+            ("√r", "sqrt-r", 2.5, "diffraction"), ("√r", "sqrt-r", 2.5, "visibility"),
+            ("√r", "sqrt-r", 3.5, "visibility")]
+
+
+def cod(enrich, dmax, criterion, nx=40, eps=1e-9):
+    """Crack opening u_y(a − r, +0) − u_y(a − r, −0) of SENT (a/W = 0.5, 40
+    cells) at r = COD_R·Δx."""
+    from skfem_efg.problems.edge_crack import sent
+
+    model, u, _ = sent(nx, enrich, dmax, criterion=criterion, solution=True)
+    x = 0.5 - np.array(COD_R) / nx
+    up = model.displacement(u, np.array([x, 0 * x + eps]))[1]
+    down = model.displacement(u, np.array([x, 0 * x - eps]))[1]
+    return up - down
+
+
+def cod_table() -> Block:
+    ref = cod("fleming", 3.0, "diffraction")
+    rows = []
+    for label, enrich, dmax, crit in COD_ROWS:
+        c = cod(enrich, dmax, crit) / ref
+        rows.append((f"{label}, {dmax}, {crit}", *(f"{v:.3f}".replace("-", "−") for v in c)))
+    shape = ref / np.sqrt(np.array(COD_R))
+    near = shape[2:]  # r = 2Δx … Δx/10
+    return Block(rows, notes=[
+        f"Fleming's COD/√r varies by {100 * (near.max() / near.min() - 1):.0f} % from "
+        "r = 2Δx down to Δx/10."])
+
+
+TABLES = [
+    Table("theory-sent", "docs/theory.md",
+          ("criterion", "d_max", "20 cells", "40 cells", "80 cells", "linear basis, 40 cells"),
+          sent_table, fast=False,
+          what="SENT a/W = 0.5, √r basis: K_I error against F* for criterion, d_max, grid"),
+    Table("theory-williams-patch", "docs/theory.md",
+          ("criterion", "d_max", "3Δx", "4Δx", "6Δx", "8Δx"),
+          patch_table, fast=False,
+          what="Williams patch, √r basis: K_I / K_II errors for d = 3 … 8Δx"),
+    Table("theory-cod", "docs/theory.md",
+          ("basis, d_max, criterion", "r = 8Δx", "4Δx", "2Δx", "Δx", "Δx/2", "Δx/5", "Δx/10"),
+          cod_table, fast=True,
+          what="SENT crack opening behind the tip relative to the Fleming solution's"),
+]
