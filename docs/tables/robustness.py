@@ -85,7 +85,8 @@ def locking() -> Block:
         f"At 48 × 12 cells, tip errors for ν = {', '.join(str(n) for n in NUS)}: "
         f"Q4 full {tips('full')}; selective {tips('selective')}; EFG {tips('efg')}. "
         f"Selective integration converges from 24 × 6 to 48 × 12 at rate "
-        f"{_span2(rate)} (tip) and {_span2(rate_l2)} (L²) for every ν; full Q4 at ν = 0.499 is {100 * full[0]:.0f} % too stiff, "
+        f"{_span2(rate)} (tip) and {_span2(rate_l2)} (L²) for every ν; "
+        f"full Q4 at ν = 0.499 is {100 * full[0]:.0f} % too stiff, "
         f"{100 * full[1]:.0f} % at twice the resolution; linear EFG's tip error grows "
         f"×{efg[-1] / efg[0]:.0f} from ν = 0.3 to 0.4999 (energy error "
         f"{energy[0]:.2g} → {energy[-1]:.2g})."])
