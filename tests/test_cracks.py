@@ -304,12 +304,13 @@ def test_bad_cracks_and_domains():
 def test_single_edge_crack_fleming():
     """SENT, plane strain, H/W = 2, 40 cells across, Fleming basis with the
     diffraction criterion, d = 6Δx, against Tada's F (itself within 0.5 %
-    for α ≤ 0.6): within 1 % (measured −0.13, +0.15, +0.59, +0.17, +0.45 %
-    for α = 0.2 … 0.6)."""
+    for α ≤ 0.6). Measured 2026-12-17: −0.29, −0.03, +0.34, −0.14, +0.04 %
+    for α = 0.2 … 0.6, so within 0.34 %; held at 1.5× that: 0.51 %."""
 
     for alpha in (0.2, 0.3, 0.4, 0.5, 0.6):
         KI, _, _ = sent(40, "fleming", 3.0, alpha=alpha, dfac=6.0)
-        assert KI / (np.sqrt(np.pi * alpha) * tada_F(alpha)) == pytest.approx(1.0, abs=0.01), alpha
+        err = KI / (np.sqrt(np.pi * alpha) * tada_F(alpha)) - 1
+        assert abs(err) < 0.0051, (alpha, err)
 
 
 
@@ -350,13 +351,11 @@ def test_small_efg_patch_in_fe_equals_large_efg_region():
     assert small == pytest.approx(big, rel=0.005)
 
 
-@pytest.mark.parametrize("beta", [0, 30, 45, 60])
-def test_inclined_centre_crack(beta):
+def inclined_centre_crack(beta):
     """Centre crack of length 2a at β to the x-axis in a 20a × 20a plate
     under σ_yy = 1 (FE far field, graded; EFG with the Fleming basis near
-    the crack): K_I = √(πa) cos²β, K_II = √(πa) sin β cos β within 2 % at
-    both tips (measured +1.2 … +1.4 % and +0.8 … +1.0 %; the finite plate
-    alone adds ≈ +0.6 %)."""
+    the crack), d = 6h: K_I / (√(πa) cos²β) − 1 and K_II / (√(πa) sin β
+    cos β) − 1 (None at β = 0) at the start and end tips."""
     a, W, h = 1.0, 10.0, 0.05
     fine = np.arange(-1.5, 1.5 + 1e-9, h)
     out, step = [1.5], h
@@ -377,10 +376,23 @@ def test_inclined_centre_crack(beta):
     D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
     u = model.solve(model.stiffness(), f, D=D)
     k0 = np.sqrt(np.pi * a)
+    errs = []
     for which in ("start", "end"):
         KI, KII = stress_intensity(model, u, crack, which, d=6 * h)
-        assert KI == pytest.approx(k0 * np.cos(b) ** 2, rel=0.02)
-        assert KII == pytest.approx(k0 * np.sin(b) * np.cos(b), rel=0.02, abs=0.002)
+        errs.append((KI / (k0 * np.cos(b) ** 2) - 1,
+                     KII / (k0 * np.sin(b) * np.cos(b)) - 1 if beta else abs(KII) / k0))
+    return np.array(errs)
+
+
+@pytest.mark.parametrize("beta", [0, 30, 45, 60])
+def test_inclined_centre_crack(beta):
+    """K_I = √(πa) cos²β, K_II = √(πa) sin β cos β (infinite plate) at
+    both tips of :func:`inclined_centre_crack`. Measured 2026-12-17:
+    K_I +1.1 … +1.4 %, K_II +0.8 … +1.0 % over β = 0 … 60° (the finite
+    plate alone adds ≈ +0.6 %); held at 1.5× the largest: 2.1 %; K_II at
+    β = 0 is 0 to 0.2 % of √(πa)."""
+    e = inclined_centre_crack(beta)
+    assert np.all(abs(e) < 0.021), e
 
 
 def test_degenerate_cells_are_refused():
@@ -436,12 +448,10 @@ def test_diffraction_patch():
         assert KI == pytest.approx(1.0, rel=0.03) and KII == pytest.approx(0.5, rel=0.03)
 
 
-def test_circular_hole_stress_concentration():
-    """Kirsch: σ_xx = σ(1 + ½(a/r)² + 3/2(a/r)⁴) on the y-axis by a hole of
-    radius a in a wide plate (8 × 8, a = 0.1, graded FE far field, EFG
-    around the hole): 3.0 at the edge within 3 % (measured 2.941 at
-    r = 1.001a), within 1 % at r = 1.05a, 1.1a (−0.5 %, −0.1 %). Cutting
-    the weights at the hole (visibility) reads 3.25 there."""
+def hole_stress(r):
+    """σ_xx at (0, r) by a hole of radius a = 0.1 in an 8 × 8 plate under
+    σ_xx = 1 (plane stress, graded FE far field, EFG d_max 2.5 around the
+    hole, diffraction at the cavity)."""
     h, W = 0.02, 4.0
     fine = np.arange(-0.6, 0.6 + 1e-9, h)
     out, step = [0.6], h
@@ -459,18 +469,29 @@ def test_circular_hole_stress_concentration():
     br = int(np.argmin(np.hypot(m.p[0] - W, m.p[1] + W)))
     D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
     u = model.solve(model.stiffness(), f, D=D)
+    r = np.asarray(r, dtype=float)
+    return model.stress(u, np.array([0 * r, r]))[0]
+
+
+def test_circular_hole_stress_concentration():
+    """Kirsch: σ_xx = σ(1 + ½(a/r)² + 3/2(a/r)⁴) on the y-axis by the hole
+    of :func:`hole_stress`. Measured 2026-12-17: 2.941 at r = 1.001a
+    (−1.72 % against Kirsch's 2.993 there; −2.0 % against the edge value
+    3.0), −0.52 % at r = 1.05a, −0.12 % at 1.1a; held at 1.5×: 2.6 %,
+    0.78 %, 0.19 %."""
     r = np.array([0.1001, 0.105, 0.11])
-    s = model.stress(u, np.array([0 * r, r]))[0]
+    s = hole_stress(r)
     kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
-    assert s[0] == pytest.approx(3.0, rel=0.03)
-    np.testing.assert_allclose(s[1:], kirsch[1:], rtol=0.01)
+    err = s / kirsch - 1
+    assert abs(err[0]) < 0.026 and abs(err[1]) < 0.0078 and abs(err[2]) < 0.0019, err
 
 
 def test_k_is_independent_of_the_domain_size():
-    """SENT a/W = 0.5, 40 cells across, Fleming: K for d = 1 … 3 Δx within
-    1 % of the converged F* and of each other (measured +0.78, −0.34,
-    +0.18, −0.10, +0.10 %; cells with a tip on their boundary get the fan
-    quadrature around it)."""
+    """SENT a/W = 0.5, 40 cells across, Fleming: K for d = 1 … 3 Δx against
+    the converged F*. Measured 2026-12-17: +0.78, −0.34, +0.17, −0.10,
+    +0.10 % (so within 0.8 %, spread 1.12 %); held at 1 % and 1.5 %
+    (1.28× and 1.34×; cells with a tip on their boundary get the fan quadrature around
+    it)."""
     model, u, crack = sent(40, "fleming", 3.0, solution=True)
     ref = np.sqrt(np.pi * 0.5) * F_STAR
     K = np.array([stress_intensity(model, u, crack, d=f / 40)[0] for f in (1, 1.5, 2, 2.5, 3)])

@@ -75,11 +75,15 @@ def patch_error(layout, efg_gauss):
     return abs(model.displacement(u, x) - linear(x)).max() / 3e-3
 
 
-# Measured at 40 % perturbation, 4×4 / 8×8 Gauss: FE 1.4e-15 / 1.4e-15;
-# EFG 1.4e-3 / 8.1e-5; FE|EFG|FE 5.9e-4 / 3.4e-5; island 2.1e-4 / 1.2e-5.
+# Measured 2026-12-17 at 40 % perturbation, 4×4 / 8×8 Gauss: FE 1.4e-15 /
+# 1.4e-15; EFG 1.4e-3 / 8.1e-5; FE|EFG|FE 5.9e-4 / 3.4e-5; island 2.1e-4 / 1.2e-5.
+PERTURBED = {"EFG": (1.4e-3, 8.1e-5), "FE|EFG|FE": (5.9e-4, 3.4e-5), "island": (2.1e-4, 1.2e-5)}
+
+
 @pytest.mark.parametrize("layout", list(LAYOUTS))
 def test_patch_test_with_40_percent_perturbed_nodes(layout):
-    """Q4 exact; EFG parts exact up to quadrature error, which falls ≥ 15×
+    """Q4 exact (round-off, held at 1e-12); EFG parts exact up to
+    quadrature error (held at 1.5× the values above), which falls ≥ 15×
     from 4×4 to 8×8 Gauss points (the expected behaviour: MLS functions
     are rational, no finite rule is exact)."""
     e4 = patch_error(layout, 4)
@@ -87,18 +91,21 @@ def test_patch_test_with_40_percent_perturbed_nodes(layout):
         assert e4 < 1e-12
         return
     e8 = patch_error(layout, 8)
-    assert e4 < 2e-3 and e8 < 1.2e-4 and e8 < e4 / 15, (e4, e8)
+    ref4, ref8 = PERTURBED[layout]
+    assert e4 < 1.5 * ref4 and e8 < 1.5 * ref8 and e8 < e4 / 15, (e4, e8)
 
 
 def test_timoshenko_convergence_with_40_percent_perturbed_nodes():
     """Random 40 % perturbation (seeds giving convex cells): EFG energy
     error 0.0250 → 0.0132 from 12 × 3 to 24 × 6 cells (rate 0.92, linear
-    basis: 1), within 2.5× the regular grid's 0.0116 → 0.0060."""
+    basis: 1), within 2.5× the regular grid's 0.0116 → 0.0060 (measured
+    2026-12-17; each held at 1.5×)."""
     pb = Cantilever()
     e = [solve_efg(nx, ny, pb, mesh=pb.mesh(nx, ny, perturb=0.4, seed=1)).energy_error
          for nx, ny in ((12, 3), (24, 6))]
     rate = np.log2(e[0] / e[1])
-    assert 0.75 < rate < 1.3 and e[1] < 0.015, e
+    assert 0.75 < rate < 1.3 and e[0] < 1.5 * 0.0250 and e[1] < 1.5 * 0.0132, e
+    assert solve_efg(12, 3, pb).energy_error < 1.5 * 0.0116
 
 
 def test_folded_cells_are_refused():
@@ -147,11 +154,12 @@ def williams_patch(n=20, shift=(0.0, 0.0), angle=0.0):
     return K, eu
 
 
-# (K_I − 1, K_II/K_II − 1) at d = 3h | 6h, measured (displacement error):
+# (K_I − 1, K_II/K_II − 1) at d = 3h | 6h and the displacement error at
+# r > 0.3, measured 2026-12-17 (docs/robustness.md, robustness-crack-positions):
 #   generic (n = 21, tip in a cell):    (+2.4 %, +1.9 %) | (+1.7 %, +1.4 %)  1.3 %
-#   tip on a node, crack on a node row: (+2.1 %, +1.5 %) | (+1.8 %, +1.6 %)
-#   tip on a node, crack on a diagonal: (+1.1 %, −6.0 %) | (+1.2 %, −2.3 %)  1.9 %
-#   tip on a node, 30°:                 (+2.2 %, +3.6 %) | (+1.7 %, +2.1 %)
+#   tip on a node, crack on a node row: (+2.1 %, +1.5 %) | (+1.8 %, +1.6 %)  1.6 %
+#   tip on a node, crack on a diagonal: (+1.7 %, −3.4 %) | (+1.8 %, −1.2 %)  2.2 %
+#   tip on a node, 30°:                 (+2.2 %, +3.6 %) | (+1.7 %, +2.1 %)  1.3 %
 #   tip on a Gauss point, 30°:          (+2.3 %, +3.1 %) | (+1.8 %, +2.0 %)  1.4 %
 #   tip on a Gauss point, 20°:          (+2.4 %, +2.6 %) | (+1.9 %, +2.0 %)  1.5 %
 #   tip on a Gauss point, crack along a Gauss-point row:
@@ -159,37 +167,43 @@ def williams_patch(n=20, shift=(0.0, 0.0), angle=0.0):
 # The last two rest on diffraction paths to a tip not being tested against the
 # tip's own segment (geometry.crack_diffraction); the tip-on-node rows on the
 # fan of a cell with the tip on its boundary covering the whole cell
-# (bases.cutcells): both sit with the generic case.
+# (bases.cutcells). Each is held at 1.5× (largest |K| error at 3h, at 6h,
+# displacement error).
 CRACK_CASES = {
-    "generic": (dict(n=21), 0.03, 0.02),
-    "tip on node, crack on node row": (dict(), 0.03, 0.02),
-    "tip on node, crack on diagonal": (dict(angle=np.pi / 4), 0.07, 0.03),
-    "tip on node, 30 deg": (dict(angle=np.pi / 6), 0.045, 0.025),
-    "tip on Gauss point, 30 deg": (dict(shift=(-G2, -G1), angle=np.pi / 6), 0.035, 0.025),
-    "tip on Gauss point, 20 deg": (dict(shift=(-G2, -G2), angle=np.radians(20)), 0.03, 0.025),
-    "tip on Gauss point, crack on Gauss row": (dict(shift=(-G2, -G2)), 0.025, 0.02),
+    "generic": (dict(n=21), 0.024, 0.017, 0.013),
+    "tip on node, crack on node row": (dict(), 0.021, 0.018, 0.016),
+    "tip on node, crack on diagonal": (dict(angle=np.pi / 4), 0.034, 0.018, 0.022),
+    "tip on node, 30 deg": (dict(angle=np.pi / 6), 0.036, 0.021, 0.013),
+    "tip on Gauss point, 30 deg": (dict(shift=(-G2, -G1), angle=np.pi / 6), 0.031, 0.020,
+                                   0.014),
+    "tip on Gauss point, 20 deg": (dict(shift=(-G2, -G2), angle=np.radians(20)), 0.026, 0.020,
+                                   0.015),
+    "tip on Gauss point, crack on Gauss row": (dict(shift=(-G2, -G2)), 0.019, 0.016, 0.014),
 }
 
 
 @pytest.mark.parametrize("case", list(CRACK_CASES))
 def test_crack_tip_on_nodes_and_gauss_points(case):
     """Degenerate tip and crack positions are decided by fixed rules
-    (geometry.py): finite solution, K within a few % (table above); the
-    crack reaches the boundary in every case (an edge crack)."""
-    kw, near, far = CRACK_CASES[case]
+    (geometry.py): finite solution, K and the displacement within 1.5× the
+    errors measured on 2026-12-17 (table above); the crack reaches the
+    boundary in every case (an edge crack)."""
+    kw, near, far, disp = CRACK_CASES[case]
     K, eu = williams_patch(**kw)
-    assert np.all(abs(K[0]) < near) and np.all(abs(K[1]) < far), K
-    assert eu < 0.03, eu  # measured 1.4 … 1.7 %
+    assert np.all(abs(K[0]) < 1.5 * near) and np.all(abs(K[1]) < 1.5 * far), K
+    assert eu < 1.5 * disp, eu
 
 
 @pytest.mark.parametrize("offset", [1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1])
 def test_crack_just_off_a_node_row(offset):
     """Crack ``offset`` h above a node row, tip mid-cell: diffraction paths
     to the tip are not tested against the tip's own segment (where
-    round-off at u = 1 would decide), so K_I is +1.8 … +2.0 %, K_II +3.3 %
-    (d = 3h) and the displacement error 1.3 % at every offset."""
+    round-off at u = 1 would decide). Measured 2026-12-17 over the offsets:
+    K_I +1.8 … +2.0 % (d = 3h), +1.6 … +1.7 % (6h), K_II +3.2 … +3.3 %,
+    +1.5 … +1.6 %, displacement error 1.3 %; held at 1.5×."""
     K, eu = williams_patch(shift=(-0.5, -offset))
-    assert np.all(abs(K[:, 0]) < 0.025) and np.all(abs(K[:, 1]) < 0.04) and eu < 0.016, (K, eu)
+    assert np.all(abs(K[0]) < 1.5 * np.array([0.020, 0.033])), K
+    assert np.all(abs(K[1]) < 1.5 * np.array([0.017, 0.016])) and eu < 1.5 * 0.013, (K, eu)
 
 
 def test_tip_on_a_gauss_point_is_stable_under_round_off():
@@ -295,8 +309,9 @@ def test_stability_limit_with_a_stiffness_contrast(one_thread):
     e = res.histories["energy"]
     total = (e["kinetic"] + e["strain"]) / (e["kinetic"][0] + e["strain"][0])
     assert np.all(np.isfinite(res.state.u))
-    assert 0.9 < total.min() and total.max() < 1.0 + 1e-9
-    assert abs(total[-10:].mean() - total[:10].mean()) < 0.02
+    assert 0.936 / 1.5 < total.min() and total.max() < 1.0 + 1e-9
+    assert 1 - total.min() < 1.5 * 0.064  # measured 2026-12-17: min 0.936 E₀
+    assert abs(total[-10:].mean() / total[:10].mean() - 1) < 1.5 * 0.006  # measured 0.994
     with pytest.raises(ValueError, match="exceeds the stability limit"):
         Explicit(K, m, dt=1.01 * s.dt_limit, motions=[Support(clamp)])
     with pytest.warns(UserWarning, match="exceeds"):
@@ -310,7 +325,8 @@ def test_a_million_steps_with_bounded_energy_drift(one_thread):
     """10⁶ central-difference steps (β₁ = 0.5) of a tiny hybrid cantilever
     released from a static deflection: energy oscillates within a bound
     and does not trend (measured: max |E − E₀| = 7.3e-4 E₀, last-tenth
-    mean − first-tenth mean = 1.3e-5 E₀; 42 s on one thread)."""
+    mean − first-tenth mean = 1.3e-5 E₀ on 2026-12-17, held at 1.37× and
+    1.5×; 42 s on one thread)."""
     m = skfem.MeshQuad.init_tensor(np.linspace(0, 4, 9), np.linspace(0, 1, 3))
     model = Model(m, Elastic(1.0, 0.3, 1.0), efg=(1.0, 3.0, None, None))
     clamp = model.dofs(facets=lambda x: np.isclose(x[0], 0))
@@ -324,7 +340,7 @@ def test_a_million_steps_with_bounded_energy_drift(one_thread):
     drift = abs(total - total[0]).max() / total[0]
     tenth = total.size // 10
     trend = abs(total[-tenth:].mean() - total[:tenth].mean()) / total[0]
-    assert drift < 1e-3 and trend < 1e-4, (drift, trend)
+    assert drift < 1e-3 and trend < 1.5 * 1.3e-5, (drift, trend)
 
 
 # ------------------------------------------------------------------- units
@@ -345,9 +361,10 @@ def units_model(scale_m, scale_pa, scale_kg):
 
 def test_units_mm_mpa_give_the_same_results_static_and_dynamic(one_thread):
     """m–Pa–kg against mm–MPa–t (hybrid FE|EFG|FE plate, steel): static u
-    (×1e3) and σ (×1e-6) agree to 1e-9 (measured 1.2e-13 / 1.7e-13); the
-    stable limits agree (measured 2e-16) and an explicit run with the same
-    Δt gives u(t) ×1e3 to 1e-9 (measured 1.5e-14)."""
+    (×1e3) and σ (×1e-6) agree to round-off (measured 2026-12-17:
+    1.2e-13 / 1.7e-13), the stable limits agree (measured 2e-16) and an
+    explicit run with the same Δt gives u(t) ×1e3 (measured 1.5e-14); held
+    at 1e-12 (round-off, machine-dependent)."""
     res = {}
     for key, sc in (("SI", (1.0, 1.0, 1.0)), ("mm", (1e3, 1e-6, 1e-3))):
         model, clamp, f = units_model(*sc)
@@ -358,16 +375,16 @@ def test_units_mm_mpa_give_the_same_results_static_and_dynamic(one_thread):
         s = Explicit.from_model(model, motions=[Support(clamp)], loads=[Load(f, RampHold(2e-5))])
         res[key] = (model.displacement(u, x) / sc[0], sig / sc[1], s, model, x)
     (u1, s1, d1, _, _), (u2, s2, d2, _, _) = res["SI"], res["mm"]
-    assert abs(u2 - u1).max() < 1e-9 * abs(u1).max()
-    assert abs(s2 - s1).max() < 1e-9 * abs(s1).max()
-    assert d2.dt_limit == pytest.approx(d1.dt_limit, rel=1e-6)
+    assert abs(u2 - u1).max() < 1e-12 * abs(u1).max()
+    assert abs(s2 - s1).max() < 1e-12 * abs(s1).max()
+    assert d2.dt_limit == pytest.approx(d1.dt_limit, rel=1e-12)
     dt = 0.9 * min(d1.dt_limit, d2.dt_limit)
     hist = []
     for (_, _, d, model, x), sc in ((res["SI"], 1.0), (res["mm"], 1e3)):
         run = Explicit(d.K, d.m, dt=dt, motions=d.motions, loads=d.loads)
         out = run.run(steps=400, recorders=[PointHistory(model, x, ("u",), every=10)])
         hist.append(out.histories["points"]["u"] / sc)
-    assert abs(hist[1] - hist[0]).max() < 1e-9 * abs(hist[0]).max()
+    assert abs(hist[1] - hist[0]).max() < 1e-12 * abs(hist[0]).max()
 
 
 def test_a_blow_up_never_reaches_a_checkpoint(tmp_path, one_thread):
