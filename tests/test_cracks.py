@@ -325,23 +325,26 @@ def test_williams_patch_sqrt_r_fine():
         assert KI == pytest.approx(1.0, rel=0.003) and KII == pytest.approx(0.5, rel=0.003), f
 
 
-def test_single_edge_crack_sqrt_r():
-    """SENT as :func:`test_single_edge_crack_fleming` with the seed's √r basis
-    (d_max 3.5, its best setting): K_I is 2.6–4.1 % *below* Tada for
-    α = 0.2 … 0.6 (measured −2.84, −2.65, −2.58, −3.51, −4.07 %; −2.68,
-    −1.31, −2.36, −3.02, −3.10 % before the diffraction round-off fix), so it misses
-    the issue's 1 %. A single radial √r term has no angular shape: with
-    diffraction weights (continuous at the tip) its MLS coefficient is the
-    same on both faces, the faces open only by the weights' jump, which
-    vanishes at the tip, and the tip is too stiff; with visibility the
-    shadow lines ahead of the tip make K depend on d (docs/theory.md,
-    "What the seed's √r basis reaches", for the measured table). The error
-    falls with refinement (−7.4, −3.6, −2.3 % at 20, 40, 80 cells, d = 3Δx)."""
+SQRT_R_SENT = {0.2: -0.0284, 0.3: -0.0265, 0.4: -0.0258, 0.5: -0.0351, 0.6: -0.0407}
 
-    for alpha in (0.2, 0.3, 0.4, 0.5, 0.6):
-        KI, _, _ = sent(40, "sqrt-r", 3.5, alpha=alpha, dfac=6.0)
-        err = KI / (np.sqrt(np.pi * alpha) * tada_F(alpha)) - 1
-        assert -0.045 < err < 0.0, (alpha, err)
+
+@pytest.mark.parametrize("alpha", list(SQRT_R_SENT))
+def test_single_edge_crack_sqrt_r(alpha):
+    """SENT as :func:`test_single_edge_crack_fleming` with the seed's √r basis
+    (d_max 3.5, its best setting): K_I is *below* Tada for α = 0.2 … 0.6.
+    Measured 2026-12-17: −2.84, −2.65, −2.58, −3.51, −4.07 % (−2.68,
+    −1.31, −2.36, −3.02, −3.10 % before the diffraction round-off fix), so
+    it misses the issue's 1 %; each held between 1/1.5 and 1.5× its value.
+    A single radial √r term has no angular shape: with diffraction weights
+    (continuous at the tip) its MLS coefficient is the same on both faces,
+    the faces open only by the weights' jump, which vanishes at the tip,
+    and the tip is too stiff; with visibility the shadow lines ahead of the
+    tip make K depend on d (docs/theory.md, table theory-sent)."""
+    KI, _, _ = sent(40, "sqrt-r", 3.5, alpha=alpha, dfac=6.0)
+    err = KI / (np.sqrt(np.pi * alpha) * tada_F(alpha)) - 1
+    want = SQRT_R_SENT[alpha]
+    assert 1.5 * want < err < want / 1.5, (alpha, err)
+
 
 def test_small_efg_patch_in_fe_equals_large_efg_region():
     """SENT with EFG only in |y| < 0.3W (FE and interface cells around)

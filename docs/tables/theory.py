@@ -44,13 +44,16 @@ def _pct(v: float, digits=1) -> str:
     return f"{100 * v:+.{digits}f}".replace("-", "−")
 
 
-def sent_errors(nx, enrich, dmax, criterion="diffraction", lam=2.0, alpha=0.5, dfacs=(3, 6)):
+def sent_errors(nx, enrich, dmax, criterion="diffraction", lam=2.0, alpha=0.5, dfacs=(3, 6),
+                tada=False):
     """K_I/K_ref − 1 of the SENT plate at d = dfacs·Δx (K_ref = √(πa) F* at
-    a/W = 0.5, Tada's F otherwise); None where the system is singular."""
+    a/W = 0.5, Tada's F otherwise or with ``tada``); None where the system
+    is singular."""
     from skfem_efg.fracture import stress_intensity
     from skfem_efg.problems.edge_crack import F_STAR, sent, tada_sent_factor
 
-    ref = np.sqrt(np.pi * alpha) * (F_STAR if alpha == 0.5 else tada_sent_factor(alpha))
+    ref = np.sqrt(np.pi * alpha) * (F_STAR if alpha == 0.5 and not tada
+                                    else tada_sent_factor(alpha))
     try:
         with diffraction_power(lam):
             model, u, crack = sent(nx, enrich, dmax, alpha=alpha, criterion=criterion,
@@ -74,8 +77,9 @@ def sent_table() -> Block:
     alphas = (0.2, 0.3, 0.4, 0.5, 0.6)
     notes = []
     for dmax in (3.5, 4.0):
-        e = [sent_errors(40, "sqrt-r", dmax, alpha=a, dfacs=(6,))[0] for a in alphas]
-        notes.append(f"d_max {dmax}: {', '.join(_pct(v) for v in e)}")
+        e = [sent_errors(40, "sqrt-r", dmax, alpha=a, dfacs=(6,), tada=True)[0]
+             for a in alphas]
+        notes.append(f"d_max {dmax}: {', '.join(_pct(v) for v in e)} %")
     return Block(rows, notes=[
         "At 40 cells, d = 6Δx, over a/W = 0.2 … 0.6 against Tada (√r basis): "
         + "; ".join(notes) + "."])
