@@ -109,9 +109,101 @@ def test_sqrt_r_sent_converges_slowly():
 
 @pytest.mark.slow
 def test_sqrt_r_sent_at_80_cells():
-    """Table theory-sent at 80 cells, d_max 3.5, diffraction: −2.3 / −1.8 %
-    (d = 3Δx / 6Δx; measured 2026-12-17, held between 1/1.5 and 1.5×;
-    about 25 s)."""
-    got = theory.sent_errors(80, "sqrt-r", 3.5)
-    for g, w in zip(got, (-0.023, -0.018)):
-        assert 1.5 * w < g < w / 1.5, got
+    """Table theory-sent at 80 cells (d = 3Δx / 6Δx), measured 2026-12-17:
+    the default (diffraction λ = 2, d_max 3.5) −2.3 / −1.8 %, the closest
+    setting (λ = 4, d_max 4.0) −0.9 / −0.7 %; held between 1/1.5 and 1.5×
+    (half a last digit added). About 50 s."""
+    for lam, dmax, want in ((2.0, 3.5, (-0.023, -0.018)), (4.0, 4.0, (-0.009, -0.007))):
+        got = theory.sent_errors(80, "sqrt-r", dmax, lam=lam)
+        for g, w in zip(got, want):
+            assert 1.5 * w - 5e-4 < g < w / 1.5 + 5e-4, (lam, dmax, got)
+
+
+def _table(text):
+    """{(label, d_max): [[a, b], ...]} of '−0.51 / +0.39' cells, in fractions."""
+    out = {}
+    for line in text.strip().splitlines():
+        label, dmax, *cells = (c.strip() for c in line.split("|"))
+        out[(label, float(dmax))] = [[float(v.replace("−", "-")) / 100 for v in c.split("/")]
+                                     for c in cells]
+    return out
+
+
+def _held(got, want):
+    """|got| ≤ 1.5 |want| + half the last digit shown, on the same side of 0."""
+    got, want = np.asarray(got, float), np.asarray(want, float)
+    ok = np.abs(got) <= 1.5 * np.abs(want) + 5e-5
+    return bool(np.all(ok & ((np.sign(got) == np.sign(want)) | (np.abs(want) < 2e-4))))
+
+
+# table theory-williams-patch, √r basis, 42² nodes, measured 2026-12-17
+PATCH = _table("""
+diffraction λ = 2 | 2.5 | −0.51 / +0.39 | +0.15 / +0.49 | +0.87 / +0.57 | +1.12 / +0.60
+diffraction λ = 2 | 3.5 | +0.46 / +0.33 | +0.08 / +0.27 | +0.43 / +0.30 | +0.54 / +0.32
+diffraction λ = 2 | 4.0 | +0.09 / −0.15 | +0.13 / −0.01 | +0.26 / +0.05 | +0.30 / +0.10
+diffraction λ = 4 | 3.5 | −0.50 / −0.61 | −0.11 / −0.23 | +0.34 / +0.14 | +0.54 / +0.30
+diffraction λ = 4 | 4.0 | −0.64 / −0.70 | −0.26 / −0.28 | +0.09 / −0.09 | +0.20 / +0.02
+visibility | 2.5 | −3.76 / −3.80 | −2.11 / −2.61 | −0.59 / −1.70 | −0.03 / −1.38
+visibility | 3.5 | −7.59 / −9.68 | −5.16 / −7.53 | −3.52 / −6.09 | −2.88 / −5.53
+""")
+
+
+@pytest.mark.slow
+def test_williams_patch_table():
+    """Every K error of the 42²-node rows of table theory-williams-patch
+    (√r basis; the default d_max 3.5 ≤ 0.54 %, d_max 4.0 ≤ 0.30 %, λ = 4 at
+    d_max 4.0 ≤ 0.70 %, visibility to −9.7 %) within 1.5× its value
+    measured on 2026-12-17, on the same side of 0. About 45 s."""
+    for label, crit, lam, dmax in theory.PATCH_ROWS:
+        got = theory.williams_patch(dmax=dmax, criterion=crit, lam=lam)
+        assert _held(got, PATCH[(label, dmax)]), (label, dmax, got)
+
+
+@pytest.mark.slow
+def test_williams_patch_loaded_by_tractions():
+    """The note under theory-williams-patch: the patch loaded by its
+    tractions, K_I for d = 3 … 8Δx, measured 2026-12-17: √r d_max 3.5
+    −1.6, −2.0, −1.7, −1.5 %; d_max 2.5 −3.2 … −4.8 %; linear −0.8 … −1.5 %;
+    Fleming +0.04 … +0.24 %. Each held at 1.5× (its range's ends for the
+    ranges), on the same side of 0. About 25 s."""
+    cases = ((dict(), (-0.016, -0.020, -0.017, -0.015)), (dict(dmax=2.5), (-0.032, -0.048)),
+             (dict(enrich=None), (-0.008, -0.015)),
+             (dict(enrich="fleming", dmax=3.0), (0.0004, 0.0024)))
+    for kw, want in cases:
+        KI = np.array([k[0] for k in theory.williams_patch(**kw, load="traction")])
+        if len(want) == 4:
+            assert _held(KI, want), (kw, KI)
+        else:
+            lo, hi = sorted(want, key=abs)
+            assert np.all(np.sign(KI) == np.sign(hi)), (kw, KI)
+            assert np.abs(KI).max() <= 1.5 * abs(hi) + 5e-5, (kw, KI)
+            assert np.abs(KI).min() >= abs(lo) / 1.5 - 5e-5, (kw, KI)
+
+
+# table theory-sent, 40-cell columns (√r basis, then the linear basis), 2026-12-17
+SENT40 = _table("""
+diffraction λ = 2 | 2.5 | −6.6 / −5.4 | −1.0 / −1.7
+diffraction λ = 2 | 3.5 | −3.8 / −3.4 | −1.3 / −1.8
+diffraction λ = 2 | 4.0 | −2.4 / −2.1 | −1.3 / −1.4
+diffraction λ = 4 | 2.5 | −6.7 / −5.2 | −1.5 / −1.7
+diffraction λ = 4 | 3.5 | −3.1 / −2.3 | −1.3 / −1.5
+diffraction λ = 4 | 4.0 | −1.5 / −1.2 | −1.1 / −1.2
+visibility | 2.5 | −7.5 / −3.7 | +0.5 / +3.7
+visibility | 3.5 | −2.4 / +2.4 | +1.5 / +9.0
+visibility | 4.0 | +0.7 / +7.9 | +0.8 / +13.5
+""")
+
+
+@pytest.mark.slow
+def test_sent_table_at_40_cells():
+    """Every 40-cell entry of table theory-sent (√r and linear basis, d =
+    3Δx / 6Δx against F*) within 1.5× its value measured on 2026-12-17
+    (half a last digit added: the table shows 0.1 %), on the same side of
+    0. About 40 s."""
+    for label, crit, lam, dmax in theory.SENT_ROWS:
+        want = SENT40[(label, dmax)]
+        for enrich, w in (("sqrt-r", want[0]), (None, want[1])):
+            got = theory.sent_errors(40, enrich, dmax, crit, lam)
+            ok = np.all(np.abs(got) <= 1.5 * np.abs(w) + 5e-4) and np.all(
+                np.sign(got) == np.sign(w))
+            assert ok, (label, dmax, enrich, got)
