@@ -120,6 +120,37 @@ def test_folded_cells_are_refused():
         solve_efg(48, 12, pb, mesh=m)
 
 
+def alternating_mesh_error(nx, ny, **kw):
+    """EFG energy error of the Timoshenko beam on a mesh whose interior
+    nodes move by ±0.4 h in x, alternating node by node (trapezoidal cells
+    with 0.2h and 1.8h edges)."""
+    pb = Cantilever()
+    m = pb.mesh(nx, ny)
+    p = m.p.copy()
+    i = np.rint(p[0] / (pb.L / nx)).astype(int)
+    j = np.rint((p[1] + pb.D / 2) / (pb.D / ny)).astype(int)
+    inner = np.setdiff1d(np.arange(m.nvertices), m.boundary_nodes())
+    p[0, inner] += 0.4 * pb.L / nx * (-1.0) ** (i[inner] + j[inner])
+    mesh = skfem.MeshQuad(p, m.t).with_boundaries({
+        "left": lambda x: np.isclose(x[0], 0.0), "right": lambda x: np.isclose(x[0], pb.L)})
+    return solve_efg(nx, ny, pb, mesh=mesh, **kw).energy_error
+
+
+@pytest.mark.slow
+def test_alternating_trapezoids_integrate_badly():
+    """docs/robustness.md (integration on distorted background cells is not
+    reliable; about 10 s). Measured 2026-12-17: EFG energy errors 0.037, 0.034, 0.17 at
+    12 × 3, 24 × 6, 48 × 12 (no convergence), 0.116 with 6×6 Gauss points
+    and 0.066 with d_max 5 at 48 × 12; each held between 1/1.5 and 1.5×."""
+    got = [alternating_mesh_error(12, 3), alternating_mesh_error(24, 6),
+           alternating_mesh_error(48, 12), alternating_mesh_error(48, 12, intorder=11)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # d_max 5 is large: a warning
+        got.append(alternating_mesh_error(48, 12, dmax=5.0))
+    for g, w in zip(got, (0.0367, 0.0338, 0.170, 0.116, 0.0656)):
+        assert w / 1.5 < g < 1.5 * w, got
+
+
 # --------------------------------------------------------------------- cracks
 def williams_patch(n=20, shift=(0.0, 0.0), angle=0.0):
     """Williams field (K_I = 1, K_II = 0.5) imposed on the boundary of an
@@ -208,11 +239,14 @@ def test_crack_just_off_a_node_row(offset):
 
 def test_tip_on_a_gauss_point_is_stable_under_round_off():
     """Tip exactly on a Gauss point (and on the line node–tip–Gauss point):
-    K is identical to 1e-10 under shifts of 1e-12 … 1e-6 h."""
+    K moves smoothly with a shift of the grid, no jump. Measured 2026-12-17:
+    2.7e-14, 2.0e-11, 2.0e-8 under shifts of 1e-12, 1e-9, 1e-6 h (before
+    the round-off rule K_I swung by 14 % under 1e-12 h); held at 1.5× (the
+    first at 1e-12: round-off)."""
     ref, _ = williams_patch(shift=(-G2, -G2), angle=np.radians(20))
-    for eps in (1e-12, 1e-9, 1e-6):
+    for eps, moved in ((1e-12, 1e-12 / 1.5), (1e-9, 2.0e-11), (1e-6, 2.0e-8)):
         K, _ = williams_patch(shift=(-G2 + eps, -G2 + eps), angle=np.radians(20))
-        assert abs(K - ref).max() < 1e-4, (eps, K, ref)
+        assert abs(K - ref).max() < 1.5 * moved, (eps, K, ref)
     assert np.all(abs(ref) < 0.03)
 
 
