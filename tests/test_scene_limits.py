@@ -205,3 +205,17 @@ def test_a_failed_write_leaves_no_temporary_file(tmp_path):
     with pytest.raises(MemoryError):
         write_atomically(tmp_path / "render.png", half)
     assert not list(tmp_path.iterdir())
+
+
+def test_stable_step_of_lumped_q4_and_efg_cells():
+    """docs/robustness.md: the stable step of lumped Q4 and EFG cells is
+    about 1.0 and 2.2 h/c_d (the lower bound of the step count uses them).
+    Measured 2026-12-17 on a 20 × 20 grid of the unit square: 0.998 (Q4)
+    and 2.15 (EFG, d_max 3.5) h/c_d; held between 1/1.5 and 1.5×."""
+    from skfem_efg import Explicit
+
+    mat = Elastic(1.0, 0.3, 1.0)
+    m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, 21), np.linspace(0, 1, 21))
+    for efg, want in ((None, 0.998), ((None, None, None, None), 2.15)):
+        got = Explicit.from_model(Model(m, mat, efg=efg)).dt_limit * 20 * mat.c_d
+        assert want / 1.5 < got < 1.5 * want, (efg, got)

@@ -197,6 +197,84 @@ def cod_table() -> Block:
         "r = 2Δx down to Δx/10."])
 
 
+# ----------------------------------------------------------------- lumping
+LUMPING_ROWS = [("linear, row sums", None, "rowsum"), ("√r, row sums", "sqrt", "rowsum"),
+                ("√r, HRZ", "sqrt", "hrz"), ("Fleming, row sums", "fleming", "rowsum"),
+                ("Fleming, HRZ", "fleming", "hrz")]
+
+
+def sent_growth_scene(enrich, lumping, growth=True, beta1=0.99):
+    """The built-in SENT scene (20 × 41 cells, a/W = 0.5, d_max 3) as the
+    explicit growth run of docs/index.md: t_end 2.5 s, K_Ic 0.5, speed 0.2,
+    n_c 10, L_n 20; ``enrich`` None, "sqrt" or "fleming"."""
+    import copy
+
+    from skfem_efg.scenes import builtin
+    from skfem_efg.scenes.schema import validate
+
+    d = copy.deepcopy(builtin.scene("sent"))
+    d["partition"].pop("enrich", None)
+    if enrich:
+        d["partition"]["enrich"] = enrich
+    d["partition"]["lumping"] = lumping
+    d["solver"] = {"type": "explicit", "t_end": 2.5, "beta1": beta1}
+    if growth:
+        d["growth"] = {"K_Ic": 0.5, "speed": 0.2, "n_c": 10, "L_n": 20}
+    d.pop("report", None)
+    return validate(d)
+
+
+def lumping_row(enrich, lumping) -> dict:
+    """min m / max m and the stable step of the lumped mass, the energy
+    balance max |T + U − W| / max W of the fixed crack at β₁ = ½, and what
+    the growth run gives (the crack's growth, or the error that ends it)."""
+    import tempfile
+
+    from skfem_efg import EnergyHistory, Explicit, Support
+    from skfem_efg.scenes.build import build
+    from skfem_efg.scenes.run import run_scene
+
+    built = build(sent_growth_scene(enrich, lumping))
+    m = built.model.mass()
+    supports = [Support(s["dofs"]) for s in built.supports]
+    out = {"ratio": float(m.min() / m.max()),
+           "dt": Explicit(built.model.stiffness(), m, motions=supports, beta1=0.99).dt_limit}
+    fixed = build(sent_growth_scene(enrich, lumping, growth=False, beta1=0.5))
+    from skfem_efg import Load
+
+    s = Explicit(fixed.model.stiffness(), fixed.model.mass(), beta1=0.5,
+                 motions=[Support(x["dofs"]) for x in fixed.supports],
+                 loads=[Load(v, tf, n) for n, v, tf in fixed.loads])
+    e = s.run(t_end=2.5, recorders=[EnergyHistory(1)]).histories["energy"]
+    out["energy"] = float(abs(e["balance"]).max() / abs(e["work"]).max())
+    with tempfile.TemporaryDirectory() as tmp:
+        try:
+            res = run_scene(sent_growth_scene(enrich, lumping), folder=tmp, echo=None,
+                            progress=False)
+            grown = res.result.histories["growth"]
+            tips = [t for t in res.model.cracks]
+            out["growth"] = f"grows {float(_grown(tips[0])):.4f} m"
+            del grown
+        except Exception as err:  # noqa: BLE001 - the outcome is what the table shows
+            out["growth"] = f"{type(err).__name__} ({str(err).split(';')[0][:80]})"
+    return out
+
+
+def _grown(crack) -> float:
+    """Length added to the 0.5 m edge crack."""
+    p = np.asarray(crack.points)
+    return float(np.hypot(*np.diff(p, axis=0).T).sum() - 0.5)
+
+
+def lumping_table() -> Block:
+    rows = []
+    for label, enrich, lumping in LUMPING_ROWS:
+        r = lumping_row(enrich, lumping)
+        rows.append((label, f"{r['ratio']:.3f}", f"{r['dt']:.5f}", f"{r['energy']:.1e}",
+                     r["growth"]))
+    return Block(rows)
+
+
 TABLES = [
     Table("theory-sent", "docs/theory.md",
           ("criterion", "d_max", "20 cells", "40 cells", "80 cells", "linear basis, 40 cells"),
@@ -210,4 +288,9 @@ TABLES = [
           ("basis, d_max, criterion", "r = 8Δx", "4Δx", "2Δx", "Δx", "Δx/2", "Δx/5", "Δx/10"),
           cod_table, fast=True,
           what="SENT crack opening behind the tip relative to the Fleming solution's"),
+    Table("theory-lumping", "docs/theory.md",
+          ("basis, lumping", "min m / max m", "Δt limit (s)",
+           "fixed crack, β₁ = ½: max \\|T + U − W\\| / max W", "growth run"),
+          lumping_table, fast=False,
+          what="SENT scene 20×41: lumped mass, stable step, energy balance, growth run"),
 ]
