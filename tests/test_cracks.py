@@ -243,7 +243,7 @@ def williams_patch(n=41, dmax=2.0, enrich=None, mat=STRAIN, **model_kw):
 
 
 # Measured K errors % (K_I, K_II) on the 42²-node patch, diffraction, q
-# smooth from the tip, for d = 3, 4, 6, 8 Δx:
+# smooth from the tip, for d = 3, 4, 6, 8 Δx (2026-12-17):
 # linear, d_max 2:   (1.93, 2.01) (1.48, 1.53) (1.16, 1.11) (1.05, 0.95)
 # linear, d_max 3.5: (1.58, 1.12) (1.22, 1.07) (0.96, 0.79) (0.88, 0.69)
 # √r, d_max 2.5:     (−0.51, 0.39) (0.15, 0.49) (0.87, 0.57) (1.12, 0.60)
@@ -259,13 +259,14 @@ D_FACTORS = (3, 4, 6, 8)
 
 @pytest.mark.parametrize("kw, far, near", [
     (dict(dmax=3.5), 0.01, 0.016), (dict(dmax=3.5, enrich="sqrt-r"), 0.006, 0.005),
-    (dict(dmax=3.0, enrich="fleming"), 0.001, 0.0025)],
+    (dict(dmax=3.0, enrich="fleming"), 0.00086, 0.0025)],
     ids=["linear", "sqrt-r", "fleming"])
 def test_williams_patch(kw, far, near):
     """Williams field (K_I = 1, K_II = 0.5) imposed (Lagrange) on the boundary
     of a 42²-node patch with a crack from the edge to the centre: within
     ``far`` for d = 6, 8 Δx, within ``near`` for d = 3, 4 Δx (measured values
-    above). The √r basis misses the issue's 0.3 % here (0.54 % at d = 8Δx)
+    above, re-measured 2026-12-17; each bound ≤ 1.5× the largest error it
+    holds, e.g. Fleming 0.23 % near, 0.057 % far). The √r basis misses the issue's 0.3 % here (0.54 % at d = 8Δx)
     and meets it on 82² nodes (:func:`test_williams_patch_sqrt_r_fine`);
     prescribed displacements hide its stiff tip, see
     :func:`test_single_edge_crack_sqrt_r`."""

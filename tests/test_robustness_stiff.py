@@ -352,8 +352,9 @@ def test_steel_bar_in_concrete_static(efg):
 
 def test_regression_guard_steel_bar_deflection():
     """Regression guard, not verification: value from the code on
-    2026-12-17 (no closed form exists for this wall): largest deflection 1.3142 mm pure FE and 1.3147 mm with
-    EFG cells below the bar, both held at 1.3145 mm ± 0.05 %. It guards the
+    2026-12-17 (no closed form exists for this wall): largest deflection
+    1.3142 mm pure FE and 1.3147 mm with EFG cells below the bar, both held
+    at 1.3145 mm ± 0.05 %. It guards the
     two-material stiffness, the pressure load and the EFG|FE coupling of
     the shear wall against unintended change. The one check independent of
     a recorded value: the FE and the hybrid discretisations agree to

@@ -207,3 +207,34 @@ def test_sent_table_at_40_cells():
             ok = np.all(np.abs(got) <= 1.5 * np.abs(w) + 5e-4) and np.all(
                 np.sign(got) == np.sign(w))
             assert ok, (label, dmax, enrich, got)
+
+
+# table theory-lumping, measured 2026-12-17: min m / max m, Δt limit (s)
+LUMPING = {("linear, row sums"): (0.190, 0.02990), ("√r, row sums"): (0.115, 0.02990),
+           ("√r, HRZ"): (0.109, 0.02991), ("Fleming, row sums"): (0.180, 0.01991),
+           ("Fleming, HRZ"): (0.170, 0.02102)}
+
+
+@pytest.mark.slow
+def test_lumping_table():
+    """Table theory-lumping on the SENT scene (20 × 41 cells): the lumped
+    mass ratio and the stable step of every basis and lumping within 1.5×
+    (from both sides) of the values measured on 2026-12-17; for the linear
+    basis also the energy balance of the fixed crack at β₁ = ½ (2.8e-3 of
+    max W, held at 1.5×) and the growth run (0.2691 m, held at 1.5×: a
+    regression guard for the growth, not verification)."""
+    from skfem_efg import Explicit, Support
+    from skfem_efg.scenes.build import build
+
+    for label, enrich, lumping in theory.LUMPING_ROWS:
+        built = build(theory.sent_growth_scene(enrich, lumping))
+        m = built.model.mass()
+        dt = Explicit(built.model.stiffness(), m, beta1=0.99,
+                      motions=[Support(s["dofs"]) for s in built.supports]).dt_limit
+        want_ratio, want_dt = LUMPING[label]
+        assert want_ratio / 1.5 < m.min() / m.max() < 1.5 * want_ratio, label
+        assert want_dt / 1.5 < dt < 1.5 * want_dt, label
+    row = theory.lumping_row(None, "rowsum")
+    assert row["energy"] < 1.5 * 2.8e-3, row
+    grown = float(row["growth"].split()[1])
+    assert 0.2691 / 1.5 < grown < 1.5 * 0.2691, row

@@ -296,6 +296,90 @@ def crack_positions() -> Block:
         "in every case."])
 
 
+# --------------------------------------------------------------- resources
+EFG_ALL = {"efg": "all", "fe_edges": ["left"]}  # interface cells at the supported edge
+#: (label, cells nx × ny, partition keys) of the static Timoshenko scene runs
+RESOURCE_ROWS = [
+    ("FE", (200, 50), {"efg": "none"}), ("FE", (400, 100), {"efg": "none"}),
+    ("FE", (800, 200), {"efg": "none"}), ("FE", (300, 300), {"efg": "none"}),
+    ("hybrid (EFG x ∈ [16, 32])", (96, 24), {}), ("hybrid", (192, 48), {}),
+    ("hybrid", (384, 96), {}), ("hybrid, 6 × 6 Gauss", (192, 48), {"efg_gauss": 6}),
+    ("EFG", (48, 12), EFG_ALL), ("EFG", (96, 24), EFG_ALL),
+    ("EFG", (192, 48), EFG_ALL), ("EFG, 2 × 2 Gauss", (96, 24), {**EFG_ALL,
+                                                                        "efg_gauss": 2}),
+    ("EFG, d_max 2", (96, 24), {**EFG_ALL, "dmax": 2.0}),
+]
+#: the same without a solve (the scene's model and its stiffness, as an explicit run)
+EXPLICIT_ROWS = [("FE", (400, 100), {"efg": "none"}), ("hybrid", (192, 48), {}),
+                 ("EFG", (96, 24), EFG_ALL), ("EFG", (192, 48), EFG_ALL)]
+
+_PEAK = """
+import copy, json, resource, sys, tempfile
+from skfem_efg.scenes.build import build
+from skfem_efg.scenes.limits import memory
+from skfem_efg.scenes.run import run_scene
+from skfem_efg.scenes.schema import validate
+scene = json.loads(sys.argv[1])
+def run(sc):
+    if sc["solver"]["type"] == "explicit":  # what an explicit run holds: model, stiffness
+        build(validate(sc)).model.stiffness()
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        run_scene(validate(sc), folder=tmp, echo=None, progress=False)
+small = copy.deepcopy(scene)
+small["geometry"].update(nx=8, ny=2)
+run(small)  # imports, kernels, caches: the baseline
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+run(scene)
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(json.dumps({"measured": 1024.0 * (peak - base), "estimate": memory(validate(scene)).bytes}))
+"""
+
+
+def peak_memory(cells, partition, explicit=False) -> dict:
+    """Peak-RSS increment [bytes] of a static Timoshenko scene run (build,
+    stiffness, direct solve; with ``explicit`` the scene's model and its
+    stiffness) in a fresh process, over the same run at 8 × 2 cells, and the
+    scene's memory estimate."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from skfem_efg.scenes import builtin
+
+    scene = builtin.scene("timoshenko")
+    scene["geometry"].update(nx=cells[0], ny=cells[1])
+    scene["partition"].update(partition)
+    scene.pop("report", None)
+    scene["output"] = {"folder": "out", "plots": False}
+    if explicit:
+        scene["materials"][0]["rho"] = 1.0
+        scene["solver"] = {"type": "explicit", "dt": 1e-9, "t_end": 2e-9}
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    run = subprocess.run([sys.executable, "-c", _PEAK, json.dumps(scene)], env=env,
+                         capture_output=True, text=True)
+    if run.returncode:
+        raise RuntimeError(f"peak_memory{cells, partition}: {run.stderr[-2000:]}")
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def resources_table() -> Block:
+    rows = []
+    for label, cells, part in RESOURCE_ROWS:
+        r = peak_memory(cells, part)
+        rows.append((label, f"{cells[0]} × {cells[1]}", f"{r['measured'] / 1e6:.0f} MB",
+                     f"{r['estimate'] / 1e6:.0f} MB", f"{r['estimate'] / r['measured']:.2f}"))
+    ratios = []
+    for label, cells, part in EXPLICIT_ROWS:
+        r = peak_memory(cells, part, explicit=True)
+        ratios.append(f"{r['estimate'] / r['measured']:.2f} ({label} {cells[0]} × {cells[1]})")
+    return Block(rows, timed_notes=[
+        "Without a solve (the model and its stiffness, as in an explicit run), "
+        "estimate / measured: "
+        + ", ".join(ratios) + "."])
+
+
 TABLES = [
     Table("robustness-locking", "docs/robustness.md",
           ("ν", "Q4, full 2×2", 'Q4, `fe_integration="selective"`', "linear EFG (d_max 3.5)"),
@@ -313,4 +397,8 @@ TABLES = [
           ("case", "d = 3h (K_I, K_II)", "d = 6h (K_I, K_II)", "u error, r > 0.3"),
           crack_positions, fast=True,
           what="Williams patch 21² nodes, linear basis: K and u errors for degenerate tips"),
+    Table("robustness-resources", "docs/robustness.md",
+          ("model", "cells", "measured", "estimate", "ratio"),
+          resources_table, fast=False, timing_columns=(2, 4),
+          what="peak-RSS increment of Timoshenko scene runs against the memory estimate"),
 ]

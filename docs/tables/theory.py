@@ -270,7 +270,8 @@ def lumping_table() -> Block:
     rows = []
     for label, enrich, lumping in LUMPING_ROWS:
         r = lumping_row(enrich, lumping)
-        rows.append((label, f"{r['ratio']:.3f}", f"{r['dt']:.5f}", f"{r['energy']:.1e}",
+        mant, exp = f"{r['energy']:.1e}".split("e")
+        rows.append((label, f"{r['ratio']:.3f}", f"{r['dt']:.5f}", f"{mant}e{int(exp)}",
                      r["growth"]))
     return Block(rows)
 
