@@ -266,9 +266,9 @@ def test_williams_patch(kw, far, near):
     of a 42²-node patch with a crack from the edge to the centre: within
     ``far`` for d = 6, 8 Δx, within ``near`` for d = 3, 4 Δx (measured values
     above, re-measured 2026-12-17; each bound ≤ 1.5× the largest error it
-    holds, e.g. Fleming 0.23 % near, 0.057 % far). The √r basis misses the issue's 0.3 % here (0.54 % at d = 8Δx)
-    and meets it on 82² nodes (:func:`test_williams_patch_sqrt_r_fine`);
-    prescribed displacements hide its stiff tip, see
+    holds, e.g. Fleming 0.23 % near, 0.057 % far). The √r basis misses the
+    issue's 0.3 % here (0.54 % at d = 8Δx) and meets it on 82² nodes
+    (:func:`test_williams_patch_sqrt_r_fine`); prescribed displacements hide its stiff tip, see
     :func:`test_single_edge_crack_sqrt_r`."""
     model, u, crack, h = williams_patch(**kw)
     for f in D_FACTORS:
