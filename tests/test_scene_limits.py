@@ -134,17 +134,20 @@ def test_a_long_run_is_announced_with_a_warning(tmp_path, capsys, monkeypatch):
 
 def test_estimate_against_measured_peaks():
     """The constants reproduce the measured peak-RSS increments of
-    docs/robustness.md within a factor 1.5 (static: build + stiffness +
-    direct solve; solve=False: build + stiffness)."""
+    docs/robustness.md (table robustness-resources, measured 2026-12-17 in
+    fresh processes; static: build + stiffness + direct solve; solve=False:
+    build + stiffness, MB from the table's estimate / ratio) within the
+    factor 1.5 the page states (measured ratios 0.69 … 1.19)."""
     measured = [  # nodes, FE cells, EFG cells, efg_gauss, dmax, solve, measured MB
-        (10251, 10000, 0, 4, 3.5, True, 89), (40501, 40000, 0, 4, 3.5, True, 414),
-        (160401, 160000, 0, 4, 3.5, True, 1835), (90601, 90000, 0, 4, 3.5, True, 1030),
-        (2425, 1536, 768, 4, 3.5, True, 69), (9457, 6144, 3072, 4, 3.5, True, 354),
-        (37249, 24576, 12288, 4, 3.5, True, 1914), (637, 0, 576, 4, 3.5, True, 39),
-        (2425, 0, 2304, 4, 3.5, True, 178), (9457, 0, 9216, 4, 3.5, True, 1497),
+        (10251, 10000, 0, 4, 3.5, True, 89), (40501, 40000, 0, 4, 3.5, True, 409),
+        (160401, 160000, 0, 4, 3.5, True, 1835), (90601, 90000, 0, 4, 3.5, True, 1033),
+        (2425, 1536, 768, 4, 3.5, True, 73), (9457, 6144, 3072, 4, 3.5, True, 354),
+        (37249, 24576, 12288, 4, 3.5, True, 1914), (9457, 6144, 3072, 6, 3.5, True, 456),
+        (637, 0, 576, 4, 3.5, True, 41),
+        (2425, 0, 2304, 4, 3.5, True, 179), (9457, 0, 9216, 4, 3.5, True, 1505),
         (2425, 0, 2304, 2, 3.5, True, 134), (2425, 0, 2304, 4, 2.0, True, 85),
-        (40501, 40000, 0, 4, 3.5, False, 178), (2425, 0, 2304, 4, 3.5, False, 96),
-        (9457, 0, 9216, 4, 3.5, False, 389),
+        (40501, 40000, 0, 4, 3.5, False, 179), (9457, 6144, 3072, 4, 3.5, False, 145),
+        (2425, 0, 2304, 4, 3.5, False, 97), (9457, 0, 9216, 4, 3.5, False, 394),
     ]
     for nodes, fe, efg, g, dmax, solve, mb in measured:
         est = estimate(nodes, fe, efg, g, dmax, solve=solve)
