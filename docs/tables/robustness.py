@@ -187,10 +187,13 @@ def steel_bar(efg, with_bar=True) -> dict:
     Kf = K[free][:, free].tocsc()
     lu = splu(Kf)
     inv = LinearOperator(Kf.shape, matvec=lu.solve, rmatvec=lambda x: lu.solve(x, trans="T"))
+    state = np.random.get_state()
+    np.random.seed(0)  # onenormest starts from random vectors: the same ones every run
+    cond = float(onenormest(Kf) * onenormest(inv))
+    np.random.set_state(state)
     return {"reaction": abs(r[2 * sup + 1].sum() + load) / abs(load),
             "residual": np.linalg.norm(r[free]) / np.linalg.norm(f),
-            "deflection": float(-u[1::2].min()),
-            "cond": float(onenormest(Kf) * onenormest(inv))}
+            "deflection": float(-u[1::2].min()), "cond": cond}
 
 
 HYBRID = (0.1, 0.5, 0.0, 0.3)  # EFG cells below the bar; the bar stays in FE cells
@@ -391,7 +394,7 @@ TABLES = [
           what="E₂/E₁ = 10⁴ layered block with an EFG island: max displacement error"),
     Table("robustness-steel-bar", "docs/robustness.md",
           ("model", "reaction − load", "residual / ‖f‖", "max deflection", "cond₁(K_free)"),
-          steel_bar_table, fast=True,
+          steel_bar_table, fast=True, timing_columns=(1, 2),  # round-off: machine-dependent
           what="the seed's shear wall with a steel bar: equilibrium, deflection, conditioning"),
     Table("robustness-crack-positions", "docs/robustness.md",
           ("case", "d = 3h (K_I, K_II)", "d = 6h (K_I, K_II)", "u error, r > 0.3"),
