@@ -187,10 +187,10 @@ def steel_bar(efg, with_bar=True) -> dict:
     Kf = K[free][:, free].tocsc()
     lu = splu(Kf)
     inv = LinearOperator(Kf.shape, matvec=lu.solve, rmatvec=lambda x: lu.solve(x, trans="T"))
-    state = np.random.get_state()
-    np.random.seed(0)  # onenormest starts from random vectors: the same ones every run
+    state = np.random.get_state()  # noqa: NPY002 - onenormest draws from the legacy RNG
+    np.random.seed(0)  # noqa: NPY002 - its random start vectors: the same every run
     cond = float(onenormest(Kf) * onenormest(inv))
-    np.random.set_state(state)
+    np.random.set_state(state)  # noqa: NPY002
     return {"reaction": abs(r[2 * sup + 1].sum() + load) / abs(load),
             "residual": np.linalg.norm(r[free]) / np.linalg.norm(f),
             "deflection": float(-u[1::2].min()), "cond": cond}
