@@ -238,3 +238,14 @@ def test_lumping_table():
     assert row["energy"] < 1.5 * 2.8e-3, row
     grown = float(row["growth"].split()[1])
     assert 0.2691 / 1.5 < grown < 1.5 * 0.2691, row
+
+
+@pytest.mark.slow
+def test_sqrt_r_sent_over_a_w_at_d_max_4():
+    """The note under theory-sent: √r basis, d_max 4.0, 40 cells, d = 6Δx
+    against Tada for a/W = 0.2 … 0.6, measured 2026-12-17: −2.0, −1.7, −1.5,
+    −2.2, −2.5 % (steady; before the corrections +3.9 % at 0.6); each held
+    between 1/1.5 and 1.5× (half a last digit added). About 15 s."""
+    for alpha, want in zip((0.2, 0.3, 0.4, 0.5, 0.6), (-0.020, -0.017, -0.015, -0.022, -0.025)):
+        got = theory.sent_errors(40, "sqrt-r", 4.0, alpha=alpha, dfacs=(6,), tada=True)[0]
+        assert 1.5 * want - 5e-4 < got < want / 1.5 + 5e-4, (alpha, got)
