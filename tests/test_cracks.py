@@ -442,14 +442,14 @@ def test_diffraction_weights_are_continuous_around_the_tip():
 
 def test_diffraction_patch():
     """The diffraction criterion on the Williams patch, linear basis,
-    d_max 3.5: K within 3 % for d = 3…8Δx (measured ≤ 2.7 %; visibility
-    gives up to −7.7 % with d_max 3.5)."""
+    d_max 3.5, d = 3…8Δx: measured 2026-12-17 ≤ 1.58 % (the values above
+    :data:`D_FACTORS`); held at 1.5×: 2.4 %."""
     model, u, crack, h = williams_patch(dmax=3.5, criterion="diffraction")
     b = model.efg if model.efg is not None else model.efg_cut
     assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
     for f in D_FACTORS:
         KI, KII = stress_intensity(model, u, crack, d=f * h)
-        assert KI == pytest.approx(1.0, rel=0.03) and KII == pytest.approx(0.5, rel=0.03)
+        assert KI == pytest.approx(1.0, rel=0.024) and KII == pytest.approx(0.5, rel=0.024)
 
 
 def hole_stress(r):
