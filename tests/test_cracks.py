@@ -573,3 +573,17 @@ def test_cut_cell_points_map_back_exactly():
         assert np.abs(mapping.F(X, tind=cells) - x).max() < 1e-15
         assert np.abs(X - Xr).max() < 1e-12
         assert np.allclose(det, np.abs(mapping.detDF(X, tind=cells)), rtol=1e-13)
+
+
+def test_diffraction_power_is_a_model_option():
+    """``diffraction_power`` reaches the weights (λ = 4 changes K), and λ < 1
+    is refused by name."""
+    from skfem_efg.problems.edge_crack import sent
+
+    k2 = sent(10, "fleming")[0]
+    k4 = sent(10, "fleming", diffraction_power=4.0)[0]
+    assert k4 != pytest.approx(k2, rel=1e-6)
+    model, _, _ = sent(10, "fleming", solution=True, diffraction_power=4.0)
+    assert model.discontinuities.power == 4.0
+    with pytest.raises(ValueError, match="diffraction power"):
+        sent(10, "fleming", diffraction_power=0.5)

@@ -9,8 +9,6 @@ documented values; this module is where they are measured.
 
 from __future__ import annotations
 
-import contextlib
-
 import numpy as np
 
 from tables import Block, Table
@@ -19,25 +17,6 @@ from tables import Block, Table
 SENT_ROWS = [("diffraction λ = 2", "diffraction", 2.0, d) for d in (2.5, 3.5, 4.0)] + \
     [("diffraction λ = 4", "diffraction", 4.0, d) for d in (2.5, 3.5, 4.0)] + \
     [("visibility", "visibility", 2.0, d) for d in (2.5, 3.5, 4.0)]
-
-
-@contextlib.contextmanager
-def diffraction_power(lam: float):
-    """Models built inside use diffraction weights ((s₁ + s₂)/s₀)^λ with
-    this λ (``Model`` keeps the library's λ = 2 and has no keyword for it:
-    the default of ``Discontinuities`` is swapped for the block)."""
-    from skfem_efg.bases.discontinuity import Discontinuities
-
-    init = Discontinuities.__init__
-    old = init.__defaults__
-    names = init.__code__.co_varnames[1:init.__code__.co_argcount]
-    new = list(old)
-    new[names[-len(old):].index("power")] = float(lam)
-    init.__defaults__ = tuple(new)
-    try:
-        yield
-    finally:
-        init.__defaults__ = old
 
 
 def _pct(v: float, digits=1) -> str:
@@ -55,9 +34,8 @@ def sent_errors(nx, enrich, dmax, criterion="diffraction", lam=2.0, alpha=0.5, d
     ref = np.sqrt(np.pi * alpha) * (F_STAR if alpha == 0.5 and not tada
                                     else tada_sent_factor(alpha))
     try:
-        with diffraction_power(lam):
-            model, u, crack = sent(nx, enrich, dmax, alpha=alpha, criterion=criterion,
-                                   solution=True)
+        model, u, crack = sent(nx, enrich, dmax, alpha=alpha, criterion=criterion,
+                               solution=True, diffraction_power=lam)
     except (ValueError, np.linalg.LinAlgError, RuntimeError) as e:
         if "singular" not in str(e).lower():
             raise
@@ -113,9 +91,8 @@ def williams_patch(n=41, dmax=3.5, enrich="sqrt-r", criterion="diffraction", lam
     def exact(x):
         return williams_displacement(*polar(x), 1.0, 0.5, mat.mu, mat.kappa)
 
-    with diffraction_power(lam):
-        model = Model(m, mat, efg=(None, None, None, None), cracks=[crack], dmax=dmax,
-                      enrich=enrich, criterion=criterion)
+    model = Model(m, mat, efg=(None, None, None, None), cracks=[crack], dmax=dmax,
+                  enrich=enrich, criterion=criterion, diffraction_power=lam)
     f = np.zeros(model.N)
     if load == "displacement":
         fixed = m.boundary_facets()

@@ -146,7 +146,8 @@ class Model:
         groups: ``fe_gauss``, ``fe_integration``; ``dmax``, ``weight``,
         ``support``, ``efg_gauss``, ``cond_max``, ``lumping``, ``ramp``;
         ``enrich``, ``enrich_radius``, ``enrich_ramp``, ``criterion``,
-        ``cavity_criterion`` (see :mod:`skfem_efg.model.options`).
+        ``diffraction_power``, ``cavity_criterion`` (see
+        :mod:`skfem_efg.model.options`).
         ``lumping`` (the lumped mass of EFG and interface cells): "auto"
         (the default) is "hrz" when the cracks are enriched and "rowsum"
         when not; "rowsum" and "hrz" choose one. Row sums of enriched

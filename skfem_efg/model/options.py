@@ -80,6 +80,7 @@ class CrackOptions:
     enrich_radius : (r₁, r₂) of the enrichment ramp, or None (from the supports).
     enrich_ramp : the enrichment ramp ("quintic").
     criterion : "diffraction" (or "visibility") for the weights at cracks.
+    diffraction_power : λ ≥ 1 of the diffraction factor (2, as in the seed).
     cavity_criterion : "auto" or a criterion for the cavities.
     """
 
@@ -87,12 +88,14 @@ class CrackOptions:
     enrich_radius: tuple | None = None
     enrich_ramp: str = "quintic"
     criterion: str = "diffraction"
+    diffraction_power: float = 2.0
     cavity_criterion: str = "auto"
 
     def discontinuity_keywords(self) -> dict:
         """The keywords of ``Discontinuities(...)`` these options give."""
         return dict(enrich=self.enrich, enrich_radius=self.enrich_radius, ramp=self.enrich_ramp,
-                    criterion=self.criterion, cavity_criterion=self.cavity_criterion)
+                    criterion=self.criterion, power=self.diffraction_power,
+                    cavity_criterion=self.cavity_criterion)
 
 
 #: flat ``Model`` keyword -> (option group, field)
@@ -104,6 +107,7 @@ KEYWORDS = {
     "enrich": ("crack", "enrich"), "enrich_radius": ("crack", "enrich_radius"),
     "enrich_ramp": ("crack", "enrich_ramp"), "criterion": ("crack", "criterion"),
     "cavity_criterion": ("crack", "cavity_criterion"),
+    "diffraction_power": ("crack", "diffraction_power"),
 }
 
 

@@ -47,7 +47,7 @@ def _enrich(enrich):
 
 def sent(nx: int, enrich: str | None = None, dmax: float = 3.5, alpha: float = 0.5,
          dfac: float = 3.0, band: float = 0.7, criterion: str = "diffraction", efg_gauss: int = 4,
-         solution: bool = False) -> tuple:
+         solution: bool = False, diffraction_power: float = 2.0) -> tuple:
     """Build and solve the SENT plate with nx cells across W.
 
     Returns (K_I, run time [s] = build + assembly + solve + K, number of
@@ -61,7 +61,8 @@ def sent(nx: int, enrich: str | None = None, dmax: float = 3.5, alpha: float = 0
     crack = Crack(np.array([[0.0, 0.0], [alpha, 0.0]]), tips="end")
     t0 = time.perf_counter()
     model = Model(m, mat, efg=(None, None, -band, band), cracks=[crack], enrich=_enrich(enrich),
-                  dmax=dmax, criterion=criterion, efg_gauss=efg_gauss)
+                  dmax=dmax, criterion=criterion, efg_gauss=efg_gauss,
+                  diffraction_power=diffraction_power)
     K = model.stiffness()
     f = (model.traction(lambda x: np.isclose(x[1], 1.0), (0.0, 1.0))
          + model.traction(lambda x: np.isclose(x[1], -1.0), (0.0, -1.0)))
