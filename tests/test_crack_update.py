@@ -268,3 +268,14 @@ def test_a_failing_update_leaves_the_model_as_it_was(monkeypatch):
     assert abs(model.stiffness() - K).max() == 0.0
     assert np.array_equal(model.mass(), m)
     _check(model, grown, K, m)
+
+
+def test_update_keeps_the_diffraction_power():
+    """A crack update rebuilds the discontinuities with the model's λ."""
+    mesh = skfem.MeshQuad.init_tensor(np.linspace(0, 1, 9), np.linspace(0, 1, 9))
+    crack = Crack(np.array([[0.0, 0.5], [0.4, 0.5]]), tips="end")
+    model = Model(mesh, Elastic(1.0, 0.3), efg=(None, None, None, None), cracks=[crack],
+                  diffraction_power=3.0)
+    grown = Crack(np.array([[0.0, 0.5], [0.4, 0.5], [0.55, 0.5]]), tips="end")
+    model.update_cracks([grown])
+    assert model.discontinuities.power == 3.0

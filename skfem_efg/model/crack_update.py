@@ -67,7 +67,7 @@ class CrackUpdate:
         old = model.discontinuities
         if old is None:
             raise ValueError("update_cracks needs a model built with cracks")
-        new = Discontinuities(cracks, old.cavities, power=old.power,
+        new = Discontinuities(cracks, old.cavities,
                               **model.options.crack.discontinuity_keywords())
         return cls(model, new)
 
