@@ -35,9 +35,11 @@ def _points(n=60, seed=0):
 @pytest.mark.parametrize("mat", [STEEL, CONCRETE], ids=["strain", "stress"])
 @pytest.mark.parametrize("frac", [0.2, 0.6, 0.9])
 def test_moving_fields_gradients_hooke_and_motion(mat, frac):
-    """∇u and u_,11 against central differences (≤ 1e-8); Hooke's law on
-    ∇u reproduces REFERENCES §6's closed-form stresses (round-off); the
-    stresses satisfy σ_ij,j = ρv²u_i,11 (FD, ≤ 1e-7)."""
+    """∇u and ∇(u_,1) against central differences (h = 1e-6); Hooke's law
+    on ∇u reproduces REFERENCES §6's closed-form stresses; the stresses
+    satisfy σ_ij,j = ρv²u_i,11 (differences). Largest relative errors over
+    the six cases, measured 2026-12-17 (docs/fracture.md's table): ∇u
+    3.6e-9, ∇(u_,1) 9.8e-10, Hooke 2.1e-14, motion 7.4e-8; held at 1.5×."""
     v = frac * mat.c_R
     r, th, x1, x2 = _points()
     u, g, h1 = moving_crack_fields(x1, x2, v, mat)
@@ -46,11 +48,11 @@ def test_moving_fields_gradients_hooke_and_motion(mat, frac):
     for j, (dx, dy) in enumerate(((h, 0), (0, h))):
         up = moving_crack_fields(x1 + dx, x2 + dy, v, mat)[0]
         um = moving_crack_fields(x1 - dx, x2 - dy, v, mat)[0]
-        assert np.abs((up - um) / (2 * h) - g[:, :, j]).max() < 1e-8 * np.abs(g).max()
+        assert np.abs((up - um) / (2 * h) - g[:, :, j]).max() < 5.4e-9 * np.abs(g).max()
     for j, (dx, dy) in enumerate(((h, 0), (0, h))):
         gp = moving_crack_fields(x1 + dx, x2 + dy, v, mat)[1]
         gm = moving_crack_fields(x1 - dx, x2 - dy, v, mat)[1]
-        assert np.abs((gp - gm)[:, :, 0] / (2 * h) - h1[:, :, j]).max() < 1e-8 * np.abs(h1).max()
+        assert np.abs((gp - gm)[:, :, 0] / (2 * h) - h1[:, :, j]).max() < 1.4e-9 * np.abs(h1).max()
 
     def stress(a, b):
         gg = moving_crack_fields(a, b, v, mat)[1]
@@ -58,23 +60,25 @@ def test_moving_fields_gradients_hooke_and_motion(mat, frac):
         return np.einsum("ij,jmn->min", mat.D, eps)
 
     closed = moving_crack_stress(x1, x2, v, mat)
-    np.testing.assert_allclose(stress(x1, x2), closed, atol=1e-13 * np.abs(closed).max())
+    np.testing.assert_allclose(stress(x1, x2), closed, atol=3.1e-14 * np.abs(closed).max())
     d1 = (stress(x1 + h, x2) - stress(x1 - h, x2)) / (2 * h)
     d2 = (stress(x1, x2 + h) - stress(x1, x2 - h)) / (2 * h)
     div = np.stack([d1[:, 0] + d2[:, 2], d1[:, 2] + d2[:, 1]], axis=1)
-    assert np.abs(div - mat.rho * v**2 * u11).max() < 1e-7 * np.abs(div).max()
+    assert np.abs(div - mat.rho * v**2 * u11).max() < 1.1e-7 * np.abs(div).max()
 
 
 def test_moving_fields_tend_to_williams():
-    """v = 10⁻³ c_s: the Williams displacements to O(v²/c²) (measured 7e-7)."""
+    """v = 10⁻³ c_s: the Williams displacements to O(v²/c²): measured
+    2026-12-17 7.8e-7 (plane strain, either mode), G(v)/G(0) − 1 = 6.6e-7;
+    held at 1.5×."""
     r, th, x1, x2 = _points()
     u = moving_crack_fields(x1, x2, 1e-3 * STEEL.c_s, STEEL)[0]
     for mode, (KI, KII) in enumerate(((1, 0), (0, 1))):
         w = williams_displacement(r, th, KI, KII, STEEL.mu, STEEL.kappa)
-        assert np.abs(u[mode] - w).max() < 3e-6 * np.abs(w).max()
+        assert np.abs(u[mode] - w).max() < 1.15e-6 * np.abs(w).max()
     G0 = energy_release_rate(1.0, 0.5, 0.0, STEEL)
     Gs = energy_release_rate(1.0, 0.5, 1e-3 * STEEL.c_s, STEEL)
-    assert abs(Gs / G0 - 1) < 1e-5
+    assert abs(Gs / G0 - 1) < 1.0e-6
 
 
 def test_bad_speed():
@@ -97,10 +101,13 @@ def test_dynamic_interaction_integral_of_exact_moving_fields(mat, frac):
     """The steady fields of a crack running at v (K_I = 1, K_II = 0.4, with
     u̇ = −v u_,1, ü = v²u_,11) on a fine Gauss grid, in a rotated frame:
     the dynamic interaction integral with moving auxiliary fields and G(v)
-    gives K back: measured error ≤ 1e-6 on 16² points per cell (quadrature
-    error: 5e-6 at 0.7 c_R on 8² points); without the inertia terms it is
-    off by 2 % at 0.3 c_R. At v = 0 the
-    static fields with zero u̇, ü."""
+    gives K back. Measured 2026-12-17, largest relative error of (K_I, K_II)
+    on 16² points per cell: 8e-11 (v = 0), 4.8e-8 (0.3 c_R), 4.4e-7
+    (0.7 c_R), held at 1.5× (6.6e-7 for all); the quadrature error it is (on
+    8² points 5.8e-6 at 0.7 c_R) is docs/fracture.md's table. Without the
+    inertia terms K is off by 2.0 % (plane strain) and 2.1 % (plane
+    stress) at 0.3 c_R, asserted within 1.5× of 2.0 % either way. At v = 0
+    the static fields with zero u̇, ü."""
     KI, KII, angle = 1.0, 0.4, 0.6
     v = frac * mat.c_R
     xl, wt = _grid(order=16)
@@ -131,13 +138,14 @@ def test_dynamic_interaction_integral_of_exact_moving_fields(mat, frac):
                   Q @ Vl, np.einsum("ai,ijn,bj->abn", Q, GVl, Q), Q @ Al)
     dom = Domain(np.zeros(2), angle, 0.24)
     K = sif_from_integrals(interaction_integrals(dom, smp, mat, v), mat, v)
-    np.testing.assert_allclose(K, [KI, KII], rtol=2e-6)
+    np.testing.assert_allclose(K, [KI, KII], rtol=6.6e-7)
     if v > 0:  # static auxiliary fields on a running crack are wrong by O(v²)
         Ks = sif_from_integrals(interaction_integrals(dom, smp, mat, 0.0), mat, 0.0)
         assert abs(Ks[0] - KI) > 1e-3
         smp.vel = smp.vel_grad = smp.acc = None  # no inertia terms: off by O(v²)
         Kn = sif_from_integrals(interaction_integrals(dom, smp, mat, v), mat, v)
-        assert abs(Kn[0] - KI) > 1e-3
+        if frac == 0.3:
+            assert 0.020 / 1.5 < np.abs(np.asarray(Kn) / [KI, KII] - 1).max() < 1.5 * 0.0206
 
 
 def test_freund_suddenly_loaded_crack():
@@ -145,21 +153,24 @@ def test_freund_suddenly_loaded_crack():
     dynamic interaction integral with the ρü term, d = 2h and 3h, against
     the exact history over c_d(t − t₀) ∈ [10h, H = 40h]. Measured
     2026-12-17: max error 1.84 % for d = 2h (at 10.9h), 0.66 % for 3h; the
-    two d agree within 1.74 %; held at 1.5× these (the issue's target was
-    5 % and 3 %). Before 10h the front, smeared over a few h by dispersion,
-    is still passing: −17 % at 1.6h, −4.3 % (2h) / −6.2 % (3h) at 6.3h.
-    d = 1.5h: +6.3 % at 11h, ≤ 2.0 % from 16h on. (The first measurement,
+    two d agree within 1.74 %; d = 1.5h: 6.3 % (at 10.9h), 2.0 % from 16h
+    on; held at 1.5× these (the issue's target was 5 % and 3 %). Before 10h
+    the front, smeared over a few h by dispersion, is still passing: −17 %
+    at 1.6h, −4.3 % (2h) / −6.2 % (3h) at 6.3h (docs/fracture.md's table,
+    not asserted: the front's arrival, not accuracy). (The first measurement,
     1.3 % / 1.0 %, was of a plate whose tip cell missed half its area: the
     cut-cell fix of 7a46db7 moved it here.)"""
     from skfem_efg.problems.freund import freund_plate
 
-    r = freund_plate(h=0.1, d_factors=(2.0, 3.0))
+    r = freund_plate(h=0.1, d_factors=(2.0, 3.0, 1.5))
     cd = r["material"].c_d
     s = cd * r["t"]
     win = (s >= 10 * r["h"]) & (s <= cd * r["window"] * (1 + 1e-9))
     assert win.sum() >= 10
     err = np.abs(r["KI"][win] / r["K_freund"][win, None] - 1).max(axis=0)
-    assert err[0] < 1.5 * 0.0184 and err[1] < 1.5 * 0.0066, err
+    assert err[0] < 1.5 * 0.0184 and err[1] < 1.5 * 0.0066 and err[2] < 1.5 * 0.063, err
+    late = win & (s >= 16 * r["h"])
+    assert np.abs(r["KI"][late, 2] / r["K_freund"][late] - 1).max() < 1.5 * 0.020
     spread = np.abs(r["KI"][win, 0] / r["KI"][win, 1] - 1)
     assert spread.max() < 1.5 * 0.0174, spread
     assert np.all(np.isfinite(r["KI"]))
