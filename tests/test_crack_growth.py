@@ -39,14 +39,16 @@ def test_running_tip_k_reads_low_after_large_advances():
     """The driver reads K of a running tip right after the tip's advance,
     on a field that has not answered it yet, so the larger the advance per
     stiffness update, the lower K reads: on Freund's plate (above) with
-    updates every 6 steps, 0.69 h per advance, K_I/(k(v)K_I(t, 0)) is 0.82
-    (0.93 at 2 steps, 0.23 h; 0.57 at 10 steps, 1.15 h); asserted below
-    0.88. So scenes that grow cracks keep the advance per update small (the
-    beam: 0.19 h, problems.beam.N_C)."""
-    ratio, growth, solver = _freund_ratio(6)
+    updates every 10 steps, 1.15 h per advance (the beam's with the seed's
+    300 steps), K_I/(k(v)K_I(t, 0)) is 0.568, 43 % low (measured
+    2026-12-17; 0.820 at 6 steps, 0.69 h; 0.91–0.94 at 2 steps, 0.23 h);
+    asserted 43 % low within a factor 1.5 either way (docs/fracture.md).
+    So scenes that grow cracks keep the advance per update small (the beam:
+    0.19 h, problems.beam.N_C)."""
+    ratio, growth, solver = _freund_ratio(10)
     h = 0.1
-    assert 0.6 < 0.2 * UNIT.c_R * 6 * solver.dt / h < 0.8
-    assert ratio.size and np.all(ratio < 0.88), ratio
+    assert 1.1 < 0.2 * UNIT.c_R * 10 * solver.dt / h < 1.2
+    assert ratio.size and np.all((1 - ratio > 0.432 / 1.5) & (1 - ratio < 1.5 * 0.432)), ratio
     assert not growth.stops
 
 
@@ -55,8 +57,9 @@ def test_constant_speed_growth_against_freund():
     then runs at v = 0.2 c_R: it starts within one check of that time, runs
     straight (|Δy| < 1e-6) at v, and K_I (moving auxiliary fields) follows
     Freund's k(v)K_I(t, 0), k(v) = (1 − v/c_R)/√(1 − v/c_d) (itself an
-    approximation), within 10 % once the start transient has passed
-    (c_d t' ≥ 3; measured −7 … −5 %)."""
+    approximation) once the start transient has passed (c_d t' ≥ 3):
+    measured 2026-12-17 8.6 … 5.8 % below it (ratio 0.914–0.942); asserted
+    within 10 % (≤ 1.5 × 8.6 %) and below by more than 5.8 %/1.5."""
     model, solver = _plate()
     H, cd, v = 4.1, UNIT.c_d, 0.2 * UNIT.c_R
     KIc = freund_k(1.5 / cd, 2.0, UNIT)
@@ -75,7 +78,7 @@ def test_constant_speed_growth_against_freund():
     kv = (1 - v / UNIT.c_R) / np.sqrt(1 - v / cd)
     late = s >= 3.0
     ratio = d["KI"][late, 0] / (kv * freund_k(s[late] / cd, 2.0, UNIT))
-    assert np.all(np.abs(ratio - 1) < 0.10), ratio
+    assert np.all(np.abs(ratio - 1) < 0.10) and np.all(ratio < 1 - 0.058 / 1.5), ratio
     assert not growth.stops
     assert growth.updates >= 10
 

@@ -26,15 +26,19 @@ def _efg(x):
 
 
 def _check(model, cracks, K, m, **kw):
+    """The update against a fresh build. Largest relative differences over
+    this file's updates, measured 2026-12-17: the patched K 6.0e-16, the
+    model's own parts 2.2e-16, the lumped mass 8.3e-16 (docs/fracture.md);
+    held at 1.5×."""
     K, m, cells = model.update_cracks(cracks, K, m)
     ref = Model(model.mesh, MAT, efg=_efg, cracks=cracks, **kw)
     Kr = ref.stiffness()
     scale = abs(Kr).max()
-    assert abs(K - Kr).max() < 1e-13 * scale
-    assert abs(model.stiffness() - Kr).max() < 1e-13 * scale  # the model's own parts
+    assert abs(K - Kr).max() < 9e-16 * scale
+    assert abs(model.stiffness() - Kr).max() < 3.3e-16 * scale  # the model's own parts
     if m is not None:
         mr = ref.mass()
-        assert np.abs(m - mr).max() < 1e-13 * mr.max()
+        assert np.abs(m - mr).max() < 1.24e-15 * mr.max()
     assert 0 < cells.size < model.partition.cells(1).size
     return K, m, cells
 
@@ -165,7 +169,7 @@ def test_a_change_of_cells_goes_in_as_one_difference():
                           ((b.dphi, b.dx), (a.dphi, a.dx), Kb - Ka)):
         data = np.zeros(pattern.dcols.size)
         pattern.add_change(data, a.nbr, a.nnb, D, new=new, old=old, chunk=5)
-        assert np.abs(data - ref).max() < 1e-14 * scale
+        assert np.abs(data - ref).max() < 9.9e-16 * scale  # measured 6.6e-16 (2026-12-17)
 
 
 @pytest.mark.parametrize("kw", [{"criterion": "visibility"},

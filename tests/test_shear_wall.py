@@ -8,18 +8,24 @@ from skfem_efg.problems import shear_wall
 
 def test_precrack_scan_bottom_crack_first():
     """10 mm pre-cracks at the mid-plane, σ₀ = 250 MPa, T₁ = 0.12 ms, 62 × 42
-    nodes: the vertical crack at the bottom surface ("0 cm") reaches K_Ic
-    first, at 0.124 ms (seed: 0.125 ms, Figure 6.16); the horizontal cracks
-    are first closed by the compression wave (K_I < 0, no contact) and open
-    later, when the wave reflected from the bottom arrives (5.5 cm at
-    0.141 ms, 20.5 cm at 0.173 ms; seed: 20.5 cm at 0.13 ms)."""
+    nodes, K recorded every 5.4 µs: the vertical crack at the bottom
+    surface ("0 cm") reaches K_Ic first, measured 2026-12-17 at 0.1244 ms,
+    the seed's 0.125 ms (Figure 6.16) to 0.6 µs, held within one record
+    (5.4 µs; 1.5 × 0.6 µs is below the sampling). The horizontal cracks are
+    first closed by the compression wave (K_I < 0, no contact: 20.5 cm down
+    to −7.1 K_Ic here) and open later, when the wave reflected from the
+    bottom arrives: 5.5 cm at 0.1406 ms, 20.5 cm at 0.1730 ms (seed:
+    20.5 cm at 0.13 ms; regression guard, not verification: values from the
+    code on 2026-12-17, held within one record)."""
     r = shear_wall.precrack_scan(heights=(0.0, 0.055, 0.205), t_end=0.2e-3)
-    assert r["order"][0] == "0cm"
-    assert 0.11e-3 < r["first"]["0cm"] < 0.14e-3
+    step = r["t"][1] - r["t"][0]
+    assert r["order"] == ["0cm", "5.5cm", "20.5cm"]
+    assert abs(r["first"]["0cm"] - 0.125e-3) < step
+    assert abs(r["first"]["5.5cm"] - 0.1406e-3) < step
+    assert abs(r["first"]["20.5cm"] - 0.1730e-3) < step
     k = r["names"].index("20.5cm")
     arrive = r["t"] > 0.04e-3
-    assert r["KI_over_KIc"][arrive, k].min() < 0  # closed by the compression wave first
-    assert np.isfinite(r["first"]["20.5cm"])
+    assert -1.5 * 7.1 < r["KI_over_KIc"][arrive, k].min() < -7.1 / 1.5  # closed first
     assert np.all(np.isfinite(r["KI_over_KIc"]))
 
 
@@ -35,17 +41,24 @@ def test_shear_wall_growth_starts_at_the_bottom():
 
 
 @pytest.mark.slow
-def test_shear_wall_experiment_one():
-    """To 0.4 ms (measured): the vertical crack runs straight up from the
-    bottom centre to 197 mm, where its J-domain meets the horizontal crack
-    (seed ≈ 150 mm); the horizontal crack at 205 mm runs both ways along
-    y ≈ 205–212 mm to x ≈ 160 and 440 mm, then curves down to y ≈ 100 mm at
-    x = 108 and 492 mm (seed: curved, ≈ 400 mm long, crossing the mid-plane
-    near 200 mm)."""
+def test_regression_guard_shear_wall_experiment_one():
+    """Regression guard, not verification: values from the code on
+    2026-12-17 (the seed's Figures 6.15 and 7.8 are only qualitative: a
+    vertical crack ≈ 150 mm and a curved horizontal one ≈ 400 mm long). To
+    0.4 ms (1480 steps): the vertical crack runs straight up from the bottom
+    centre (|x − 300 mm| ≤ 1.5 mm) and stops at y = 197.4 mm, where its
+    J-domain reaches the horizontal crack (recorded); the horizontal crack
+    at 205 mm runs both ways along y = 201.8–211.2 mm to x = 162 and
+    438 mm, then curves down to (108, 97) and (492, 98) mm. Held: the stop
+    within 3 mm, the straightness at 1.5 × 1.5 mm, the flat part's y within
+    3 mm of its range, the ends within 10 mm."""
     r = shear_wall.run(t_end=0.4e-3)
     v = r["paths"]["vertical"]
-    assert v[-1, 1] > 0.15 and np.abs(v[:, 0] - shear_wall.WIDTH / 2).max() < 0.01
+    assert abs(v[-1, 1] - 0.1974) < 0.003, v[-1]
+    assert np.abs(v[:, 0] - shear_wall.WIDTH / 2).max() < 1.5 * 0.0015
+    assert [s[0] for s in r["stops"]] == ["vertical"] and "horizontal" in r["stops"][0][2]
     h = r["paths"]["horizontal"]
-    assert np.ptp(h[:, 0]) > 0.3
-    mid = np.abs(h[:, 0] - shear_wall.WIDTH / 2) < 0.1
-    assert np.all(np.abs(h[mid, 1] - 0.205) < 0.015)
+    flat = (h[:, 0] > 0.162 - 1e-3) & (h[:, 0] < 0.438 + 1e-3)
+    assert 0.2018 - 0.003 < h[flat, 1].min() and h[flat, 1].max() < 0.2112 + 0.003
+    for end, want in ((h[0], (0.1081, 0.0970)), (h[-1], (0.4922, 0.0981))):
+        assert np.hypot(*(end - want)) < 0.010, end

@@ -40,7 +40,7 @@ _BEAM_RUNS: dict = {}
 
 def beam_summary(gamma: float, speed: str = "constant", **kw) -> dict:
     """One full beam run (1.5 ms) reduced to what the tables show: which
-    crack grew, the first segment's angle of each grown crack (degrees
+    crack grew (and which started first), the first segment's angle of each grown crack (degrees
     from the x axis), the peak load-point reaction up to 100 µs after the
     first initiation (N), the first initiation time (s), the speeds of the
     grown tips and the run-time split. Cached per arguments (the two beam
@@ -56,8 +56,10 @@ def beam_summary(gamma: float, speed: str = "constant", **kw) -> dict:
     start = float(s["t"][np.argmax(running.any(axis=1))]) if running.any() else np.nan
     ld = r["load"]
     window = ld["t"] <= start + 100e-6
+    starts = [float(s["t"][np.argmax(running[:, k])]) if running[:, k].any() else np.inf
+              for k in range(len(tips))]
     out = {"grew": r["grew"], "peak": float(np.max(np.abs(ld["force"][window, 1]))),
-           "start": start, "angles": {}, "speeds": {}, "time": r["time"],
+           "start": start, "first": tips[int(np.argmin(starts))][0], "angles": {}, "speeds": {}, "time": r["time"],
            "steps": r["steps"], "updates": r["setup"].growth.updates}
     for k, (name, _) in enumerate(tips):
         if r["grown"][name] <= 0:
