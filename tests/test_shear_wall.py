@@ -29,6 +29,26 @@ def test_precrack_scan_bottom_crack_first():
     assert np.all(np.isfinite(r["KI_over_KIc"]))
 
 
+@pytest.mark.slow
+def test_regression_guard_precrack_scan_all_heights():
+    """Regression guard, not verification: values from the code on
+    2026-12-17 (the seed has 20.5 cm second, at 0.13 ms). All seven
+    pre-cracks to 0.3 ms: K_Ic first reached at 0cm 0.1244 ms, then 5.5 cm
+    0.1406, 30.5 cm 0.1514, 10.5 and 25.5 cm 0.1568, 15.5 cm 0.1622,
+    20.5 cm 0.1730 ms, each held within one record (5.4 µs); the
+    compression wave closes the horizontal cracks first, 30.5 cm down to
+    −13.0 K_Ic (held within 1.5× either way)."""
+    r = shear_wall.precrack_scan()
+    step = r["t"][1] - r["t"][0]
+    want = {"0cm": 0.1244, "5.5cm": 0.1406, "10.5cm": 0.1568, "15.5cm": 0.1622,
+            "20.5cm": 0.1730, "25.5cm": 0.1568, "30.5cm": 0.1514}
+    for name, t in want.items():
+        assert abs(r["first"][name] - t * 1e-3) < step, (name, r["first"][name])
+    k = r["names"].index("30.5cm")
+    low = r["KI_over_KIc"][r["t"] > 0.04e-3, k].min()
+    assert -1.5 * 13.0 < low < -13.0 / 1.5, low
+
+
 def test_shear_wall_growth_starts_at_the_bottom():
     """Experiment I, vertical 25 mm crack at the bottom centre and a 10 mm
     horizontal one at 205 mm, 0.5 c_s: the vertical crack grows upwards
