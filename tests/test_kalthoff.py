@@ -4,17 +4,29 @@
 import numpy as np
 import pytest
 
+from skfem_efg.fracture.criterion import kink_angle
 from skfem_efg.problems import kalthoff
 
+#: how far round-off moves the average angle: summation orders of the
+#: stiffness patch that all give K equal to a fresh build to 1e-14 moved the
+#: bare-notch angle over 74.5–76.1° on 31² and 73.3–75.4° on 76² (up to
+#: 2.1°, docs/fracture.md); the tests hold the angle to ±1.5° of its
+#: measured value (the band's half width, ×1.5)
+ANGLE_BAND = 1.5
 
-def _check(r, mode):
-    assert 65.0 <= r["angle"] <= 78.0, r["angle"]
+
+def _check(r, mode, angle, start):
+    """The average angle within ±ANGLE_BAND of its measured value, the
+    first running time within 0.5 µs of its measured value (the criterion
+    checks every 20 steps: 1.2 µs apart on 31², 0.47 µs on 76²), the crack
+    grown over 3 cm, and the mode just before initiation."""
+    assert abs(r["angle"] - angle) <= ANGLE_BAND, r["angle"]
     assert r["length"] > 0.03
     s = r["sif"]
     grew = s["running"][:, 0] > 0
     assert grew.any()
     first = s["t"][np.argmax(grew)]
-    assert 10e-6 < first < 40e-6  # after the wave from the impact reaches the tip
+    assert abs(first - start) < 0.5e-6, first
     # before initiation: mode II at the bare notch (the impact shears the
     # ligament), mode I at the tip of the seed's 79° pre-kink (it points
     # about where the hoop stress peaks)
@@ -22,28 +34,43 @@ def _check(r, mode):
     k = np.argmax(np.abs(s["Keq"][before, 0]))
     KI, KII = abs(s["KI"][before][k, 0]), abs(s["KII"][before][k, 0])
     assert (KII > KI) if mode == "II" else (KI > 3 * KII), (KI, KII)
+    j = int(np.argmax(grew)) - 1
+    return s["KI"][j, 0], s["KII"][j, 0]  # at the check before the start
 
 
 def test_kalthoff_31():
-    """31² nodes, 90 µs, the seed's pre-kink: average angle (chord notch tip
-    → final tip) measured 73.7° (seed 72.1° on 31², experiment 70°); the
-    tip starts at 21.2 µs in mode I (|K_II| < K_I/3 asserted; 76²: K_I
-    67, K_II 3.8 MPa√m just before it starts)."""
-    _check(kalthoff.run(n=31), "I")
+    """31² nodes, 90 µs, the seed's pre-kink, measured 2026-12-17: average
+    angle (chord notch tip → final tip) 73.7° (seed 72.1° on 31²,
+    experiment 70°), the tip starts at 21.2 µs in mode I (K_I 65, K_II 7.0
+    MPa√m at the check before; |K_II| < K_I/3 asserted)."""
+    _check(kalthoff.run(n=31), "I", 73.66, 21.22e-6)
 
 
 def test_kalthoff_31_bare_notch():
-    """Without the pre-kink: measured 75.5°; initiation in mode II (K_II −72
-    MPa√m, K_I −30 at 15 µs), at 16.5 µs. The path is sensitive to
-    round-off (74.5–76.1° on 31² over summation orders of the stiffness
-    patch, docs/fracture.md), hence the wide bounds."""
-    _check(kalthoff.run(n=31, prekink=None), "II")
+    """Without the pre-kink, measured 2026-12-17: 75.5°; initiation in mode
+    II at 16.5 µs; at the check before, K_I −30.0, K_II −71.8 MPa√m
+    (regression guard, not verification: values from the code, held to
+    2 %), whose hoop-stress kink angle is 78.65° (the page's 78.6°; the
+    formula, held to 0.5°)."""
+    KI, KII = _check(kalthoff.run(n=31, prekink=None), "II", 75.54, 16.51e-6)
+    assert abs(KI / -30.0e6 - 1) < 0.02 and abs(KII / -71.8e6 - 1) < 0.02, (KI, KII)
+    assert abs(np.degrees(kink_angle(KI, KII)) - 78.65) < 0.5
 
 
 @pytest.mark.slow
 def test_kalthoff_76():
-    """76² nodes: measured 74.8° (seed 75.2°)."""
-    _check(kalthoff.run(n=76), "I")
+    """76² nodes, measured 2026-12-17: 74.8° (seed 75.2°), start at
+    20.3 µs in mode I (K_I 67, K_II 3.8 MPa√m at the check before; 21 s
+    on an idle machine)."""
+    _check(kalthoff.run(n=76), "I", 74.81, 20.28e-6)
+
+
+@pytest.mark.slow
+def test_kalthoff_76_bare_notch():
+    """76² nodes without the pre-kink, measured 2026-12-17: 76.4°, start at
+    16.0 µs in mode II (K_I −28, K_II −70 MPa√m at the check before; 21 s
+    on an idle machine)."""
+    _check(kalthoff.run(n=76, prekink=None), "II", 76.42, 16.03e-6)
 
 
 def test_kalthoff_bad_input():
