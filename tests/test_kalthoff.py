@@ -11,7 +11,7 @@ from skfem_efg.problems import kalthoff
 #: stiffness patch that all give K equal to a fresh build to 1e-14 moved the
 #: bare-notch angle over 74.5–76.1° on 31² and 73.3–75.4° on 76² (up to
 #: 2.1°, docs/fracture.md); the tests hold the angle to ±1.5° of its
-#: measured value (the band's half width, ×1.5)
+#: measured value (the band's half width, 1.05°, ×1.5 ≈ 1.6)
 ANGLE_BAND = 1.5
 
 
