@@ -59,7 +59,8 @@ def beam_summary(gamma: float, speed: str = "constant", **kw) -> dict:
     starts = [float(s["t"][np.argmax(running[:, k])]) if running[:, k].any() else np.inf
               for k in range(len(tips))]
     out = {"grew": r["grew"], "peak": float(np.max(np.abs(ld["force"][window, 1]))),
-           "start": start, "first": tips[int(np.argmin(starts))][0], "angles": {}, "speeds": {}, "time": r["time"],
+           "start": start, "first": tips[int(np.argmin(starts))][0], "angles": {},
+           "speeds": {}, "time": r["time"],
            "steps": r["steps"], "updates": r["setup"].growth.updates}
     for k, (name, _) in enumerate(tips):
         if r["grown"][name] <= 0:
@@ -138,6 +139,10 @@ def _start(r: dict) -> tuple[float, float, float]:
     return float(s["t"][k]), float(s["KI"][k - 1, 0]), float(s["KII"][k - 1, 0])
 
 
+def _minus(x: float) -> str:
+    return f"{x:.0f}".replace("-", "−")
+
+
 def kalthoff_angles() -> Block:
     from skfem_efg.problems import kalthoff
 
@@ -153,13 +158,13 @@ def kalthoff_angles() -> Block:
         tb, KIb, KIIb = _start(bare)
         notes.append(f"- {n}²: starts at {tp * 1e6:.1f} µs with the pre-kink (K_I "
                      f"{KIp / 1e6:.0f}, K_II {KIIp / 1e6:.1f} MPa√m at the check before), "
-                     f"{tb * 1e6:.1f} µs from the bare notch (K_I {KIb / 1e6:.0f}, K_II "
-                     f"{KIIb / 1e6:.0f}); {pre['steps']} steps.")
+                     f"{tb * 1e6:.1f} µs from the bare notch (K_I {_minus(KIb / 1e6)}, "
+                     f"K_II {_minus(KIIb / 1e6)}); {pre['steps']} steps.")
         t = pre["time"]
         timed.append(f"- {n}², with the pre-kink: build {t['build']:.1f} s, run "
                      f"{t['run']:.1f} s (updates {t['updates']:.1f} s, SIFs {t['sifs']:.1f} s).")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
-    timed.append(f"Peak memory of the process (151² is the largest): {rss:.1f} GB.")
+    timed.append(f"- Peak memory of the process (151² is the largest): {rss:.1f} GB.")
     return Block(rows, notes=notes, timed_notes=timed)
 
 
