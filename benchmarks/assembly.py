@@ -18,10 +18,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
 import time
+from pathlib import Path
+
+ROOT = str(Path(__file__).resolve().parent.parent)
 
 
 def case(kind: str, n: int) -> dict:
@@ -59,9 +63,21 @@ def case(kind: str, n: int) -> dict:
 
 
 def run_case(kind: str, n: int) -> dict:
+    """One case in its own process, on this tree's skfem_efg."""
+    path = os.environ.get("PYTHONPATH")
+    env = {**os.environ, "PYTHONPATH": ROOT + (os.pathsep + path if path else "")}
     out = subprocess.run([sys.executable, __file__, "--case", kind, str(n)],
-                         capture_output=True, text=True, check=True)
+                         capture_output=True, text=True, check=True, env=env)
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def measure(sizes=(50, 100, 150), slow_n: int = 30) -> dict:
+    """The benchmark's measurements: ``rows``, one (Q4, EFG) pair of case
+    dicts per size (times in s, best of 3; nnz; peak MB of each process),
+    and at ``slow_n`` nodes per side EFG through scikit-fem's ``asm``
+    (``slow``) against the fast path (``fast``)."""
+    rows = [(run_case("q4", n), run_case("efg", n)) for n in sizes]
+    return {"rows": rows, "slow": run_case("efg_skfem", slow_n), "fast": run_case("efg", slow_n)}
 
 
 def main(argv=None):
@@ -72,11 +88,8 @@ def main(argv=None):
     if args.case:
         print(json.dumps(case(args.case[0], int(args.case[1]))))
         return
-    rows = []
-    for n in args.sizes:
-        rows.append((run_case("q4", n), run_case("efg", n)))
-    slow = run_case("efg_skfem", 30)
-    fast = run_case("efg", 30)
+    got = measure(args.sizes)
+    rows, slow, fast = got["rows"], got["slow"], got["fast"]
     print("EFG stiffness assembly vs scikit-fem Q4 (same nodes; times in s, best of 3)")
     print(f"{'nodes':>8} {'DOFs':>7} {'Q4 total':>9} {'EFG basis':>9} {'EFG K':>7} "
           f"{'EFG total':>9} {'ratio':>6} {'nnz EFG/Q4':>10} {'MB Q4':>6} {'MB EFG':>7}")
@@ -84,7 +97,7 @@ def main(argv=None):
         print(f"{q4['n']:>4}×{q4['n']:<3} {q4['dofs']:>7} {q4['total']:9.3f} {efg['basis']:9.3f} "
               f"{efg['assemble']:7.3f} {efg['total']:9.3f} {efg['total'] / q4['total']:6.1f} "
               f"{efg['nnz'] / q4['nnz']:10.1f} {q4['peak_mb']:6.0f} {efg['peak_mb']:7.0f}")
-    print(f"\nat 30×30 nodes: EFG via scikit-fem asm {slow['assemble']:.2f} s "
+    print(f"\nat {slow['n']}×{slow['n']} nodes: EFG via scikit-fem asm {slow['assemble']:.2f} s "
           f"({slow['peak_mb']:.0f} MB peak) vs fast path {fast['assemble']:.3f} s "
           f"({fast['peak_mb']:.0f} MB): {slow['assemble'] / fast['assemble']:.0f}× faster")
     for q4, efg in rows:

@@ -77,11 +77,11 @@ def new_solver(model):
     return solver
 
 
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--advances", type=int, default=10)
-    args = ap.parse_args(argv)
+def measure(repeat: int = 3, advances: int = 10) -> dict:
+    """The benchmark's measurements: ``threads`` (numba's) and ``rows``,
+    one tuple per case: (case, cells affected, EFG cells, best full build
+    [s], best update [s], paired median ratio, max |ΔK|/|K|, max |Δm|/|m|
+    against the fresh build, median share of update_matrices)."""
     from skfem_efg.geometry import Crack
 
     dx = 0.2286 / 73
@@ -107,7 +107,7 @@ def main(argv=None) -> None:
     # full builds and updates alternate, so that both see the same machine
     for k in (1, 2):  # the first update after a build
         full, upd, ratios, shares = [], [], [], []
-        for _ in range(args.repeat):
+        for _ in range(repeat):
             ref, Kf, mf, t_full = full_build(states[k])
             trial = beam_model(crack(states[k - 1]))
             if k == 2:
@@ -124,9 +124,9 @@ def main(argv=None) -> None:
                      min(upd), float(np.median(ratios)), err, np.abs(m1 - mf).max() / mf.max(),
                      float(np.median(shares))))
     # a growing crack: the median update after the first
-    path = growing_path(x0, a0, d, args.advances)
+    path = growing_path(x0, a0, d, advances)
     full, times, ratios, shares = [], [], [], []
-    for _ in range(args.repeat):
+    for _ in range(repeat):
         ref, Kf, mf, t_full = full_build(path[-1])
         trial = beam_model(crack(path[0]))
         solver = new_solver(trial)
@@ -141,9 +141,19 @@ def main(argv=None) -> None:
         ratios.append(float(np.median(run[1:])) / t_full)
     upd = float(np.median(np.min(times, axis=0)))
     err = abs(K1 - Kf).max() / abs(Kf).max()
-    rows.append((f"growing ×{args.advances}", int(np.median(sizes[1:])), n_cells, min(full), upd,
+    rows.append((f"growing ×{advances}", int(np.median(sizes[1:])), n_cells, min(full), upd,
                  float(np.median(ratios)), err, np.abs(m1 - mf).max() / mf.max(),
                  float(np.median(shares))))
+    return {"threads": threads, "rows": rows}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--advances", type=int, default=10)
+    args = ap.parse_args(argv)
+    got = measure(args.repeat, args.advances)
+    rows, threads = got["rows"], got["threads"]
     print(f"{'advance d/2':16s} {'cells':>6s} {'of':>6s} {'full s':>8s} {'update s':>9s} "
           f"{'ratio':>6s} {'paired':>7s} {'upd_mat':>7s} {'|ΔK|/|K|':>9s} {'|Δm|/|m|':>9s}")
     for r in rows:

@@ -37,25 +37,23 @@ def timed(fn, repeat):
     return best
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--dofs", type=int, nargs="+", default=[10_000, 100_000])
-    args = ap.parse_args(argv)
-    mat = Elastic(31.37e9, 0.2, 2400.0)
+def measure(dofs=(10_000, 100_000)) -> dict:
+    """The benchmark's measurements: ``threads`` (numba's), ``parallel_nnz``
+    (the default kernel's switch) and ``rows``, one dict per model: name,
+    dofs, nnz, ``default`` (threads of the kernel a user's run picks) and
+    the best-of-3 × 50 times in s of scipy's one-thread K @ u (``matvec``),
+    the default step (``step``), the step forced to one thread (``one``)
+    and to all threads (``all``); ``rss_mb``, this process's peak so far."""
     import numba
 
     from skfem_efg.solvers import explicit
 
+    mat = Elastic(31.37e9, 0.2, 2400.0)
     nt = numba.get_num_threads()
-    print(f"scipy K@u: 1 thread; numba: {nt} threads available; default kernel: 1 thread "
-          f"below {explicit.PARALLEL_NNZ:.0e} stiffness entries, {nt} from it")
-    print(f"{'model':>10} {'DOFs':>7} {'nnz/row':>7} {'K@u [ms]':>9} {'default':>8} "
-          f"{'step [ms]':>9} {'ratio':>6} {'steps/s':>8} | {'forced 1 thr':>12} {'ratio':>6} "
-          f"{f'forced {nt} thr':>12} {'ratio':>6} {'RSS MB':>7}")
     rows = []
-    for dofs in args.dofs:
-        ny = max(4, int(round(np.sqrt(dofs / 2 / 3))))
-        nx = int(round(dofs / 2 / (ny + 1))) - 1
+    for n_dofs in dofs:
+        ny = max(4, int(round(np.sqrt(n_dofs / 2 / 3))))
+        nx = int(round(n_dofs / 2 / (ny + 1))) - 1
         m = skfem.MeshQuad.init_tensor(np.linspace(0, 3, nx + 1), np.linspace(0, 1, ny + 1))
         for name, efg in (("FE", None), ("FE|EFG|FE", (1.0, 2.0, None, None))):
             model = Model(m, mat, efg=efg)
@@ -72,26 +70,47 @@ def main(argv=None):
             Kc = s.K
             t_mv = timed(lambda Kc=Kc, u=u: Kc @ u, 50)
             saved = explicit.PARALLEL_NNZ
-            for force in (0, 1 << 62):  # compile both kernels before timing
-                explicit.PARALLEL_NNZ = force
-                s.step(st)
-            explicit.PARALLEL_NNZ = saved
-            # the default: what a user's run picks
-            default = f"{nt} thr" if Kc.nnz >= explicit.PARALLEL_NNZ else "1 thr"
-            t_st = timed(lambda s=s, st=st: s.step(st), 50)
-            explicit.PARALLEL_NNZ = 1 << 62  # forced: one thread
-            t_1 = timed(lambda s=s, st=st: s.step(st), 50)
-            explicit.PARALLEL_NNZ = 0  # forced: all threads
-            t_n = timed(lambda s=s, st=st: s.step(st), 50)
-            explicit.PARALLEL_NNZ = saved
-            rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-            print(f"{name:>10} {K.shape[0]:>7} {K.nnz / K.shape[0]:7.0f} {1e3 * t_mv:9.3f} "
-                  f"{default:>8} {1e3 * t_st:9.3f} {t_st / t_mv:6.2f} {1 / t_st:8.0f} | "
-                  f"{1e3 * t_1:10.3f}ms {t_1 / t_mv:6.2f} {1e3 * t_n:10.3f}ms {t_n / t_mv:6.2f} "
-                  f"{rss:7.0f}")
-            rows.append(t_st / t_mv)
-    print(f"target default step / matvec <= 1.3: {'met' if max(rows) <= 1.3 else 'NOT met'} "
-          f"(worst {max(rows):.2f}); every ratio is against scipy's one-thread K@u")
+            try:
+                for force in (0, 1 << 62):  # compile both kernels before timing
+                    explicit.PARALLEL_NNZ = force
+                    s.step(st)
+                explicit.PARALLEL_NNZ = saved
+                # the default: what a user's run picks
+                default = nt if Kc.nnz >= explicit.PARALLEL_NNZ else 1
+                t_st = timed(lambda s=s, st=st: s.step(st), 50)
+                explicit.PARALLEL_NNZ = 1 << 62  # forced: one thread
+                t_1 = timed(lambda s=s, st=st: s.step(st), 50)
+                explicit.PARALLEL_NNZ = 0  # forced: all threads
+                t_n = timed(lambda s=s, st=st: s.step(st), 50)
+            finally:
+                explicit.PARALLEL_NNZ = saved
+            rows.append({"model": name, "dofs": int(K.shape[0]), "nnz": int(Kc.nnz),
+                         "default": default, "matvec": t_mv, "step": t_st, "one": t_1,
+                         "all": t_n,
+                         "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024})
+    return {"threads": nt, "parallel_nnz": explicit.PARALLEL_NNZ, "rows": rows}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dofs", type=int, nargs="+", default=[10_000, 100_000])
+    args = ap.parse_args(argv)
+    got = measure(args.dofs)
+    nt = got["threads"]
+    print(f"scipy K@u: 1 thread; numba: {nt} threads available; default kernel: 1 thread "
+          f"below {got['parallel_nnz']:.0e} stiffness entries, {nt} from it")
+    print(f"{'model':>10} {'DOFs':>7} {'nnz/row':>7} {'K@u [ms]':>9} {'default':>8} "
+          f"{'step [ms]':>9} {'ratio':>6} {'steps/s':>8} | {'forced 1 thr':>12} {'ratio':>6} "
+          f"{f'forced {nt} thr':>12} {'ratio':>6} {'RSS MB':>7}")
+    for r in got["rows"]:
+        t_mv, t_st, t_1, t_n = r["matvec"], r["step"], r["one"], r["all"]
+        print(f"{r['model']:>10} {r['dofs']:>7} {r['nnz'] / r['dofs']:7.0f} {1e3 * t_mv:9.3f} "
+              f"{str(r['default']) + ' thr':>8} {1e3 * t_st:9.3f} {t_st / t_mv:6.2f} "
+              f"{1 / t_st:8.0f} | {1e3 * t_1:10.3f}ms {t_1 / t_mv:6.2f} {1e3 * t_n:10.3f}ms "
+              f"{t_n / t_mv:6.2f} {r['rss_mb']:7.0f}")
+    worst = max(r["step"] / r["matvec"] for r in got["rows"])
+    print(f"target default step / matvec <= 1.3: {'met' if worst <= 1.3 else 'NOT met'} "
+          f"(worst {worst:.2f}); every ratio is against scipy's one-thread K@u")
 
 
 if __name__ == "__main__":

@@ -17,10 +17,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
 import time
+from pathlib import Path
+
+ROOT = str(Path(__file__).resolve().parent.parent)
 
 
 def case(kind: str, n: int, frac: float) -> dict:
@@ -62,9 +66,33 @@ def case(kind: str, n: int, frac: float) -> dict:
 
 
 def run_case(kind, n, frac):
+    """One case in its own process, on this tree's skfem_efg."""
+    path = os.environ.get("PYTHONPATH")
+    env = {**os.environ, "PYTHONPATH": ROOT + (os.pathsep + path if path else "")}
     out = subprocess.run([sys.executable, __file__, "--case", kind, str(n), str(frac)],
-                         capture_output=True, text=True, check=True)
+                         capture_output=True, text=True, check=True, env=env)
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def measure(dofs=(20000, 100000), fractions=(0.0, 0.25, 0.5, 1.0)) -> list[dict]:
+    """The benchmark's measurements, one dict per size: ``n`` (nodes per
+    side), ``base`` (plain scikit-fem) and ``rows`` (the model at each EFG
+    fraction); each case a dict of best-of-3 times (build, assemble, total,
+    in s), the partition summary ``info`` and ``peak_mb`` of its process."""
+    out = []
+    for d in dofs:
+        n = int(round((d / 2) ** 0.5))
+        out.append({"n": n, "base": run_case("skfem", n, 0.0),
+                    "rows": [run_case("model", n, f) for f in fractions]})
+    return out
+
+
+def slopes(size: dict) -> list[float] | None:
+    """EFG cost per unit fraction at 0.25, 0.5, 1 (equal when linear)."""
+    t = {r["frac"]: r["total"] for r in size["rows"]}
+    if not all(f in t for f in (0.0, 0.25, 0.5, 1.0)):
+        return None
+    return [(t[f] - t[0.0]) / f for f in (0.25, 0.5, 1.0)]
 
 
 def main(argv=None):
@@ -77,10 +105,8 @@ def main(argv=None):
         print(json.dumps(case(args.case[0], int(args.case[1]), float(args.case[2]))))
         return
     print("Hybrid FE|EFG assembly (model build + stiffness + lumped mass), best of 3")
-    for dofs in args.dofs:
-        n = int(round((dofs / 2) ** 0.5))
-        base = run_case("skfem", n, 0.0)
-        rows = [run_case("model", n, f) for f in args.fractions]
+    for size in measure(args.dofs, args.fractions):
+        n, base, rows = size["n"], size["base"], size["rows"]
         print(f"\n{n}×{n} nodes, {2 * n * n} DOFs; plain scikit-fem {base['total']:.3f} s "
               f"({base['peak_mb']:.0f} MB)")
         print(f"{'EFG frac':>8} {'cells':>36} {'build':>7} {'assemble':>8} {'total':>7} "
@@ -88,13 +114,12 @@ def main(argv=None):
         for r in rows:
             print(f"{r['frac']:8.2f} {r['info']:>36} {r['build']:7.3f} {r['assemble']:8.3f} "
                   f"{r['total']:7.3f} {r['total'] / base['total']:8.2f} {r['peak_mb']:6.0f}")
-        t = {r["frac"]: r["total"] for r in rows}
-        if all(f in t for f in (0.0, 0.25, 0.5, 1.0)):
-            slope = [(t[f] - t[0.0]) / f for f in (0.25, 0.5, 1.0)]
+        slope = slopes(size)
+        if slope:
             print(f"EFG cost per unit fraction: {slope[0]:.2f}, {slope[1]:.2f}, {slope[2]:.2f} s "
                   f"(linear growth: equal numbers; spread "
                   f"{max(slope) / min(slope):.2f})")
-            print(f"pure-FE model / plain scikit-fem: {t[0.0] / base['total']:.2f} "
+            print(f"pure-FE model / plain scikit-fem: {rows[0]['total'] / base['total']:.2f} "
                   f"(target <= 1.2)")
 
 

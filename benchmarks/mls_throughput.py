@@ -65,11 +65,18 @@ def naive_numpy(points, nodes, supp, lists):
     return out
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, default=100, help="nodes per side")
-    args = ap.parse_args(argv)
-    n = args.n
+KINDS = (("build", "whole EFGBasis build (search + alloc + kernel)"),
+         ("per_point", "kernel only, per-point lists (49)"),
+         ("per_cell", "kernel only, per-cell lists (64, EFGBasis's)"),
+         ("generic", "kernel only, straightforward numba (generic m×m)"),
+         ("naive", "naive NumPy kernel (extrapolated from 2000 pts)"))
+
+
+def measure(n: int = 100) -> dict:
+    """The benchmark's measurements on an n×n-node grid: ``times`` (s, best
+    of 3, warm) for each key of `KINDS`, ``search_cell`` / ``search_point``
+    (the neighbour searches the kernel-only rows leave out), ``points``,
+    ``candidates`` (median per point) and ``threads`` (numba's)."""
     m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, n), np.linspace(0, 1, n))
     b = EFGBasis(m)  # compiles the kernels
     c = b.cloud
@@ -102,32 +109,41 @@ def main(argv=None):
 
     linear(pts, nbr_p, nnb_p, rho_p)
     generic(pts[:100], nbr_p[:100], nnb_p[:100], rho_p[:100])
-    t_pp, out = best(lambda: linear(pts, nbr_p, nnb_p, rho_p))
-    t_pc, _ = best(lambda: linear(xq, nbr_c, nnb_c, rho_c))
-    t_gen, phi_gen = best(lambda: generic(pts, nbr_p, nnb_p, rho_p))
+    t = {}
+    t["per_point"], out = best(lambda: linear(pts, nbr_p, nnb_p, rho_p))
+    t["per_cell"], _ = best(lambda: linear(xq, nbr_c, nnb_c, rho_c))
+    t["generic"], phi_gen = best(lambda: generic(pts, nbr_p, nnb_p, rho_p))
     assert abs(phi_gen - out[0]).max() < 1e-12
-    k = 2000
+    k = min(2000, npts)
     lists = [nbr_p[i, : nnb_p[i]] for i in range(k)]
     t_np, _ = best(lambda: naive_numpy(pts[:k, 0], c.x, c.supp, lists), repeat=1)
-    t_np *= npts / k
+    t["naive"] = t_np * npts / k
     t_search, _ = best(lambda: c.neighbours(pts), repeat=1)
     t_search_c, _ = best(lambda: c.neighbours(xq))
-    t_basis, _ = best(lambda: EFGBasis(m))
+    t["build"], _ = best(lambda: EFGBasis(m))
+    return {"n": n, "points": npts, "candidates": int(np.median(nnb_p)),
+            "threads": get_num_threads(), "times": t, "search_cell": t_search_c,
+            "search_point": t_search}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=100, help="nodes per side")
+    args = ap.parse_args(argv)
+    r = measure(args.n)
+    n, npts, t = r["n"], r["points"], r["times"]
     print(f"MLS throughput, linear basis, {n}×{n} nodes, {npts} points, "
-          f"{int(np.median(nnb_p))} candidates per point, {get_num_threads()} numba threads "
+          f"{r['candidates']} candidates per point, {r['threads']} numba threads "
           "(naive NumPy: one thread)")
     print(f"{'':52} {'time [s]':>9} {'points/s':>12} {'vs naive':>9}")
-    for name, t in [("whole EFGBasis build (search + alloc + kernel)", t_basis),
-                    ("kernel only, per-point lists (49)", t_pp),
-                    ("kernel only, per-cell lists (64, EFGBasis's)", t_pc),
-                    ("kernel only, straightforward numba (generic m×m)", t_gen),
-                    ("naive NumPy kernel (extrapolated from 2000 pts)", t_np)]:
-        print(f"{name:52} {t:9.3f} {npts / t:12,.0f} {t_np / t:9.0f}×")
+    for key, name in KINDS:
+        print(f"{name:52} {t[key]:9.3f} {npts / t[key]:12,.0f} {t['naive'] / t[key]:9.0f}×")
     print(f"neighbour search (KD-tree + filter), not in the kernel rows: per-cell lists "
-          f"{t_search_c:.3f} s, per-point lists {t_search:.3f} s")
-    for name, t in (("whole EFGBasis build", t_basis), ("kernel only, per-point", t_pp)):
+          f"{r['search_cell']:.3f} s, per-point lists {r['search_point']:.3f} s")
+    for name, key in (("whole EFGBasis build", "build"), ("kernel only, per-point", "per_point")):
+        rate = npts / t[key]
         print(f"target >= 2,000,000 points/s, {name}: "
-              f"{'met' if npts / t >= 2e6 else 'NOT met'} ({npts / t:,.0f})")
+              f"{'met' if rate >= 2e6 else 'NOT met'} ({rate:,.0f})")
 
 
 if __name__ == "__main__":

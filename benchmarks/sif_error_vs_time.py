@@ -29,21 +29,30 @@ BASES = {"linear": (None, 3.5, "diffraction"), "sqrt-r": ("sqrt-r", 3.5, "diffra
          "fleming, visibility": ("fleming", 3.0, "visibility")}
 
 
+def measure(nx=(20, 40, 80), bases=tuple(BASES)) -> list[tuple]:
+    """The benchmark's rows: (basis, cells across W, nodes, K_I error
+    against F*, run time in s) for each basis of `BASES` named in ``bases``
+    and each size. The errors are deterministic; the times are not."""
+    sent(10, None, 2.0)  # compile
+    sent(10, "fleming", 3.0)
+    rows = []
+    for name in bases:
+        enrich, dmax, crit = BASES[name]
+        for n in nx:
+            KI, t, nn = sent(n, enrich, dmax, criterion=crit)
+            rows.append((name, n, nn, KI / (np.sqrt(np.pi * 0.5) * F_STAR) - 1, t))
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--nx", type=int, nargs="+", default=[20, 40, 80])
     ap.add_argument("--out", default="out/benchmarks")
     args = ap.parse_args(argv)
-    sent(10, None, 2.0)  # compile
-    sent(10, "fleming", 3.0)
-    rows = []
+    rows = measure(args.nx)
     print(f"{'basis':18} {'cells/W':>7} {'nodes':>6} {'K_I error':>10} {'time [s]':>9}")
-    for name, (enrich, dmax, crit) in BASES.items():
-        for nx in args.nx:
-            KI, t, nn = sent(nx, enrich, dmax, criterion=crit)
-            err = KI / (np.sqrt(np.pi * 0.5) * F_STAR) - 1
-            rows.append((name, nx, nn, err, t))
-            print(f"{name:18} {nx:>7} {nn:>6} {err:>+10.3%} {t:9.2f}")
+    for name, n, nn, err, t in rows:
+        print(f"{name:18} {n:>7} {nn:>6} {err:>+10.3%} {t:9.2f}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "sif.csv", "w", newline="") as fh:

@@ -31,11 +31,10 @@ def timed(executor, params, folder) -> float:
     return time.perf_counter() - t0
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=40)
-    ap.add_argument("--sleep", type=float, default=0.25)
-    args = ap.parse_args(argv)
+def measure(runs: int = 40, sleep: float = 0.25) -> list[tuple]:
+    """The benchmark's rows: (executor, sleep per run, wall, ideal wall,
+    runner cost per run), all in s, for the local pool and Dask at ``sleep``
+    and at 0 s."""
     from distributed import Client, LocalCluster
 
     rows = []
@@ -44,13 +43,22 @@ def main(argv=None):
         [f.result() for f in [pool.submit(time.sleep, 0.2) for _ in range(2)]]
         with LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                           dashboard_address=":0") as cluster, Client(cluster) as client:
-            for t in (args.sleep, 0.0):
-                params = grid(i=range(args.runs), t=[t])
-                ideal = args.runs * t / 2
+            for t in (sleep, 0.0):
+                params = grid(i=range(runs), t=[t])
+                ideal = runs * t / 2
                 for name, ex in (("local pool", pool), ("Dask", client)):
                     wall = timed(ex, params, Path(tmp) / f"{name}-{t}")
-                    rows.append((name, t, wall, ideal, (wall - ideal) / args.runs))
+                    rows.append((name, t, wall, ideal, (wall - ideal) / runs))
         pool.shutdown()
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=40)
+    ap.add_argument("--sleep", type=float, default=0.25)
+    args = ap.parse_args(argv)
+    rows = measure(args.runs, args.sleep)
     print(f"{args.runs} runs on 2 workers")
     print(f"{'executor':10} {'sleep [s]':>9} {'wall [s]':>9} {'ideal [s]':>9} "
           f"{'overhead/run [ms]':>18}")
