@@ -1,0 +1,368 @@
+"""docs/benchmarks.md: the benchmark tables, from the scripts' own measurements.
+
+Each table calls the measurement function of its script in ``benchmarks/``
+(the script's ``main`` prints the same rows), so the page and the script
+cannot time different things. Where the page compares a loaded machine, the
+run is repeated with one core kept busy by a spinning process the table
+starts and stops itself. Every table but the SIF errors at 20 and 40 cells
+times things, so they are slow tables: ``python docs/gen_numbers.py NAME``.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+
+from tables import Block, Table
+
+PAGE = "docs/benchmarks.md"
+# the sizes the page documents (a smaller run: set these before build())
+MLS_N = 100
+ASSEMBLY_SIZES, ASSEMBLY_SLOW_N = (50, 100, 150), 30
+HYBRID_DOFS = (20000, 100000)
+STEP_DOFS = (10_000, 100_000)
+SIF_FAST, SIF_SLOW = (20, 40), (80,)
+STUDY_RUNS, STUDY_SLEEP = 40, 0.25
+CRACK_REPEAT, CRACK_ADVANCES = 3, 10
+
+
+def _load() -> float:
+    return os.getloadavg()[0]
+
+
+@contextmanager
+def one_core_busy():
+    """One other process busy on a whole core while inside (started and
+    stopped here; it is the only process this module starts)."""
+    spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(1.0)  # let it take its core
+        yield
+    finally:
+        spin.kill()
+        spin.wait()
+
+
+def _loads(start: float, end: float, busy: float | None = None) -> str:
+    """The 1-minute load averages of a table's run (the machine is shared)."""
+    text = f"1-minute load average {start:.1f} at the start of the run, {end:.1f} at its end"
+    if busy is not None:
+        text += (f"; {busy:.1f} at the end of the run with one core busy (a spinning process "
+                 "the table starts and stops)")
+    return text + "."
+
+
+def _g3(x: float) -> str:
+    """Three significant digits, trailing zeros kept (30.0, 0.0250)."""
+    return f"{x:#.3g}".rstrip(".")
+
+
+def _rate(points_per_s: float) -> str:
+    return f"{points_per_s / 1e6:.2f} M" if points_per_s >= 1e6 else f"{points_per_s / 1e3:.0f} k"
+
+
+def _s(t: float) -> str:
+    return f"{_g3(t)} s"
+
+
+def _ms(t: float) -> str:
+    return f"{_g3(1e3 * t)} ms"
+
+
+def _x(r: float) -> str:
+    """A ratio: two decimals, none from 100."""
+    return f"{r:.2f}" if r < 100 else f"{r:.0f}"
+
+
+def _pct(x: float, digits: int = 2) -> str:
+    return f"{100 * x:+.{digits}f} %".replace("-", "−")
+
+
+def _met(ok: bool) -> str:
+    return "met" if ok else "**not met**"
+
+
+def mls() -> Block:
+    from benchmarks.mls_throughput import measure
+
+    labels = {
+        "build": "**a whole `EFGBasis(mesh)` build** (quadrature points, neighbour search, "
+                 "output allocation, kernel)",
+        "per_point": "kernel only, per-point lists ({c} candidates)",
+        "per_cell": "kernel only, per-cell lists (the lists `EFGBasis` uses)",
+        "generic": "kernel only, straightforward numba (generic m×m Gauss–Jordan)",
+        "naive": "naive NumPy kernel (loop over points, extrapolated from 2000)"}
+    l0 = _load()
+    idle = measure(MLS_N)
+    l1 = _load()
+    with one_core_busy():
+        busy = measure(MLS_N)
+        l2 = _load()
+    npts, t, tb = idle["points"], idle["times"], busy["times"]
+    rows = [(labels[k].format(c=idle["candidates"]), _s(t[k]), _rate(npts / t[k]),
+             f"{t['naive'] / t[k]:.0f}×", _rate(npts / tb[k])) for k in labels]
+    kern, whole = npts / t["per_point"], npts / t["build"]
+    return Block(
+        rows,
+        notes=[f"Linear basis, {MLS_N}×{MLS_N} nodes, d_max 3.5, {idle['candidates']} "
+               f"support nodes per point, {npts:,} points, warm, best of 3; numba on "
+               f"{idle['threads']} threads, the naive NumPy kernel on one."],
+        timed_notes=[
+            f"The kernel-only rows are given the neighbour lists and the output arrays; the "
+            f"neighbour search they leave out took {_s(idle['search_cell'])} for the "
+            f"per-cell lists (`EFGBasis`'s) and {_s(idle['search_point'])} for per-point "
+            f"lists. Target ≥ 2 M points/s (set for the kernel): {_met(kern >= 2e6)} by the "
+            f"kernel ({_rate(kern)} points/s per-point, {_rate(npts / t['per_cell'])} "
+            f"per-cell), {_met(whole >= 2e6)} by a whole build ({_rate(whole)}: the "
+            f"search, the allocation and first-touch page faults are "
+            f"{100 * (1 - t['per_cell'] / t['build']):.0f} % of it).",
+            _loads(l0, l1, l2)])
+
+
+def assembly() -> Block:
+    import numba
+
+    from benchmarks.assembly import measure
+
+    l0 = _load()
+    got = measure(ASSEMBLY_SIZES, ASSEMBLY_SLOW_N)
+    l1 = _load()
+    rows, ratio = [], {}
+    for q4, efg in got["rows"]:
+        n = q4["n"]
+        ratio[n] = efg["total"] / q4["total"]
+        rows.append((f"{n}×{n}", f"{q4['dofs']:,}", _s(q4["total"]), _s(efg["basis"]),
+                     _s(efg["assemble"]), _s(efg["total"]), f"{ratio[n]:.1f}",
+                     f"{efg['nnz'] / q4['nnz']:.1f}",
+                     f"{q4['peak_mb']:.0f} / {efg['peak_mb']:.0f}"))
+    slow, fast = got["slow"], got["fast"]
+    notes = [f"Q4: `Basis(mesh, ElementVector(ElementQuad1()))` + `asm(linear_elasticity)` "
+             f"(NumPy, one thread); EFG: `EFGBasis(mesh)` (neighbour search + shape "
+             f"functions, 4×4 Gauss, d_max 3.5) + `stiffness` on numba's "
+             f"{numba.get_num_threads()} threads (one below 2000 cells); each case in its own "
+             "process, best of 3 warm repetitions."]
+    if 100 in ratio:
+        notes.append(f"Target ratio ≤ 10 at 100×100: {_met(ratio[100] <= 10)} "
+                     f"({ratio[100]:.1f}).")
+    n = slow["n"]
+    notes.append(f"At {n}×{n} nodes scikit-fem's own `asm` on the EFG basis takes "
+                 f"{_s(slow['assemble'])} and {slow['peak_mb']:.0f} MB against "
+                 f"{_s(fast['assemble'])} for the fast path "
+                 f"({slow['assemble'] / fast['assemble']:.0f}×).")
+    return Block(rows, timed_notes=[*notes, _loads(l0, l1)])
+
+
+def hybrid() -> Block:
+    from benchmarks.hybrid_assembly import measure, slopes
+
+    l0 = _load()
+    sizes = measure(HYBRID_DOFS)
+    l1 = _load()
+    rows, fe, lines = [], [], []
+    for size in sizes:
+        base = size["base"]
+        for r in size["rows"]:
+            cells = " / ".join(re.findall(r"\d+", r["info"]))
+            rows.append((f"{2 * size['n'] ** 2:,}", f"{r['frac']:g}", cells,
+                         f"{r['build']:.3f}", f"{r['assemble']:.3f}", _s(r["total"]),
+                         f"{r['total'] / base['total']:.2f}", f"{r['peak_mb']:.0f}"))
+        fe.append(size["rows"][0]["total"] / base["total"])
+        sl = slopes(size)
+        if sl:
+            lines.append(f"{', '.join(f'{x:.2g}' for x in sl)} s at {2 * size['n'] ** 2:,} "
+                         f"DOFs (spread {max(sl) / min(sl):.2f})")
+    notes = [f"Pure FE against scikit-fem's own assembly: "
+             f"{', '.join(f'{x:.2f}×' for x in fe)} (target ≤ 1.2×: "
+             f"{_met(max(fe) <= 1.2)})."]
+    if lines:
+        notes.append("Linear growth with the EFG fraction (target): the EFG cost per unit "
+                     "fraction at 0.25, 0.5 and 1 is " + "; ".join(lines) + ".")
+    return Block(rows, timed_notes=[*notes, _loads(l0, l1)])
+
+
+def _step_notes(idle: dict, busy: dict) -> list[str]:
+    nt = idle["threads"]
+    ratio = [r["step"] / r["matvec"] for r in idle["rows"]]
+    ratio_b = [r["step"] / r["matvec"] for r in busy["rows"]]
+    fe10 = [(a, b) for a, b in zip(idle["rows"], busy["rows"]) if a["model"] == "FE"][0]
+    bad = [f"{r['model']} {r['dofs']:,}" for r, x in zip(idle["rows"], ratio) if x > 1.3]
+    return [
+        f"scipy's `K @ u` runs on one thread; the default kernel on one thread below "
+        f"`explicit.PARALLEL_NNZ` = {idle['parallel_nnz']:,} stiffness entries and on all "
+        f"{nt} numba threads from it; the forced kernels are each against the same "
+        "one-thread `K @ u`.",
+        f"Target default step / K@u ≤ 1.3: {_met(not bad)}"
+        + (f" on {', '.join(bad)}" if bad else "")
+        + f" (measured {_x(min(ratio))}–{_x(max(ratio))}). With one other process busy on "
+        f"a whole core the default step costs {_x(min(ratio_b))}–{_x(max(ratio_b))} "
+        f"`K @ u`; the forced {nt}-thread step on the FE {fe10[0]['dofs']:,}-DOF row takes "
+        f"{_ms(fe10[0]['all'])} idle and {_ms(fe10[1]['all'])} with the core busy.",
+    ]
+
+
+def explicit_step() -> Block:
+    from benchmarks.explicit_step import measure
+
+    l0 = _load()
+    idle = measure(STEP_DOFS)
+    l1 = _load()
+    with one_core_busy():
+        busy = measure(STEP_DOFS)
+        l2 = _load()
+    rows = []
+    for r, b in zip(idle["rows"], busy["rows"]):
+        mv = r["matvec"]
+        rows.append((r["model"].replace("|", "\\|"), f"{r['dofs']:,}",
+                     f"{r['nnz'] / r['dofs']:.0f}", _ms(mv),
+                     "1 thread" if r["default"] == 1 else f"{r['default']} threads",
+                     _ms(r["step"]), _x(r["step"] / mv), f"{1 / r['step']:,.0f}",
+                     f"{_ms(r['one'])}, {_x(r['one'] / mv)}",
+                     f"{_ms(r['all'])}, {_x(r['all'] / mv)}",
+                     f"{_x(b['step'] / b['matvec'])}, {_x(b['one'] / b['matvec'])}",
+                     f"{r['rss_mb']:,.0f}"))
+    return Block(rows, timed_notes=[*_step_notes(idle, busy), _loads(l0, l1, l2)])
+
+
+SIF_LABELS = {"linear": "linear, d_max 3.5 (diffraction)",
+              "sqrt-r": "√r, d_max 3.5 (diffraction)",
+              "fleming": "Fleming, d_max 3 (diffraction)",
+              "linear, visibility": "linear, d_max 2 (visibility)",
+              "fleming, visibility": "Fleming, d_max 3 (visibility)"}
+
+
+def _nodes(nx: int) -> int:
+    return (nx + 1) * (2 * nx + 2)
+
+
+def _sif_rows(sizes) -> tuple[list, dict]:
+    from benchmarks.sif_error_vs_time import measure
+
+    got = {(b, n): (err, t) for b, n, _, err, t in measure(sizes)}
+    rows = []
+    for key, label in SIF_LABELS.items():
+        row = [label]
+        for n in sizes:
+            err, t = got[key, n]
+            row += [_pct(err), f"{t:#.2g}".rstrip(".") + " s"]
+        rows.append(row)
+    return rows, got
+
+
+def sif_fast() -> Block:
+    l0 = _load()
+    rows, got = _sif_rows(SIF_FAST)
+    l1 = _load()
+    n0 = SIF_FAST[0]
+    fl = got["fleming", n0][0]
+    lin = {n: got["linear", n][0] for n in SIF_FAST}
+    ratio = [got["sqrt-r", n][1] / got["fleming", n][1] for n in SIF_FAST]
+    return Block(
+        rows,
+        notes=[f"The Fleming basis on {n0} cells across (uniform nodes, no crack-fitted "
+               f"mesh) is within {abs(100 * fl):.2f} % of F*; the linear basis reads "
+               + ", ".join(f"{_pct(e)} at {n}" for n, e in lin.items()) + " cells."],
+        timed_notes=[f"The √r row costs {', '.join(f'{x:.1f}×' for x in ratio)} the "
+                     f"Fleming (diffraction) row's time at {', '.join(map(str, SIF_FAST))} "
+                     f"cells. {_loads(l0, l1)}"])
+
+
+def sif_slow() -> Block:
+    l0 = _load()
+    rows, got = _sif_rows(SIF_SLOW)
+    l1 = _load()
+    n = SIF_SLOW[-1]
+    ratio = got["sqrt-r", n][1] / got["fleming", n][1]
+    lin, fl = got["linear", n], got["fleming", n]
+    return Block(rows, timed_notes=[
+        f"At {n} cells the √r row costs {ratio:.1f}× the Fleming (diffraction) row's time; "
+        f"linear EFG needs {n} cells and {lin[1]:.2g} s for {abs(100 * lin[0]):.2f} %, "
+        f"Fleming reads {_pct(fl[0])} in {fl[1]:.2g} s.", _loads(l0, l1)])
+
+
+def study() -> Block:
+    from benchmarks.study_overhead import measure
+
+    got = measure(STUDY_RUNS, STUDY_SLEEP)
+    names = {"local pool": "local process pool", "Dask": "Dask LocalCluster (2 processes)"}
+    zero = {name: per for name, t, _, _, per in got if t == 0.0}
+    rows = [(names[name], f"{wall:.2f} s", f"{ideal:.2f} s", _ms(per), _ms(zero[name]))
+            for name, t, wall, ideal, per in got if t > 0.0]
+    return Block(rows, notes=[
+        f"{STUDY_RUNS} runs of a scene that only sleeps {STUDY_SLEEP} s (no CPU, so other "
+        "jobs on the machine matter little) on 2 workers, pool / cluster start-up "
+        "excluded; runs of 0 s give the pure per-run cost."])
+
+
+CRACK_LABELS = {"first, straight": "first after a build, straight",
+                "first, kinked": "first after a build, kinked"}
+
+
+def crack_update() -> Block:
+    from benchmarks.crack_update import measure
+
+    l0 = _load()
+    idle = measure(CRACK_REPEAT, CRACK_ADVANCES)
+    l1 = _load()
+    with one_core_busy():
+        busy = measure(CRACK_REPEAT, CRACK_ADVANCES)
+        l2 = _load()
+    rows, ratios, busy_r = [], [], []
+    for r, b in zip(idle["rows"], busy["rows"]):
+        label = CRACK_LABELS.get(r[0], f"growing, {CRACK_ADVANCES} advances "
+                                       f"(median of 2…{CRACK_ADVANCES})")
+        ratios.append(r[4] / r[3])
+        busy_r.append(b[4] / b[3])
+        rows.append((label, f"{r[1]}", f"{r[2]}", _s(r[3]), _ms(r[4]), f"{ratios[-1]:.3f}",
+                     f"{r[5]:.3f}", f"{100 * r[8]:.1f} %", f"{busy_r[-1]:.3f}"))
+    dk = max(r[6] for r in idle["rows"])
+    dm = max(r[7] for r in idle["rows"])
+    return Block(rows, timed_notes=[
+        f"Both the full builds and the updates run on one numba thread (below 2000 cells; "
+        f"{idle['threads']} available), alternating, best of {CRACK_REPEAT}.",
+        f"Target ratio ≤ 0.10, with `update_matrices` counted: "
+        f"{_met(max(ratios) <= 0.10)} (measured {min(ratios):.3f}–{max(ratios):.3f}; "
+        f"{min(busy_r):.3f}–{max(busy_r):.3f} with one core busy). Patched K and m equal "
+        f"a fresh build to {dk:.1e} / {dm:.1e} (largest entry difference over the "
+        "largest entry).",
+        _loads(l0, l1, l2)])
+
+
+TABLES = [
+    Table("bench-mls-throughput", PAGE,
+          ("what is timed", "time", "points/s", "vs naive NumPy", "points/s, one core busy"),
+          mls, fast=False, what="MLS shape functions + gradients per second, linear basis"),
+    Table("bench-assembly", PAGE,
+          ("nodes", "DOFs", "Q4 basis+asm", "EFG basis", "EFG K", "EFG total", "ratio",
+           "nnz EFG/Q4", "peak MB Q4 / EFG"),
+          assembly, fast=False, what="EFG stiffness assembly against scikit-fem's Q4 asm"),
+    Table("bench-hybrid-assembly", PAGE,
+          ("DOFs", "EFG fraction", "cells (FE / EFG / interface)", "build [s]",
+           "assemble [s]", "total", "vs skfem", "peak MB"),
+          hybrid, fast=False, what="hybrid FE|EFG model build + assembly against the EFG share"),
+    Table("bench-explicit-step", PAGE,
+          ("model", "DOFs", "nnz/row", "K@u (1 thread)", "default kernel", "step",
+           "step/K@u", "steps/s", "forced 1 thread: step, /K@u",
+           "forced all threads: step, /K@u", "one core busy: default, forced 1 thread /K@u",
+           "RSS MB"),
+          explicit_step, fast=False, what="explicit step against one CSR product"),
+    Table("bench-sif", PAGE,
+          ("basis (criterion)", f"{SIF_FAST[0]} cells across ({_nodes(SIF_FAST[0])} nodes)",
+           "time", f"{SIF_FAST[1]} ({_nodes(SIF_FAST[1])} nodes)", "time"),
+          sif_fast, fast=True, timing_columns=(2, 4),
+          what="SENT K_I error against F* and run time, 20 and 40 cells across"),
+    Table("bench-sif-fine", PAGE,
+          ("basis (criterion)", f"{SIF_SLOW[0]} cells across ({_nodes(SIF_SLOW[0])} nodes)",
+           "time"),
+          sif_slow, fast=False, what="SENT K_I error against F* and run time, 80 cells across"),
+    Table("bench-study-overhead", PAGE,
+          ("executor", "wall", "ideal", "runner cost per run", "runner cost per run, runs of 0 s"),
+          study, fast=False, what="study runner cost per run, local pool against Dask"),
+    Table("bench-crack-update", PAGE,
+          ("advance", "cells affected", "of", "full rebuild", "update", "ratio (best / best)",
+           "paired median", "`update_matrices` share", "ratio, one core busy"),
+          crack_update, fast=False, what="incremental crack update against a full rebuild"),
+]
