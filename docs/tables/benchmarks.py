@@ -173,8 +173,9 @@ def hybrid() -> Block:
         fe.append(size["rows"][0]["total"] / base["total"])
         sl = slopes(size)
         if sl:
-            lines.append(f"{', '.join(f'{x:.2g}' for x in sl)} s at {2 * size['n'] ** 2:,} "
-                         f"DOFs (spread {max(sl) / min(sl):.2f})")
+            per = ", ".join(f"{x:#.2g}".rstrip(".") for x in sl)
+            lines.append(f"{per} s at {2 * size['n'] ** 2:,} DOFs "
+                         f"(spread {max(sl) / min(sl):.2f})")
     notes = [f"Pure FE against scikit-fem's own assembly: "
              f"{', '.join(f'{x:.2f}×' for x in fe)} (target ≤ 1.2×: "
              f"{_met(max(fe) <= 1.2)})."]
@@ -196,7 +197,8 @@ def _step_notes(idle: dict, busy: dict) -> list[str]:
         f"{nt} numba threads from it; the forced kernels are each against the same "
         "one-thread `K @ u`.",
         f"Target default step / K@u ≤ 1.3: {_met(not bad)}"
-        + (f" on {', '.join(bad)}" if bad else "")
+        + ("" if not bad else " on any row" if len(bad) == len(ratio)
+           else f" on {', '.join(bad)}")
         + f" (measured {_x(min(ratio))}–{_x(max(ratio))}). With one other process busy on "
         f"a whole core the default step costs {_x(min(ratio_b))}–{_x(max(ratio_b))} "
         f"`K @ u`; the forced {nt}-thread step on the FE {fe10[0]['dofs']:,}-DOF row takes "
@@ -286,7 +288,9 @@ def sif_slow() -> Block:
 def study() -> Block:
     from benchmarks.study_overhead import measure
 
+    l0 = _load()
     got = measure(STUDY_RUNS, STUDY_SLEEP)
+    l1 = _load()
     names = {"local pool": "local process pool", "Dask": "Dask LocalCluster (2 processes)"}
     zero = {name: per for name, t, _, _, per in got if t == 0.0}
     rows = [(names[name], f"{wall:.2f} s", f"{ideal:.2f} s", _ms(per), _ms(zero[name]))
@@ -294,7 +298,7 @@ def study() -> Block:
     return Block(rows, notes=[
         f"{STUDY_RUNS} runs of a scene that only sleeps {STUDY_SLEEP} s (no CPU, so other "
         "jobs on the machine matter little) on 2 workers, pool / cluster start-up "
-        "excluded; runs of 0 s give the pure per-run cost."])
+        "excluded; runs of 0 s give the pure per-run cost."], timed_notes=[_loads(l0, l1)])
 
 
 CRACK_LABELS = {"first, straight": "first after a build, straight",
