@@ -176,7 +176,11 @@ def hybrid() -> Block:
             per = ", ".join(f"{x:#.2g}".rstrip(".") for x in sl)
             lines.append(f"{per} s at {2 * size['n'] ** 2:,} DOFs "
                          f"(spread {max(sl) / min(sl):.2f})")
-    notes = [f"Pure FE against scikit-fem's own assembly: "
+    import numba
+
+    notes = [f"The model's EFG kernels run on numba's {numba.get_num_threads()} threads (one "
+             "below 2000 cells), scikit-fem's `asm` on one (NumPy). "
+             f"Pure FE against scikit-fem's own assembly: "
              f"{', '.join(f'{x:.2f}×' for x in fe)} (target ≤ 1.2×: "
              f"{_met(max(fe) <= 1.2)})."]
     if lines:
@@ -202,7 +206,7 @@ def _step_notes(idle: dict, busy: dict) -> list[str]:
         + f" (measured {_x(min(ratio))}–{_x(max(ratio))}). With one other process busy on "
         f"a whole core the default step costs {_x(min(ratio_b))}–{_x(max(ratio_b))} "
         f"`K @ u`; the forced {nt}-thread step on the FE {fe10[0]['dofs']:,}-DOF row takes "
-        f"{_ms(fe10[0]['all'])} idle and {_ms(fe10[1]['all'])} with the core busy.",
+        f"{_ms(fe10[0]['all'])} without the busy process and {_ms(fe10[1]['all'])} with it.",
     ]
 
 
@@ -254,6 +258,13 @@ def _sif_rows(sizes) -> tuple[list, dict]:
     return rows, got
 
 
+def _sif_threads() -> str:
+    import numba
+
+    return (f"Run times with numba on {numba.get_num_threads()} threads (one below 2000 "
+            "cells) and scipy's `spsolve` (one thread).")
+
+
 def sif_fast() -> Block:
     l0 = _load()
     rows, got = _sif_rows(SIF_FAST)
@@ -267,7 +278,8 @@ def sif_fast() -> Block:
         notes=[f"The Fleming basis on {n0} cells across (uniform nodes, no crack-fitted "
                f"mesh) is within {abs(100 * fl):.2f} % of F*; the linear basis reads "
                + ", ".join(f"{_pct(e)} at {n}" for n, e in lin.items()) + " cells."],
-        timed_notes=[f"The √r row costs {', '.join(f'{x:.1f}×' for x in ratio)} the "
+        timed_notes=[f"{_sif_threads()} The √r row costs "
+                     f"{', '.join(f'{x:.1f}×' for x in ratio)} the "
                      f"Fleming (diffraction) row's time at {', '.join(map(str, SIF_FAST))} "
                      f"cells. {_loads(l0, l1)}"])
 
@@ -280,7 +292,8 @@ def sif_slow() -> Block:
     ratio = got["sqrt-r", n][1] / got["fleming", n][1]
     lin, fl = got["linear", n], got["fleming", n]
     return Block(rows, timed_notes=[
-        f"At {n} cells the √r row costs {ratio:.1f}× the Fleming (diffraction) row's time; "
+        f"{_sif_threads()} At {n} cells the √r row costs {ratio:.1f}× the Fleming "
+        "(diffraction) row's time; "
         f"linear EFG needs {n} cells and {lin[1]:.2g} s for {abs(100 * lin[0]):.2f} %, "
         f"Fleming reads {_pct(fl[0])} in {fl[1]:.2g} s.", _loads(l0, l1)])
 
