@@ -105,7 +105,7 @@ def mls() -> Block:
     npts, t, tb = idle["points"], idle["times"], busy["times"]
     rows = [(labels[k].format(c=idle["candidates"]), _s(t[k]), _rate(npts / t[k]),
              f"{t['naive'] / t[k]:.0f}×", _rate(npts / tb[k])) for k in labels]
-    kern, whole = npts / t["per_point"], npts / t["build"]
+    kern, cell, whole = npts / t["per_point"], npts / t["per_cell"], npts / t["build"]
     return Block(
         rows,
         notes=[f"Linear basis, {MLS_N}×{MLS_N} nodes, d_max 3.5, {idle['candidates']} "
@@ -115,9 +115,10 @@ def mls() -> Block:
             f"The kernel-only rows are given the neighbour lists and the output arrays; the "
             f"neighbour search they leave out took {_s(idle['search_cell'])} for the "
             f"per-cell lists (`EFGBasis`'s) and {_s(idle['search_point'])} for per-point "
-            f"lists. Target ≥ 2 M points/s (set for the kernel): {_met(kern >= 2e6)} by the "
-            f"kernel ({_rate(kern)} points/s per-point, {_rate(npts / t['per_cell'])} "
-            f"per-cell), {_met(whole >= 2e6)} by a whole build ({_rate(whole)}: the "
+            f"lists. Target ≥ 2 M points/s (set for the kernel): {_met(cell >= 2e6)} by the "
+            f"kernel on per-cell lists ({_rate(cell)} points/s), {_met(kern >= 2e6)} on "
+            f"per-point lists ({_rate(kern)}), {_met(whole >= 2e6)} by a whole build "
+            f"({_rate(whole)}: the "
             f"search, the allocation and first-touch page faults are "
             f"{100 * (1 - t['per_cell'] / t['build']):.0f} % of it).",
             _loads(l0, l1, l2)])
