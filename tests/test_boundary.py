@@ -30,17 +30,21 @@ def patch_error(method, intorder, perturb, factor=None):
 
 # EFG passes the patch test only to quadrature accuracy (REFERENCES §2):
 # measured displacement errors (relative) at 2×2, 4×4, 6×6 Gauss points
-# regular grid:   lagrange 3.0e-4, 3.5e-5, 1.4e-5; nitsche 3.1e-4, 4.5e-5, 1.1e-5
-# 30 % perturbed: lagrange 9.9e-3, 1.2e-3, 5.0e-4; nitsche 1.3e-2, 1.0e-3, 4.5e-4
-BOUND = {0.0: {3: 5e-4, 7: 1e-4, 11: 3e-5}, 0.3: {3: 2e-2, 7: 3e-3, 11: 1e-3}}
+# measured 2026-12-17, held at 1.5×:
+# regular grid:   lagrange 2.99e-4, 3.52e-5, 1.38e-5; nitsche 3.09e-4, 4.45e-5, 1.10e-5
+# 30 % perturbed: lagrange 1.35e-2, 6.74e-4, 2.53e-4; nitsche 1.13e-2, 7.64e-4, 2.29e-4
+MEASURED = {("lagrange", 0.0): (2.99e-4, 3.52e-5, 1.38e-5),
+            ("nitsche", 0.0): (3.09e-4, 4.45e-5, 1.10e-5),
+            ("lagrange", 0.3): (1.35e-2, 6.74e-4, 2.53e-4),
+            ("nitsche", 0.3): (1.13e-2, 7.64e-4, 2.29e-4)}
 
 
 @pytest.mark.parametrize("perturb", [0.0, 0.3])
 @pytest.mark.parametrize("method", ["lagrange", "nitsche"])
 def test_patch_test_to_quadrature_accuracy(method, perturb):
     errors = [patch_error(method, order, perturb)[0] for order in (3, 7, 11)]
-    for order, err in zip((3, 7, 11), errors):
-        assert err < BOUND[perturb][order], (order, err)
+    for order, err, want in zip((3, 7, 11), errors, MEASURED[method, perturb]):
+        assert err <= 1.5 * want, (order, err, want)
     assert errors[2] < errors[0] / 5  # it is quadrature error: it falls with the order
 
 
@@ -48,7 +52,8 @@ def test_patch_test_penalty():
     # the penalty error is O(1/factor) on top of the quadrature error
     e3 = patch_error("penalty", 7, 0.0, factor=1e3)[0]
     e6 = patch_error("penalty", 7, 0.0, factor=1e6)[0]
-    assert e3 < 1e-3 and e6 < 1e-4 and e6 < e3
+    # measured 2026-12-17: 4.39e-4 and 3.80e-5 (the 1e6 one is the quadrature floor)
+    assert e3 <= 1.5 * 4.39e-4 and e6 <= 1.5 * 3.80e-5 and e6 < e3 / 5
 
 
 def test_lagrange_multipliers_are_reactions():
