@@ -67,3 +67,17 @@ def test_regression_guard_beam_full_size(gamma, speed):
     static = ft.beam_static_k(gamma)[first, 1.5][0] / 1e3  # Pa√m per N
     over, measured = (p * static / beam.K_IC - 1 for p in (r["peak"], peak))
     assert abs(over) <= 1.5 * abs(measured), (over, measured)
+
+
+@pytest.mark.slow
+def test_regression_guard_beam_seed_visibility_three_quarter_inch_notch():
+    """Regression guard, not verification: value from the code on
+    2026-12-17 (docs/fracture.md's table, row "¾ in (John & Shah's), 300,
+    visibility"; the README's Status cites it). The seed's own visibility
+    criterion with the experiment's ¾-in notch and 300-step updates, γ =
+    0.672: the midspan crack grows (the seed grows the notch) at a peak
+    load of 4.00 kN (seed ≈ 4 kN), held within 1 % (the table's 3 digits)."""
+    kw = dict(ft.BEAM_ROWS[-1][2])
+    r = ft.beam_summary(0.672, "constant", **kw)
+    assert r["grew"] == "midspan", r
+    assert abs(r["peak"] / 4000.0 - 1) < 0.01, r["peak"]
