@@ -3,7 +3,9 @@ tips on nodes and Gauss points, cracks along node rows, meeting cracks,
 the stability limit with a 10⁴ contrast, 10⁶ steps and unit scaling
 (issue 9, docs/robustness.md)."""
 
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,10 +24,12 @@ from skfem_efg import (
     Support,
 )
 from skfem_efg.fracture import stress_intensity
-from skfem_efg.fracture.fields import williams_displacement
 from skfem_efg.geometry import Crack
 from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_model
 from skfem_efg.solvers.explicit import BlowUpError
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
+from tables import robustness as robustness_tables  # noqa: E402
 
 STRAIN = Elastic(1.0, 0.3, plane="strain")
 G1, G2 = 0.0694318442029737, 0.3300094782075719  # 4-point Gauss abscissae on [0, 1]
@@ -157,32 +161,10 @@ def williams_patch(n=20, shift=(0.0, 0.0), angle=0.0):
     (n+1)²-node square [-1, 1]² shifted by ``shift`` cell sizes; a crack
     from the boundary to the tip at the origin, at ``angle``. Returns
     (K_I − 1, K_II/0.5 − 1) for d = 3h and 6h, and the max displacement
-    error relative to max |u| at r > 0.3 (away from the tip)."""
-    h = 2.0 / n
-    x = np.linspace(-1, 1, n + 1) + shift[0] * h
-    y = np.linspace(-1, 1, n + 1) + shift[1] * h
-    m = skfem.MeshQuad.init_tensor(x, y)
-    c, s = np.cos(angle), np.sin(angle)
-    t = min(-x[0] / c, (-y[0] / s) if s > 0 else np.inf)
-    crack = Crack(np.array([[-c * t, -s * t], [0.0, 0.0]]), tips="end")
-
-    def exact(p):
-        X, Y = c * p[0] + s * p[1], -s * p[0] + c * p[1]
-        ul = williams_displacement(np.hypot(X, Y), np.arctan2(Y, X), 1.0, 0.5, STRAIN.mu,
-                                   STRAIN.kappa)
-        return np.array([c * ul[0] - s * ul[1], s * ul[0] + c * ul[1]])
-
-    model = Model(m, STRAIN, efg=(None, None, None, None), cracks=[crack], dmax=3.5)
-    u = model.solve(model.stiffness(), np.zeros(model.N),
-                    bcs=[Dirichlet(model.efg_boundary(m.boundary_facets()), exact)])
-    assert np.all(np.isfinite(u))
-    K = np.array([stress_intensity(model, u, crack, d=f * h) for f in (3, 6)]) / [1.0, 0.5] - 1
-    rng = np.random.default_rng(0)
-    p = np.array([rng.uniform(x[0] + 0.01, x[-1] - 0.01, 1500),
-                  rng.uniform(y[0] + 0.01, y[-1] - 0.01, 1500)])
-    p = p[:, (abs(-s * p[0] + c * p[1]) > 1e-3) & (np.hypot(p[0], p[1]) > 0.3)]
-    eu = abs(model.displacement(u, p) - exact(p)).max() / abs(exact(p)).max()
-    return K, eu
+    error relative to max |u| at r > 0.3 (away from the tip): the
+    computation docs/robustness.md's table robustness-crack-positions is
+    written from."""
+    return robustness_tables.tip_patch(n=n, shift=shift, angle=angle)
 
 
 # (K_I − 1, K_II/K_II − 1) at d = 3h | 6h and the displacement error at

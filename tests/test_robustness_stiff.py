@@ -2,7 +2,9 @@
 stiffness contrast, and the seed's steel bar in concrete (issue 9, docs/robustness.md)."""
 
 import functools
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +15,9 @@ from skfem.models.elasticity import linear_elasticity
 from skfem_efg import Elastic, Model, selective_elasticity
 from skfem_efg.problems.timoshenko import Cantilever, solve_efg, solve_model
 from skfem_efg.selective import one_point_basis
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
+from tables import robustness as robustness_tables  # noqa: E402
 
 
 @pytest.mark.parametrize("nu", [0.3, 0.499])
@@ -209,35 +214,14 @@ L, H = 3.0, 2.0
 ISLAND = (1.0, 2.0, 0.5, 1.5)  # interface cells [0.75, 2.25] × [0.25, 1.75]
 
 
-def bimaterial(ratio, layers, split, efg=ISLAND, efg_gauss=4, n=(12, 8)):
+def bimaterial(ratio, layers, split, efg_gauss=4, n=(12, 8)):
     """Max relative displacement error of a layered block with its exact
-    solution on the whole boundary. "parallel": layers y < split / y > split,
+    solution on the whole boundary, and the "materials meet" warnings
+    (the computation of docs/robustness.md's table robustness-layered-block;
+    EFG island ISLAND). "parallel": layers y < split / y > split,
     u = (εx, −νεy) (ν = 0.3 both); "series": x < split / x > split, ν = 0,
     uniform σ_xx, u_x piecewise linear with a kink at x = split."""
-    m = grid(*n, L=L, H=H)
-    nu = 0.3 if layers == "parallel" else 0.0
-    soft, hard = Elastic(1.0, nu), Elastic(ratio, nu)
-    k = 1 if layers == "parallel" else 0
-    s = 1e-3
-
-    def exact(x):
-        if layers == "parallel":
-            return np.array([s * x[0], -nu * s * x[1]])
-        return np.array([np.where(x[0] < split, s * x[0], s * split + s * (x[0] - split) / ratio),
-                         0 * x[0]])
-
-    with warnings.catch_warnings(record=True) as w:
-        warnings.simplefilter("always")
-        model = Model(m, [(soft, lambda c: c[k] < split), (hard, lambda c: c[k] >= split)],
-                      efg=efg, fe_edges="boundary", efg_gauss=efg_gauss)
-    D = model.dofs(facets=m.boundary_facets())
-    K = model.stiffness()
-    u = model.solve(K, np.zeros(model.N), D=D, x=exact(m.p).T.ravel())
-    assert np.all(np.isfinite(u))
-    x = np.array(np.meshgrid(np.linspace(0.01, L - 0.01, 31),
-                             np.linspace(0.01, H - 0.01, 21))).reshape(2, -1)
-    err = abs(model.displacement(u, x) - exact(x)).max() / abs(exact(x)).max()
-    return err, [str(v.message) for v in w if "materials meet" in str(v.message)]
+    return robustness_tables.bimaterial(ratio, layers, split, efg_gauss=efg_gauss, n=n)
 
 
 def test_contrast_on_the_fe_interface_edge_is_exact():
