@@ -452,10 +452,10 @@ def test_diffraction_patch():
         assert KI == pytest.approx(1.0, rel=0.024) and KII == pytest.approx(0.5, rel=0.024)
 
 
-def hole_stress(r):
+def hole_stress(r, cavity_criterion="auto"):
     """σ_xx at (0, r) by a hole of radius a = 0.1 in an 8 × 8 plate under
     σ_xx = 1 (plane stress, graded FE far field, EFG d_max 2.5 around the
-    hole, diffraction at the cavity)."""
+    hole; the cavity's weights by ``cavity_criterion``)."""
     h, W = 0.02, 4.0
     fine = np.arange(-0.6, 0.6 + 1e-9, h)
     out, step = [0.6], h
@@ -466,7 +466,7 @@ def hole_stress(r):
     m = skfem.MeshQuad.init_tensor(c, c)
     mat = Elastic(1.0, 0.3, plane="stress")
     model = Model(m, mat, efg=(-0.5, 0.5, -0.5, 0.5), cavities=[Circle(0.0, 0.0, 0.1)],
-                  dmax=2.5)
+                  dmax=2.5, cavity_criterion=cavity_criterion)
     f = (model.traction(lambda x: np.isclose(x[0], W), (1.0, 0.0))
          + model.traction(lambda x: np.isclose(x[0], -W), (-1.0, 0.0)))
     bl = int(np.argmin(np.hypot(m.p[0] + W, m.p[1] + W)))

@@ -5,15 +5,11 @@ the circular hole with its weights cut (visibility). The SENT, inclined
 crack and diffraction-hole numbers of the same page are held in
 tests/test_cracks.py; the √r basis's in docs/theory.md's generated tables."""
 
-import numpy as np
 import pytest
-import skfem
 from test_boundary import patch_error
-from test_cracks import D_FACTORS, williams_patch
+from test_cracks import D_FACTORS, hole_stress, williams_patch
 
-from skfem_efg import Elastic, Model
 from skfem_efg.fracture import stress_intensity
-from skfem_efg.geometry import Circle
 
 
 @pytest.mark.parametrize("perturb, measured", [(0.0, 3.52e-5), (0.3, 6.74e-4)])
@@ -60,29 +56,6 @@ def test_williams_patch_per_domain_size(name):
             assert eI >= mI / 1.5, (f, eI)
 
 
-def _hole_edge_stress(cavity_criterion: str) -> float:
-    """σ_xx at r = 1.001a on the y-axis by a hole of radius a = 0.1 in an
-    8 × 8 plate under σ_xx = 1 (as tests/test_cracks.py's Kirsch test)."""
-    h, W = 0.02, 4.0
-    fine = np.arange(-0.6, 0.6 + 1e-9, h)
-    out, step = [0.6], h
-    while out[-1] < W - 1e-9:
-        step *= 1.2
-        out.append(min(W, out[-1] + step))
-    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
-    m = skfem.MeshQuad.init_tensor(c, c)
-    model = Model(m, Elastic(1.0, 0.3, plane="stress"), efg=(-0.5, 0.5, -0.5, 0.5),
-                  cavities=[Circle(0.0, 0.0, 0.1)], dmax=2.5,
-                  cavity_criterion=cavity_criterion)
-    f = (model.traction(lambda x: np.isclose(x[0], W), (1.0, 0.0))
-         + model.traction(lambda x: np.isclose(x[0], -W), (-1.0, 0.0)))
-    bl = int(np.argmin(np.hypot(m.p[0] + W, m.p[1] + W)))
-    br = int(np.argmin(np.hypot(m.p[0] - W, m.p[1] + W)))
-    D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
-    u = model.solve(model.stiffness(), f, D=D)
-    return float(model.stress(u, np.array([[0.0], [0.1001]]))[0, 0])
-
-
 @pytest.mark.slow
 def test_hole_with_cut_weights_overshoots():
     """docs/index.md: at a wide hole cutting the weights (visibility) leaves
@@ -92,5 +65,5 @@ def test_hole_with_cut_weights_overshoots():
     The visibility error held at 1.5× both ways."""
     r = 0.1001
     kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
-    err = _hole_edge_stress("visibility") / kirsch - 1
+    err = float(hole_stress([0.1001], "visibility")[0]) / kirsch - 1
     assert 0.086 / 1.5 <= err <= 1.5 * 0.086, err
