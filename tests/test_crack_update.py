@@ -28,14 +28,15 @@ def _efg(x):
 def _check(model, cracks, K, m, **kw):
     """The update against a fresh build. Largest relative differences over
     this file's updates, measured 2026-12-17: the patched K 6.0e-16, the
-    model's own parts 2.2e-16, the lumped mass 8.3e-16 (docs/fracture.md);
-    held at 1.5×."""
+    model's own parts 4.7e-16 (the cut part holds the cells round the tip
+    too, in another order than a fresh build's: the same terms summed in
+    another order), the lumped mass 8.3e-16 (docs/fracture.md); held at 1.5×."""
     K, m, cells = model.update_cracks(cracks, K, m)
     ref = Model(model.mesh, MAT, efg=_efg, cracks=cracks, **kw)
     Kr = ref.stiffness()
     scale = abs(Kr).max()
     assert abs(K - Kr).max() < 9e-16 * scale
-    assert abs(model.stiffness() - Kr).max() < 3.3e-16 * scale  # the model's own parts
+    assert abs(model.stiffness() - Kr).max() < 7e-16 * scale  # the model's own parts
     if m is not None:
         mr = ref.mass()
         assert np.abs(m - mr).max() < 1.24e-15 * mr.max()
@@ -283,3 +284,22 @@ def test_update_keeps_the_diffraction_power():
     grown = Crack(np.array([[0.0, 0.5], [0.4, 0.5], [0.55, 0.5]]), tips="end")
     model.update_cracks([grown])
     assert model.discontinuities.power == 3.0
+
+
+def test_cells_a_tip_leaves_go_back_to_the_gauss_rule():
+    """Cells round a tip get a rule of their own; when the tip moves on,
+    those it leaves (uncut) return to their Gauss slot: after each advance
+    the cut part and the live Gauss cells are those of a fresh build, and K
+    and m equal it."""
+    h = 1 / 32
+    x0 = 0.5 + 0.3 * h
+    pts = [np.array([x0, 0.0]), np.array([x0, 0.1 + 0.4 * h])]
+    model = Model(_mesh(), MAT, efg=_efg, cracks=[Crack(np.array(pts), tips="end", name="c")])
+    K, m = model.stiffness(), model.mass()
+    for k in range(3):
+        pts = pts + [pts[-1] + np.array([0.0, 1.3 * h])]
+        cracks = [Crack(np.array(pts), tips="end", name="c")]
+        K, m, _ = _check(model, cracks, K, m)
+        ref = Model(model.mesh, MAT, efg=_efg, cracks=cracks)
+        assert set(model.efg_cut.tind) == set(ref.efg_cut.tind)
+        assert set(model.efg.tind[model.cache.efg_live]) == set(ref.efg.tind[ref.cache.efg_live])

@@ -1,4 +1,4 @@
-"""Quadrature for cells that a crack cuts.
+"""Quadrature for cells that a crack cuts or whose tip lies near.
 
 Gauss points of a whole cell integrate the discontinuous (and, at a tip,
 singular) integrands of a cut cell poorly: a crack through the middle of a
@@ -7,6 +7,14 @@ cell is split along the crack into triangles (a fan around a tip or kink
 inside the cell, two convex pieces where the crack crosses it) and each
 triangle gets an n×n Gauss rule collapsed onto its first vertex (Duffy),
 which also cancels the 1/r of the tip fields.
+
+The cells round a tip (the tip inside the cell's box grown by
+``TIP_REACH`` of its size) get the same treatment even where no crack
+cuts them: their pieces are fanned from the point of the piece nearest
+the tip, so that the points crowd where the 1/r of the strain energy and
+of the interaction integral peaks. Otherwise a tip just short of a cell
+edge leaves the cell ahead under-integrated (K_I +1 … +3 % at 0.90 …
+0.98 of a cell with 4 × 4 points).
 
 Returns reference points and weights per cell for :class:`EFGBasis`
 (``quadrature=(X (2, ng, nq), W (ng, nq))``, padded with zero weights).
@@ -123,9 +131,57 @@ def _duffy_all(tris: ndarray, n: int):
     return pts.reshape(-1, 2), (ws[None] * s[None] * jac[:, None, None]).ravel()
 
 
+#: a tip within this many cell sizes of a cell's box gets its cell the tip rule
+TIP_REACH = 1.0
+#: Gauss points per direction on each triangle of a cut cell or a cell round
+#: a tip, at least (4 leave K 0.3–0.5 % off on the Williams patch where 6
+#: reach 0.2–0.3 %: docs/theory.md)
+TIP_GAUSS = 6
+
+
+def tip_points(table: ndarray) -> ndarray:
+    """(k, 2) crack tips of the segment table (rows as
+    :func:`skfem_efg.geometry.crack_segment_table`)."""
+    if not table.size:
+        return np.zeros((0, 2))
+    return np.concatenate([table[table[:, 6] != 0, 0:2], table[table[:, 7] != 0, 2:4]])
+
+
+def _nearest_on(poly: ndarray, x: ndarray) -> ndarray:
+    """The point of the convex polygon's boundary nearest to x."""
+    best, out = np.inf, poly[0]
+    for i in range(poly.shape[0]):
+        p, e = poly[i], poly[(i + 1) % poly.shape[0]] - poly[i]
+        t = min(max(float(np.dot(x - p, e) / np.dot(e, e)), 0.0), 1.0)
+        c = p + t * e
+        dist = float(np.hypot(*(x - c)))
+        if dist < best:
+            best, out = dist, c
+    return out
+
+
+def _fan_towards(poly: ndarray, tips: ndarray, reach: float) -> list:
+    """Triangles of a convex polygon, fanned from its point nearest the
+    nearest of ``tips`` within ``reach``, or else from its first vertex."""
+    if tips.size:
+        dist = np.hypot(tips[:, 0] - poly[:, 0, None], tips[:, 1] - poly[:, 1, None]).min(axis=0)
+        k = int(np.argmin(dist))
+        if dist[k] <= reach + np.ptp(poly, axis=0).max():
+            if _strictly_inside(poly, tips[k], 0.0):
+                return _fan(poly, tips[k])
+            c = _nearest_on(poly, tips[k])
+            if float(np.hypot(*(tips[k] - c))) <= reach:
+                tris = _fan(poly, c)
+                if tris:
+                    return tris
+    return _fan(poly)
+
+
 def cell_pieces(poly: ndarray, table: ndarray, tol: float) -> list:
     """Triangles covering the cell polygon without crossing a crack segment
-    of ``table`` (rows as :func:`skfem_efg.geometry.crack_segment_table`)."""
+    of ``table`` (rows as :func:`skfem_efg.geometry.crack_segment_table`),
+    fanned from a tip inside, or else from the point nearest a tip within
+    ``TIP_REACH`` cell sizes."""
     poly = _ccw(poly)
     inner, crossings = [], []
     for row in table:  # tips on the cell boundary: fan around them too
@@ -146,12 +202,14 @@ def cell_pieces(poly: ndarray, table: ndarray, tol: float) -> list:
         centre = inner[0]
         ring = np.concatenate([poly] + ([np.array(crossings)] if crossings else []))
         return _fan(ring, centre)
+    tips = tip_points(table)
+    reach = TIP_REACH * np.ptp(poly, axis=0).max()
     if len(crossings) >= 2:
         pieces = _split_convex(poly, crossings[0], crossings[1])
-        tris = [tri for pc in pieces for tri in _fan(_ccw(pc))]
+        tris = [tri for pc in pieces for tri in _fan_towards(_ccw(pc), tips, reach)]
         if tris:
             return tris
-    return _fan(poly)
+    return _fan_towards(poly, tips, reach)
 
 
 def _on_boundary(poly: ndarray, x: ndarray, tol: float) -> bool:
@@ -178,10 +236,19 @@ def _strictly_inside(poly: ndarray, x: ndarray, tol: float) -> bool:
 
 
 def near_rows(poly: ndarray, table: ndarray, slo: ndarray, shi: ndarray) -> ndarray:
-    """The crack segments (rows of the table) whose boxes meet the cell's."""
+    """The crack segments (rows of the table) whose boxes meet the cell's,
+    and those with a tip within ``TIP_REACH`` cell sizes of the cell's box:
+    the rows that decide the cell's rule."""
     lo, hi = poly.min(axis=0), poly.max(axis=0)
-    pad = 1e-9 * (hi - lo).max()
-    return table[((slo <= hi + pad) & (shi >= lo - pad)).all(axis=1)]
+    size = (hi - lo).max()
+    pad = 1e-9 * size
+    meets = ((slo <= hi + pad) & (shi >= lo - pad)).all(axis=1)
+    if table.size:
+        grow = TIP_REACH * size + pad
+        for end in range(2):
+            x = table[:, 2 * end:2 * end + 2]
+            meets |= (table[:, 6 + end] != 0) & ((x >= lo - grow) & (x <= hi + grow)).all(axis=1)
+    return table[meets]
 
 
 def _is_cut(poly: ndarray, rows: ndarray) -> bool:
@@ -237,6 +304,27 @@ def cells_cut(mesh: Mesh, cells: ndarray, table: ndarray) -> ndarray:
     return np.array(out, dtype=np.int64)
 
 
+def cells_near_tips(mesh: Mesh, cells: ndarray, table: ndarray) -> ndarray:
+    """The cells (of ``cells``) with a crack tip inside their box grown by
+    ``TIP_REACH`` of their size: the cells that get the tip rule."""
+    cells = np.asarray(cells, dtype=np.int64)
+    tips = tip_points(table)
+    if not tips.size or not cells.size:
+        return np.zeros(0, dtype=np.int64)
+    pc = mesh.p[:, mesh.t[:, cells]]
+    lo, hi = pc.min(axis=1), pc.max(axis=1)  # (2, n)
+    grow = (TIP_REACH * (hi - lo).max(axis=0) * (1 + 1e-9))[None]
+    t = tips[:, :, None]  # (k, 2, 1)
+    near = ((t >= lo[None] - grow[:, None]) & (t <= hi[None] + grow[:, None])).all(axis=1)
+    return cells[near.any(axis=0)]
+
+
+def cells_refined(mesh: Mesh, cells: ndarray, table: ndarray) -> ndarray:
+    """The cells (of ``cells``) that get a rule of their own
+    (:func:`cut_cell_quadrature`): those a crack cuts and those round a tip."""
+    return np.union1d(cells_cut(mesh, cells, table), cells_near_tips(mesh, cells, table))
+
+
 _RULES: OrderedDict = OrderedDict()  # (cell polygon, nearby segments, n) -> points, weights
 _RULES_MAX = 4096
 
@@ -287,11 +375,13 @@ _REFERENCE: OrderedDict = OrderedDict()  # (cell polygon, segments, n) -> X (2, 
 
 def cut_cell_quadrature(mesh: Mesh, cells: ndarray, table: ndarray,
                         n: int = 4) -> tuple[ndarray, ndarray]:
-    """Reference points X (2, ng, nq) and weights W (ng, nq) for cut cells:
-    physical Duffy points on the triangles of each cell, mapped back, with
+    """Reference points X (2, ng, nq) and weights W (ng, nq) for cut cells
+    and cells round a tip: physical Duffy points (max(n, ``TIP_GAUSS``)²
+    per triangle) on the triangles of each cell, mapped back, with
     W = w_phys / |det DF| so that |det DF| W are the physical weights
     (cached per cell and nearby segments, mapped back once)."""
     mapping = mesh._mapping()  # scikit-fem's cached isoparametric mapping of the mesh
+    n = max(int(n), TIP_GAUSS)
     slo = np.minimum(table[:, 0:2], table[:, 2:4])
     shi = np.maximum(table[:, 0:2], table[:, 2:4])
     cells = np.asarray(cells, dtype=np.int64)

@@ -61,8 +61,8 @@ class ModelCache:
     v2c : (nvertices,) a cell of each vertex (:meth:`Model.vertex_cells`).
     fe_part : the FE cells as a :class:`Part`.
     fe_sub : material index -> FE basis on that material's FE cells.
-    efg_live : (efg.nelems,) bool, slots of ``model.efg`` still in use
-        after crack updates (None: all).
+    efg_live : (efg.nelems,) bool, slots of ``model.efg`` in use (False
+        where the cut part holds the cell; None: all).
     """
 
     pattern: Any = None
@@ -193,8 +193,10 @@ class Model:
             raise ValueError("enrichment needs cracks (their tips)")
         self.cloud = self.efg = self.efg_cut = self.interface = None
         if not self.partition.is_pure_fe:
-            self.cloud, self.efg, self.efg_cut, self.interface = _efg_side().build_efg_parts(
-                mesh, self.partition, self.discontinuities, options.efg, self.efg_quadrature)
+            parts = _efg_side().build_efg_parts(mesh, self.partition, self.discontinuities,
+                                                options.efg, self.efg_quadrature)
+            self.cloud, self.efg, self.efg_cut, self.interface = parts[:4]
+            self.cache.efg_live = parts.efg_live
 
     # ------------------------------------------------------------------
     @property

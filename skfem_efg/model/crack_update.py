@@ -29,7 +29,7 @@ import numpy as np
 from numpy import ndarray
 
 from ..assembly import Pattern, node_masses
-from ..bases.cutcells import cells_cut, cut_cell_quadrature
+from ..bases.cutcells import cells_refined, cut_cell_quadrature
 from ..bases.discontinuity import Discontinuities
 from ..bases.efg import EFGBasis
 from ..bases.subsets import concatenate, overwrite, subset, with_functions
@@ -93,11 +93,12 @@ class CrackUpdate:
         try:  # evaluate before anything is patched; undo the in-place writes on failure
             self.journal.attribute(model, "discontinuities")
             model.discontinuities = self.new
-            cut = (cells_cut(model.mesh, cells, self.new.table)
+            cut = (cells_refined(model.mesh, cells, self.new.table)
                    if self.new.cracks and cells.size else np.zeros(0, np.int64))
             cells, hit, keep_cut, old_cut = self._plan_cut_part(cells, cut)
             if pos.size:
                 self._live_cells(pos, cut)
+            self._revive_cells(cells, cut)
             self._interface_cells(cells)
             new_cut = self._new_cut_part(cells[model.partition.kind[cells] == EFG], cut)
             new_cut_parts = self._cut_changes(old_cut, new_cut)
@@ -161,6 +162,38 @@ class CrackUpdate:
             efg.mls.dphi[:, gone] = 0.0
             live[gone] = False
         efg.refresh()
+
+    def _revive_cells(self, cells: ndarray, cut: ndarray) -> None:
+        """Emptied slots of ``efg`` whose cells (of ``cells``) no longer need
+        a rule of their own (no crack cuts them, no tip is near) are filled
+        again (the Gauss weights, new functions) and leave the cut part: a
+        model updated step by step holds its cells where a fresh build does."""
+        model = self.model
+        efg, live = model.efg, model.cache.efg_live
+        if efg is None or live is None:
+            return
+        back = np.nonzero(~live & np.isin(efg.tind, cells) & ~np.isin(efg.tind, cut))[0]
+        if not back.size:
+            return
+        self.journal.attribute(efg, "disc")
+        efg.disc = self.new
+        self.journal.cells(efg, back, subset(efg, back), live=live, was_live=False)
+        X = efg.X if efg.X.ndim == 2 else efg.X[:, back]
+        det = np.abs(efg.mapping.detDF(X, tind=efg.tind[back]))
+        dx = det * np.broadcast_to(efg.W if efg.W.ndim == 1 else efg.W[back], det.shape)
+        if self.new.cavities:
+            dx = dx * self.new.active(efg.xq[back])
+        w = int(efg.mls.nnb[back].max())
+        d = efg.shape_functions(efg.xq[back], efg.tind[back], X, where="cell",
+                                known=efg.mls.nbr[back, :w])
+        if not np.array_equal(d.nbr, efg.mls.nbr[back, :w]):
+            raise RuntimeError("neighbour lists changed with the cracks")
+        efg.dx[back] = dx
+        efg.mls.phi[back, :w] = d.phi
+        efg.mls.dphi[:, back, :w] = d.dphi
+        live[back] = True
+        efg.refresh()
+        self.new_parts.append(subset(efg, back))
 
     def _reevaluate(self, efg: EFGBasis, p_in: ndarray) -> None:
         """New functions of the live cells ``p_in`` of ``efg``, written in place."""

@@ -18,12 +18,14 @@ from numpy import ndarray
 @dataclass(frozen=True)
 class CellsRecord:
     """Cells at positions ``pos`` of ``basis`` as they were (``saved``: their
-    ``subset`` copy); ``live`` (optional bool mask) gets True back at ``pos``."""
+    ``subset`` copy); ``live`` (optional bool mask) gets ``was_live`` back
+    at ``pos``."""
 
     basis: Any
     pos: ndarray
     saved: Any
     live: ndarray | None = None
+    was_live: bool = True
 
     def restore(self) -> None:
         b, pos, saved = self.basis, self.pos, self.saved
@@ -32,7 +34,7 @@ class CellsRecord:
         b.mls.phi[pos, :w] = saved.mls.phi
         b.mls.dphi[:, pos, :w] = saved.mls.dphi
         if self.live is not None:
-            self.live[pos] = True
+            self.live[pos] = self.was_live
 
 
 @dataclass(frozen=True)
@@ -53,9 +55,11 @@ class UndoJournal:
     def __init__(self) -> None:
         self.records: list = []
 
-    def cells(self, basis: Any, pos: ndarray, saved: Any, live: ndarray | None = None) -> None:
-        """Record cells ``pos`` of ``basis`` (``saved``: their copy, taken now)."""
-        self.records.append(CellsRecord(basis, pos, saved, live))
+    def cells(self, basis: Any, pos: ndarray, saved: Any, live: ndarray | None = None,
+              was_live: bool = True) -> None:
+        """Record cells ``pos`` of ``basis`` (``saved``: their copy, taken now;
+        ``live[pos]`` is ``was_live`` now)."""
+        self.records.append(CellsRecord(basis, pos, saved, live, was_live))
 
     def attribute(self, obj: Any, name: str) -> None:
         """Record the current value of ``obj.name``."""
