@@ -16,8 +16,9 @@ from .fields import (
 )
 from .growth import CrackGrowth
 from .history import SIFHistory
-from .interaction import stress_intensity
+from .interaction import default_domain, stress_intensity
 
-__all__ = ["CrackGrowth", "SIFHistory", "energy_release_rate", "equivalent_k", "kink_angle",
+__all__ = ["CrackGrowth", "SIFHistory", "default_domain", "energy_release_rate", "equivalent_k",
+           "kink_angle",
            "moving_crack_fields", "stress_intensity", "williams_displacement",
            "williams_gradient", "williams_stress"]

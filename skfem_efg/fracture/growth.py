@@ -38,11 +38,10 @@ import numpy as np
 from numpy import ndarray
 from scipy.sparse import csr_matrix
 
-from ..bases.nodes import nodal_spacing
 from ..geometry import Crack, segments_cross
 from ..partition import EFG, find_cells
 from .criterion import equivalent_k, kink_angle
-from .interaction import stress_intensity
+from .interaction import spacing_at, stress_intensity
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -86,11 +85,14 @@ class CrackGrowth:
         for v = c_R(K_eq/K_Ic − 1).
     n_c : steps between advances / stiffness updates (seed n_c).
     L_n : steps between criterion checks, a multiple of n_c (seed L_n).
-    d : J-domain half side (m); default 1.5 × the nodal spacing at the tip.
+    d : J-domain half side (m); default that of
+        :func:`~skfem_efg.fracture.interaction.default_domain` at each
+        evaluation (3 nodal spacings at the tip, less where the room is less).
     region : (xmin, ymin, xmax, ymax) where cracks may grow (seed xcrack);
         default the whole EFG part.
     segment : minimum segment length before a new kink (m); default d/2,
-        and d/10 with the stress law (the seed relaxes d/2 there, S3.9.3;
+        and d/10 with the stress law, with d the J-domain given or else the
+        seed's 1.5 nodal spacings (the seed relaxes d/2 there, S3.9.3;
         not to 0: the J-domain assumes straight faces, and the micrometre
         segments a slow tip makes at each check put kinks deep inside it,
         whose K can turn the path round, as on Kalthoff's 151² nodes).
@@ -200,17 +202,11 @@ class CrackGrowth:
                 return c
         raise KeyError(name)
 
-    def _d(self, tip_xy) -> float:
-        if self.d is not None:
-            return self.d
-        p = self.model.mesh.p
-        k = np.argmin(np.hypot(p[0] - tip_xy[0], p[1] - tip_xy[1]))
-        return 1.5 * float(nodal_spacing(self.model.mesh)[:, k].max())
-
     def _min_segment(self, tip_xy) -> float:
         if self.segment is not None:
             return self.segment
-        return (0.1 if self.speed == "stress" else 0.5) * self._d(tip_xy)
+        d = self.d if self.d is not None else 1.5 * spacing_at(self.model, tip_xy)
+        return (0.1 if self.speed == "stress" else 0.5) * d
 
     # driver protocol -----------------------------------------------------
     def start(self, solver: Explicit) -> None:
@@ -344,7 +340,7 @@ class CrackGrowth:
             if not tip.stopped:
                 try:
                     KI, KII = stress_intensity(self.model, state.u, c, tip.which,
-                                               self._d(xy), others=cracks,
+                                               self.d, others=cracks,
                                                velocity=state.v, acceleration=state.a,
                                                speed=tip.speed if tip.running else 0.0)
                 except ValueError as err:

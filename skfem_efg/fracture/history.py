@@ -22,8 +22,8 @@ class SIFHistory(HistoryRecorder):
     first record after it moved (the driver records K at its running tips).
 
     tips : list of (crack, which) pairs; d : J-domain half side (m), None
-    for 1.5 × the nodal spacing at each tip. Arrays ``KI``, ``KII`` of
-    shape (n_times, n_tips).
+    for :func:`~skfem_efg.fracture.interaction.default_domain` at each
+    tip. Arrays ``KI``, ``KII`` of shape (n_times, n_tips).
     """
 
     name = "sif"

@@ -319,14 +319,92 @@ def _meets(dom: Domain, cavity) -> bool:
     return bool(abs(xl[0] - dom.c1) < dom.d and abs(xl[1]) < dom.d)
 
 
+#: the default J-domain half side, in nodal spacings at the tip (chosen by
+#: measurement: docs/theory.md, "The J-domain")
+D_SPACINGS = 3.0
+#: the least the default shrinks to where the body, a cavity, another crack
+#: or another material leaves less room round the tip (nodal spacings)
+D_MIN_SPACINGS = 1.0
+
+
+def spacing_at(model: Model, point) -> float:
+    """The nodal spacing (m) at the mesh node nearest ``point`` (2,)."""
+    p = model.mesh.p
+    k = int(np.argmin(np.hypot(p[0] - point[0], p[1] - point[1])))
+    return float(nodal_spacing(model.mesh)[:, k].max())
+
+
+def _room_problem(model: Model, crack: Crack, own: Crack, which: str, d: float,
+                  others: Sequence[Crack]) -> str | None:
+    """Why the square of half side d round the tip does not fit (None when
+    it does): it leaves the body, enters a cavity, reaches another crack
+    (of the model or ``others``) or spans two materials."""
+    dom = domain_for(crack, which, d)
+    corners = dom.corners()
+    outside = find_cells(model.mesh, corners) < 0
+    if outside.any():
+        return (f"leaves the body near ({corners[0, outside][0]:.4g}, "
+                f"{corners[1, outside][0]:.4g})")
+    disc = getattr(model, "discontinuities", None)
+    if disc is not None and any(_meets(dom, part) for cav in disc.cavities
+                                for part in cav.parts()):
+        return "enters a cavity"
+    for other in [*others, *model.cracks]:
+        if other is crack or other is own or _same_crack(other, own):
+            continue
+        xl = dom.local(other.points.T)
+        seg = np.linspace(0, 1, 65)
+        pts = (xl[:, :-1, None] + (xl[:, 1:, None] - xl[:, :-1, None]) * seg).reshape(2, -1)
+        if ((pts[0] > dom.c1 - d) & (pts[0] < dom.c1 + d) & (np.abs(pts[1]) < d)).any():
+            return f"reaches crack {other.name!r}"
+    if len(model.materials) > 1:  # the cells under a 9 × 9 grid of the square
+        g = np.linspace(-1, 1, 9) * (1 - 1e-9)
+        loc = np.array(np.meshgrid(dom.c1 + d * g, d * g)).reshape(2, -1)
+        cells = find_cells(model.mesh, dom.tip[:, None] + dom.rotation.T @ loc)
+        mats = np.unique(model.cell_material[cells[cells >= 0]])
+        if mats.size > 1:
+            return f"spans materials {mats.tolist()}"
+    return None
+
+
+def default_domain(model: Model, crack: Crack, which: str = "end",
+                   others: Sequence[Crack] = ()) -> float:
+    """The default J-domain half side d (m) at a tip: ``D_SPACINGS`` nodal
+    spacings at the tip, or where the square would leave the body, enter a
+    cavity, reach another crack or span two materials, the largest d that
+    fits (to 1 %), down to ``D_MIN_SPACINGS`` spacings; ValueError naming
+    the tip and the reason when not even that fits."""
+    own = model_crack(model, crack)
+    tip = crack.points[-1] if which == "end" else crack.points[0]
+    h = spacing_at(model, tip)
+    d = D_SPACINGS * h
+    if _room_problem(model, crack, own, which, d, others) is None:
+        return d
+    lo = D_MIN_SPACINGS * h
+    why = _room_problem(model, crack, own, which, lo, others)
+    if why is not None:
+        raise ValueError(f"the J-domain of crack {crack.name!r} ({which} tip at ({tip[0]:.4g}, "
+                         f"{tip[1]:.4g})) {why} even at d = {lo:.4g} ({D_MIN_SPACINGS:g} nodal "
+                         f"spacing): the tip has no room for the interaction integral; give d")
+    hi = d
+    while hi - lo > 0.01 * lo:
+        mid = 0.5 * (lo + hi)
+        if _room_problem(model, crack, own, which, mid, others) is None:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
 def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
                      d: float | None = None, others: Sequence[Crack] = (),
                      velocity: ndarray | None = None,
                      acceleration: ndarray | None = None,
                      speed: float = 0.0) -> tuple[float, float]:
     """(K_I, K_II) at one tip of ``crack`` from the interaction integral on
-    the seed's square of half side d (default 1.5 × the nodal spacing at the
-    tip). Static with u alone; dynamic with the DOF vectors ``velocity`` and
+    the seed's square of half side d (m; default :func:`default_domain`:
+    3 nodal spacings at the tip, less where there is less room). Static
+    with u alone; dynamic with the DOF vectors ``velocity`` and
     ``acceleration`` (inertia terms), for a tip running at ``speed`` (m/s,
     moving-crack auxiliary fields) or stationary (0). ValueError when
     ``crack`` is not one of ``model.cracks`` (:func:`model_crack`), or the
@@ -344,31 +422,15 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
     own = model_crack(model, crack)
     if d is None:
-        tip = crack.points[-1] if which == "end" else crack.points[0]
-        p = model.mesh.p
-        k = np.argmin(np.hypot(p[0] - tip[0], p[1] - tip[1]))
-        d = 1.5 * float(nodal_spacing(model.mesh)[:, k].max())
+        d = default_domain(model, crack, which, others)
     if not (np.isfinite(d) and d > 0):
         raise ValueError(f"domain half side d must be positive, got {d}")
     dom = domain_for(crack, which, d)
     where = f"the J-domain of crack {crack.name!r} ({which} tip, d = {d:.4g})"
+    why = _room_problem(model, crack, own, which, d, others)
+    if why is not None:
+        raise ValueError(f"{where} {why}; use a smaller d")
     corners = dom.corners()
-    outside = find_cells(model.mesh, corners) < 0
-    if outside.any():
-        raise ValueError(f"{where} leaves the body near ({corners[0, outside][0]:.4g}, "
-                         f"{corners[1, outside][0]:.4g}); use a smaller d")
-    disc = getattr(model, "discontinuities", None)
-    if disc is not None and any(_meets(dom, part) for cav in disc.cavities
-                                for part in cav.parts()):
-        raise ValueError(f"{where} enters a cavity; use a smaller d")
-    for other in [*others, *model.cracks]:
-        if other is crack or other is own or _same_crack(other, own):
-            continue
-        xl = dom.local(other.points.T)
-        seg = np.linspace(0, 1, 65)
-        pts = (xl[:, :-1, None] + (xl[:, 1:, None] - xl[:, :-1, None]) * seg).reshape(2, -1)
-        if ((pts[0] > dom.c1 - d) & (pts[0] < dom.c1 + d) & (np.abs(pts[1]) < d)).any():
-            raise ValueError(f"{where} reaches crack {other.name!r}; use a smaller d")
     box = np.array([corners[0].min(), corners[1].min(), corners[0].max(), corners[1].max()])
     smp = _samples(model, u, velocity, acceleration, box)
     mats = model.materials
@@ -376,7 +438,7 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     qv, _ = dom.q(dom.local(smp.x))
     if not np.any((qv != 0) & (smp.w != 0)):
         raise ValueError(f"{where} holds no integration point: use a larger d (the default "
-                         f"is 1.5 times the nodal spacing at the tip)")
+                         f"is {D_SPACINGS:g} times the nodal spacing at the tip)")
     others_in = np.unique(smp.material[qv != 0])
     if others_in.size > 1:
         raise ValueError(f"{where} spans materials "

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 import skfem
 
+from ..bases.nodes import nodal_spacing
 from ..fracture.growth import CrackGrowth
 from ..fracture.history import SIFHistory
 from ..geometry import Crack
@@ -38,6 +39,12 @@ STEEL = Elastic(E=210e9, nu=0.3, rho=7850.0, plane="stress", thickness=THICKNESS
 K_IC = 0.8e6
 SIGMA0, T1 = 250e6, 0.12e-3
 EFG_BOX = (0.06, 0.54, 0.36)  # x from, x to, y below (m)
+D_SPACINGS = 1.5  # the seed's J-domain half side, in nodal spacings
+
+
+def _seed_d(model: Model) -> float:
+    """The seed's J-domain half side (m) on the wall's uniform grid."""
+    return D_SPACINGS * float(nodal_spacing(model.mesh).max())
 
 
 def _cracks(heights, length=0.01):
@@ -93,7 +100,7 @@ def precrack_scan(heights: tuple[float, ...] = (0.0, 0.055, 0.105, 0.155, 0.205,
     cracks = _cracks(heights)
     model, solver = build(cracks, **kw)
     tips = [(c, "end") for c in cracks]
-    rec = SIFHistory(model, tips, d=None, every=every)
+    rec = SIFHistory(model, tips, d=_seed_d(model), every=every)
     res = solver.run(t_end=t_end, recorders=[rec])
     h = res.histories["sif"]
     ratio = h["KI"] / K_IC
@@ -117,7 +124,8 @@ def run(t_end: float = 0.4e-3, speed_fraction: float = 0.5, n_c: int = 20, L_n: 
               Crack(np.array([[WIDTH / 2 - 0.005, horizontal], [WIDTH / 2 + 0.005, horizontal]]),
                     tips="both", name="horizontal")]
     model, solver = build(cracks, **kw)
-    growth = CrackGrowth(model, K_IC, speed=speed_fraction * CONCRETE.c_s, n_c=n_c, L_n=L_n)
+    growth = CrackGrowth(model, K_IC, speed=speed_fraction * CONCRETE.c_s, n_c=n_c, L_n=L_n,
+                         d=_seed_d(model))
     res = solver.run(t_end=t_end, driver=growth)
     return {"paths": growth.paths(), "sif": res.histories["growth"],
             "tips": [(t.crack, t.which) for t in growth.tips], "stops": growth.stops,

@@ -512,7 +512,8 @@ REPORT = Table({
     "name": Key(string, "", "label"),
     "crack": Key(string, doc="sif: crack name"),
     "tip": Key(one_of("start", "end"), "end", "sif: which tip"),
-    "d": Key(positive, doc="sif: J-domain half side (default 1.5 × the nodal spacing)"),
+    "d": Key(positive, doc="sif: J-domain half side (default 3 nodal spacings, less where "
+                           "there is less room)"),
     "point": Key(numbers(2), doc="displacement: [x, y]"),
     "component": Key(one_of("x", "y"), "y", "displacement component"),
     "reference": Key(number, doc="reference value to compare with"),
@@ -545,7 +546,8 @@ GROWTH = Table({
     "speed": Key(speed_value, "stress", "crack speed [m/s], or \"stress\": c_R(K_eq/K_Ic − 1)"),
     "n_c": Key(integer(1), 300, "steps between advances and stiffness updates"),
     "L_n": Key(integer(1), 1500, "steps between criterion checks (a multiple of n_c)"),
-    "d": Key(positive, doc="J-domain half side [m] (default 1.5 × the nodal spacing)"),
+    "d": Key(positive, doc="J-domain half side [m] (default 3 nodal spacings, less where "
+                           "there is less room)"),
     "region": Key(numbers(4), doc="[x0, y0, x1, y1] where cracks may grow (default: the EFG "
                                    "part)"),
     "segment": Key(nonneg, doc="minimum segment length before a kink [m] (default d/2)"),
