@@ -100,18 +100,32 @@ class Discontinuities:
                        for c in self.cracks for w in ("start", "end")
                        if c.tips in (w, "both")]
 
-    def _cuts(self, box: ndarray, reach: float) -> bool:
-        """Whether a cavity (bounding box) cuts weights: always with
-        "visibility", never with "none"; with "auto" only when it is slender
-        (narrower than twice the support reach), since cutting weights at a
-        wide convex hole leaves shadow-line jumps in the test functions
-        (hole stress concentration 3.25 instead of 2.99) while no support
-        can reach across it anyway."""
+    def _cut_nodes(self, cav: Cavity, reach: float, nvertices: int, cloud=None):
+        """Which nodes' weights the cavity cuts: (nvertices,) bool, or None
+        for all of them, or False for none. Always all with "visibility",
+        none with "none"; with "auto" the nodes whose support reaches across
+        one of its parts (:meth:`NodeCloud.spans`; without the node cloud:
+        all when a part is narrower than twice ``reach``, the largest
+        support, else none). Cutting the weights of a node that cannot see
+        across a convex hole only adds shadow-line jumps to its function
+        (hole stress concentration 3.25 instead of 2.99); a support that
+        reaches across must not couple the two sides."""
         if self.cavity_criterion == "visibility":
-            return True
+            return None
         if self.cavity_criterion == "none":
             return False
-        return float(min(box[2] - box[0], box[3] - box[1])) < 2.0 * reach
+        boxes = [_bbox(p) for p in cav.parts()]
+        if cloud is None:
+            return None if any(float(min(b[2] - b[0], b[3] - b[1])) < 2.0 * reach
+                               for b in boxes) else False
+        across = np.zeros(cloud.x.shape[0], dtype=bool)
+        for b in boxes:
+            across |= cloud.spans(b)
+        if not across.any():
+            return False
+        out = np.zeros(nvertices, dtype=bool)
+        out[cloud.index] = across
+        return out
 
     # --------------------------------------------------------------
     def inside_cavity(self, x: ndarray) -> ndarray:
@@ -125,13 +139,18 @@ class Discontinuities:
         """(ng, nq) False at quadrature points inside cavities."""
         return ~self.inside_cavity(np.moveaxis(xq, -1, 0))
 
-    def mask_fn(self, coords: ndarray, reach: float) -> Callable[[ndarray, ndarray], GroupMask]:
+    def mask_fn(self, coords: ndarray, reach: float, cloud=None
+                ) -> Callable[[ndarray, ndarray], GroupMask]:
         """Visibility of nodes (global indices into ``coords`` (nvertices, 2))
-        from points, as the ``mask_fn`` of :meth:`NodeCloud.evaluate`."""
+        from points, as the ``mask_fn`` of :meth:`NodeCloud.evaluate`;
+        ``reach`` (m): the largest support. With the node ``cloud`` a
+        cavity cuts the weights of the nodes whose supports reach across
+        it (:meth:`_cut_nodes`)."""
         table = self.table
         seg_lo = np.minimum(table[:, 0:2], table[:, 2:4]) if table.size else np.zeros((0, 2))
         seg_hi = np.maximum(table[:, 0:2], table[:, 2:4]) if table.size else np.zeros((0, 2))
         cav_boxes = [_bbox(c) for c in self.cavities]
+        cav_cuts = [self._cut_nodes(c, reach, coords.shape[0], cloud) for c in self.cavities]
 
         def fn(gnbr: ndarray, xq: ndarray):
             ng, nmax, nq = xq.shape[0], gnbr.shape[1], xq.shape[1]
@@ -141,9 +160,9 @@ class Discontinuities:
             over = (((lo[:, None, :] <= seg_hi[None]) & (hi[:, None, :] >= seg_lo[None])
                      ).all(axis=2) if table.size else np.zeros((ng, 0), dtype=bool))
             sel = over.any(axis=1)
-            cuts = [(cav, box) for cav, box in zip(self.cavities, cav_boxes)
-                    if self._cuts(box, reach)]
-            near_cav = [((lo <= box[2:]) & (hi >= box[:2])).all(axis=1) for _, box in cuts]
+            cuts = [(cav, box, cut) for cav, box, cut in zip(self.cavities, cav_boxes, cav_cuts)
+                    if cut is not False]
+            near_cav = [((lo <= box[2:]) & (hi >= box[:2])).all(axis=1) for _, box, _ in cuts]
             for near in near_cav:
                 sel |= near
             rows = np.full(ng, -1, dtype=np.int64)  # only groups near a crack or cavity
@@ -155,7 +174,7 @@ class Discontinuities:
             else:
                 vals = np.zeros((3, g.size, nmax, nq))
                 vals[0] = 1.0
-            for (cav, _), near in zip(cuts, near_cav):
+            for (cav, _, which), near in zip(cuts, near_cav):
                 r = rows[near]
                 if r.size:
                     nb = gnbr[near]
@@ -163,6 +182,8 @@ class Discontinuities:
                     q = np.moveaxis(xq[near], -1, 0)[:, :, None, :]
                     b = cav.blocks(np.broadcast_to(p, (2,) + nb.shape + (nq,)),
                                    np.broadcast_to(q, (2,) + nb.shape + (nq,)))
+                    if which is not None:  # only the nodes that reach across
+                        b &= (which[np.maximum(nb, 0)] & (nb >= 0))[:, :, None]
                     vals[:, r] *= ~b
             return GroupMask(rows, vals)
 

@@ -202,7 +202,7 @@ class EFGBasis(CompactBasis):
             return self.cloud.evaluate(xq, basis=self.mls_basis, cond_max=self.cond_max,
                                        where=where, known=known)
         coords = np.ascontiguousarray(self.mesh.p.T)
-        mask_fn = disc.mask_fn(coords, self.cloud.reach)
+        mask_fn = disc.mask_fn(coords, self.cloud.reach, self.cloud)
         active = disc.active(xq)
         lin = self.cloud.evaluate(xq, basis=self.mls_basis, mask_fn=mask_fn,
                                   cond_max=self.cond_max, where=where, active=active,

@@ -143,6 +143,18 @@ class NodeCloud:
         """Largest distance from a node at which its weight is nonzero."""
         return self._reach
 
+    def spans(self, box) -> ndarray:
+        """(n,) bool per node: its support reaches across the box (xmin,
+        ymin, xmax, ymax), covering its whole width while meeting its
+        height, or its whole height while meeting its width."""
+        half = self.supp if self.wkind <= 1 else self.supp[:, :1]
+        lo, hi = self.x - half, self.x + half
+        meet_x = (lo[:, 0] <= box[2]) & (hi[:, 0] >= box[0])
+        meet_y = (lo[:, 1] <= box[3]) & (hi[:, 1] >= box[1])
+        across_x = (lo[:, 0] < box[0]) & (hi[:, 0] > box[2]) & meet_y
+        across_y = (lo[:, 1] < box[1]) & (hi[:, 1] > box[3]) & meet_x
+        return across_x | across_y
+
     def neighbours(self, xq: ndarray) -> tuple[ndarray, ndarray]:
         """Local node indices seen by each group of points.
 
