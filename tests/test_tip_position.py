@@ -1,0 +1,196 @@
+"""Stress intensity factors wherever the tip sits: the tip rule of the cells
+round a tip, the default J-domain and its room, the Williams patch with
+the tip off the node lines."""
+
+import numpy as np
+import pytest
+import skfem
+from scipy import integrate
+
+from skfem_efg import Elastic, Model
+from skfem_efg.bases.cutcells import (
+    cells_cut,
+    cells_near_tips,
+    cells_refined,
+    cut_cell_quadrature,
+)
+from skfem_efg.fracture import default_domain, stress_intensity
+from skfem_efg.geometry import Crack, crack_segment_table
+from skfem_efg.problems.williams_patch import williams_patch
+
+MAT = Elastic(1.0, 0.3, plane="strain")
+
+
+def _unit(n=8):
+    return skfem.MeshQuad.init_tensor(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1))
+
+
+def _rule(mesh, cell, table):
+    """Physical points (2, m) and weights (m,) of the rule of one cell."""
+    X, W = cut_cell_quadrature(mesh, np.array([cell]), table)
+    x = mesh._mapping().F(X, tind=np.array([cell]))[:, 0]
+    det = np.abs(mesh._mapping().detDF(X, tind=np.array([cell])))[0]
+    return x, W[0] * det
+
+
+def test_the_cells_round_a_tip_are_the_cut_ones_and_their_neighbours():
+    """Tip at 0.98 of a cell along, 0.3 across: the cell that holds it is
+    cut; the 3 × 3 block round it (and the cells within one cell size of
+    it) get the tip rule; a cell two cells away does not."""
+    m = _unit()
+    h = 1 / 8
+    tip = np.array([4 * h + 0.98 * h, 4 * h + 0.3 * h])
+    table = crack_segment_table([Crack(np.array([[0.0, tip[1]], tip]), tips="end")])
+    cells = np.arange(m.nelements)
+    near = cells_near_tips(m, cells, table)
+    c = m.p[:, m.t].mean(axis=1)
+    dist = np.abs(c - tip[:, None]).max(axis=0)  # centroid offsets in the max norm
+    assert set(np.nonzero(dist < 1.5 * h)[0]) <= set(near)
+    assert not set(np.nonzero(dist > 2.5 * h)[0]) & set(near)
+    assert set(cells_refined(m, cells, table)) == set(near) | set(cells_cut(m, cells, table))
+
+
+@pytest.mark.parametrize("f, measured", [(0.9, 1.1e-4), (0.98, 2.7e-3), (0.999, 2.1e-3)])
+def test_the_tip_rule_integrates_polynomials_and_the_tip_singularity(f, measured):
+    """The uncut cell just ahead of a tip at f of its cell (in line with
+    the cell's centre): the rule is a rule of the cell (exact for x^a y^b,
+    a + b <= 4, to round-off) and integrates the 1/r of the strain energy
+    round the tip far better than the 4 × 4 Gauss points it replaces.
+    Measured 2026-12-17, relative error of ∫ 1/r: 4 × 4 Gauss 1.4e-2,
+    6.1e-2, 9.5e-2 at f = 0.9, 0.98, 0.999; the tip rule 1.1e-4, 2.7e-3,
+    2.1e-3 (held at 1.5×)."""
+    m = _unit()
+    h = 1 / 8
+    tip = np.array([3 * h + f * h, 4.5 * h])
+    table = crack_segment_table([Crack(np.array([[0.0, tip[1]], tip]), tips="end")])
+    c = m.p[:, m.t].mean(axis=1)
+    ahead = int(np.argmin(np.hypot(c[0] - 4.5 * h, c[1] - 4.5 * h)))
+    assert ahead in cells_near_tips(m, np.arange(m.nelements), table)
+    x0, y0 = m.p[:, m.t[0, ahead]]
+    assert np.isclose(x0, 4 * h) and np.isclose(y0, 4 * h)
+    assert ahead not in cells_cut(m, np.arange(m.nelements), table)
+    x, w = _rule(m, ahead, table)
+    for a in range(5):
+        for b in range(5 - a):
+            exact = ((x0 + h) ** (a + 1) - x0 ** (a + 1)) / (a + 1) * (
+                (y0 + h) ** (b + 1) - y0 ** (b + 1)) / (b + 1)
+            assert np.sum(w * x[0] ** a * x[1] ** b) == pytest.approx(exact, rel=1e-13)
+
+    def inv_r(y, xx):
+        return 1.0 / np.hypot(xx - tip[0], y - tip[1])
+
+    ref, _ = integrate.dblquad(inv_r, x0, x0 + h, y0, y0 + h, epsabs=0, epsrel=1e-11)
+    got = np.sum(w / np.hypot(x[0] - tip[0], x[1] - tip[1]))
+    g, gw = np.polynomial.legendre.leggauss(4)
+    gx, gy = np.meshgrid(x0 + 0.5 * h * (g + 1), y0 + 0.5 * h * (g + 1))
+    gauss = np.sum(np.outer(gw, gw).T * 0.25 * h * h / np.hypot(gx - tip[0], gy - tip[1]))
+    assert abs(got / ref - 1) < 1.5 * measured
+    assert abs(gauss / ref - 1) > 20 * abs(got / ref - 1)
+
+
+def test_the_default_j_domain_and_its_room():
+    """3 nodal spacings where there is room; shrunk to the room (to 1 %)
+    by the top edge and by another crack; refused, naming the tip, where
+    not even one spacing fits. stress_intensity's default is this d."""
+    n = 20
+    h = 1 / n
+    m = _unit(n)
+    mid = Crack(np.array([[0.0, 0.5 + 0.3 * h], [0.5 + 0.4 * h, 0.5 + 0.3 * h]]), tips="end",
+                name="mid")
+    top = Crack(np.array([[0.0, 1 - 2 * h], [0.5 + 0.4 * h, 1 - 2 * h]]), tips="end", name="top")
+    model = Model(m, MAT, efg=(None, None, None, None), cracks=[mid, top], enrich="fleming")
+    assert default_domain(model, mid) == pytest.approx(3 * h, rel=1e-12)
+    d_top = default_domain(model, top)
+    assert 0.99 * 2 * h <= d_top <= 2 * h * (1 + 1e-9)
+    u = np.random.default_rng(1).normal(size=model.N)
+    assert stress_intensity(model, u, top) == stress_intensity(model, u, top, d=d_top)
+    below = Crack(np.array([[1.0, 0.5 - 1.2 * h], [0.6, 0.5 - 1.2 * h]]), tips="end", name="b")
+    model2 = Model(m, MAT, efg=(None, None, None, None), cracks=[mid, below])
+    d_mid = default_domain(model2, mid)
+    assert 0.99 * 0.08 <= d_mid <= 0.08  # the square reaches x = 0.6 at d = 0.08
+    edge = Crack(np.array([[0.5 + 0.4 * h, 0.0], [0.5 + 0.4 * h, 1 - 0.5 * h]]), tips="end",
+                 name="edge")
+    model3 = Model(m, MAT, efg=(None, None, None, None), cracks=[edge])
+    with pytest.raises(ValueError, match=r"crack 'edge' \(end tip at \(0\.52, 0\.975\)\) "
+                                         r"leaves the body"):
+        stress_intensity(model3, np.zeros(model3.N), edge)
+
+
+def test_a_crack_that_is_not_in_the_model_is_refused():
+    m = _unit(10)
+    c = Crack(np.array([[0.0, 0.53], [0.5, 0.53]]), tips="end", name="c")
+    model = Model(m, MAT, efg=(None, None, None, None), cracks=[c])
+    other = Crack(np.array([[0.0, 0.53], [0.6, 0.53]]), tips="end", name="c")
+    with pytest.raises(ValueError, match="not the model's crack"):
+        stress_intensity(model, np.zeros(model.N), other)
+
+
+#: tip positions (along, across the crack) in its cell where the error peaks
+WORST = [(0.98, 0.5), (0.0, 0.8), (0.9, 0.2), (0.5, 0.6)]
+
+
+@pytest.mark.parametrize("tip", WORST)
+def test_williams_patch_fleming_at_the_defaults(tip):
+    """Williams' field imposed round a 20 × 20 patch, Fleming enrichment,
+    every other setting the library's default: K_I, K_II errors at tip
+    positions where they peak in the scan of docs/theory.md."""
+    e1, e2 = williams_patch(20, tip=tip, enrich="fleming")
+    assert abs(e1) < 0.005 and abs(e2) < 0.005, (e1, e2)
+
+
+def test_sif_history_and_crack_growth_use_the_same_default_domain():
+    """SIFHistory and CrackGrowth without d record what stress_intensity
+    gives with its default J-domain on the same state."""
+    from skfem_efg.fracture import CrackGrowth, SIFHistory
+    from skfem_efg.problems.freund import build
+
+    for driver in ("history", "growth"):
+        model, solver, crack = build(h=0.25, width=6.0, height=2.25, crack=3.0)
+        if driver == "history":
+            rec = SIFHistory(model, [(crack, "end")], every=5)
+            res = solver.run(steps=40, recorders=[rec])
+            got = res.histories["sif"]["KI"][-1, 0]
+        else:
+            g = CrackGrowth(model, 1e9, speed=0.1, n_c=5, L_n=5)  # never grows
+            res = solver.run(steps=40, driver=g)
+            got = res.histories["growth"]["KI"][-1, 0]
+        st = res.state
+        want, _ = stress_intensity(model, st.u, crack, velocity=st.v, acceleration=st.a)
+        assert got == pytest.approx(want, rel=1e-12, abs=1e-300), driver
+        assert abs(want) > 0
+
+
+def _graded_hole_model(criterion, slot=False):
+    """A hole of radius 0.2 (or a slot 0.02 wide) in a graded, nearly pure
+    EFG plate: spacing 0.025 within 0.45 of it, growing by 1.25 per cell to
+    the edges (the largest support in the cloud is ~25 times the one at
+    the hole, and reaches farther than the hole is wide)."""
+    from skfem_efg.geometry import Circle, Rectangle
+
+    fine = np.arange(-0.45, 0.45 + 1e-9, 0.025)
+    out, step = [0.45], 0.025
+    while out[-1] < 2.4 - 1e-9:
+        step *= 1.25
+        out.append(min(2.4, out[-1] + step))
+    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
+    m = skfem.MeshQuad.init_tensor(c, c)
+    cav = Rectangle(-0.01, -0.1, 0.01, 0.1) if slot else Circle(0.0, 0.0, 0.2)
+    model = Model(m, Elastic(1.0, 0.3, plane="stress"), efg=(-1.8, 1.8, -1.8, 1.8),
+                  cavities=[cav], cavity_criterion=criterion)
+    return model, model.cloud.reach
+
+
+def test_the_cavity_criterion_looks_at_the_supports_that_reach_the_cavity():
+    """"auto" cuts the weights of the nodes whose supports reach across the
+    cavity, not by the largest support in the model: on a graded grid no
+    support reaches across the wide hole (the same K as "none", where the
+    whole cloud's reach used to call it slender and cut every weight), and
+    the nodes round the slender slot are cut (the same K as "visibility")."""
+    models = {c: _graded_hole_model(c) for c in ("auto", "none", "visibility")}
+    phi = {c: m.efg.phi for c, (m, _) in models.items()}
+    reach = models["auto"][1]
+    assert reach > 0.4 / 2  # the whole cloud's reach would call the hole slender
+    assert np.array_equal(phi["auto"], phi["none"])
+    assert not np.array_equal(phi["auto"], phi["visibility"])
+    slot = {c: _graded_hole_model(c, slot=True)[0].efg.phi for c in ("auto", "visibility")}
+    assert np.array_equal(slot["auto"], slot["visibility"])
