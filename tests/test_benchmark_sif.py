@@ -15,11 +15,11 @@ BASES = {"linear": (None, 3.5, "diffraction"), "sqrt-r": ("sqrt-r", 3.5, "diffra
          "fleming, visibility": ("fleming", 3.0, "visibility")}
 
 #: K_I / (σ√(πa)·F*) − 1 measured on 2026-12-17 (docs/benchmarks.md (f))
-MEASURED = {("linear", 20): -0.03439, ("linear", 40): -0.01258,
-            ("sqrt-r", 20): -0.07365, ("sqrt-r", 40): -0.03820,
-            ("fleming", 20): -0.00143, ("fleming", 40): +0.00101,
-            ("linear, visibility", 20): +0.02997, ("linear, visibility", 40): +0.00230,
-            ("fleming, visibility", 20): -0.00724, ("fleming, visibility", 40): -0.00516}
+MEASURED = {("linear", 20): -0.03477, ("linear", 40): -0.01306,
+            ("sqrt-r", 20): -0.07083, ("sqrt-r", 40): -0.03624,
+            ("fleming", 20): -0.00153, ("fleming", 40): +0.00094,
+            ("linear, visibility", 20): +0.02993, ("linear, visibility", 40): +0.00217,
+            ("fleming, visibility", 20): -0.01103, ("fleming, visibility", 40): -0.00792}
 MEASURED_80 = {"linear": -0.0026, "sqrt-r": -0.0229, "fleming": +0.0018,
                "linear, visibility": -0.0115, "fleming, visibility": -0.0055}
 

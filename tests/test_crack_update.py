@@ -296,7 +296,7 @@ def test_cells_a_tip_leaves_go_back_to_the_gauss_rule():
     pts = [np.array([x0, 0.0]), np.array([x0, 0.1 + 0.4 * h])]
     model = Model(_mesh(), MAT, efg=_efg, cracks=[Crack(np.array(pts), tips="end", name="c")])
     K, m = model.stiffness(), model.mass()
-    for k in range(3):
+    for _ in range(3):
         pts = pts + [pts[-1] + np.array([0.0, 1.3 * h])]
         cracks = [Crack(np.array(pts), tips="end", name="c")]
         K, m, _ = _check(model, cracks, K, m)

@@ -243,30 +243,29 @@ def williams_patch(n=41, dmax=2.0, enrich=None, mat=STRAIN, **model_kw):
 
 
 # Measured K errors % (K_I, K_II) on the 42²-node patch, diffraction, q
-# smooth from the tip, for d = 3, 4, 6, 8 Δx (2026-12-17):
-# linear, d_max 2:   (1.93, 2.01) (1.48, 1.53) (1.16, 1.11) (1.05, 0.95)
-# linear, d_max 3.5: (1.58, 1.12) (1.22, 1.07) (0.96, 0.79) (0.88, 0.69)
-# √r, d_max 2.5:     (−0.51, 0.39) (0.15, 0.49) (0.87, 0.57) (1.12, 0.60)
-# √r, d_max 3.5:     (0.46, 0.33) (0.08, 0.27) (0.43, 0.30) (0.54, 0.32)
-#   (before the diffraction round-off fix: (0.21, −0.32) (−0.01, −0.24) (0.37, −0.15)
-#   (0.49, −0.11))
-#   (82² nodes:      (0.13, 0.15) (−0.25, 0.09) (0.10, 0.12) (0.21, 0.14))
-# Fleming, d_max 3:  (0.23, 0.19) (0.13, 0.11) (0.057, 0.050) (0.032, 0.029)
+# smooth from the tip, the tip rule round the tip, for d = 3, 4, 6, 8 Δx
+# (2026-12-17):
+# linear, d_max 2:   (1.91, 2.00) (1.48, 1.54) (1.17, 1.13) (1.06, 0.98)
+# linear, d_max 3.5: (1.66, 1.20) (1.27, 1.11) (0.99, 0.82) (0.90, 0.72)
+# √r, d_max 2.5:     (−0.54, 0.34) (0.13, 0.46) (0.86, 0.56) (1.11, 0.61)
+# √r, d_max 3.5:     (0.35, 0.28) (0.02, 0.22) (0.40, 0.26) (0.52, 0.29)
+#   (82² nodes:      see docs/theory.md, theory-williams-patch)
+# Fleming, d_max 3:  (0.21, 0.18) (0.12, 0.11) (0.05, 0.05) (0.03, 0.03)
 # With visibility instead (the seed's criterion) Fleming stays at ~0.5–1 %,
 # √r (d_max 2.5) at −3.8 … −0.03 %, worse with larger d_max.
 D_FACTORS = (3, 4, 6, 8)
 
 
 @pytest.mark.parametrize("kw, far, near", [
-    (dict(dmax=3.5), 0.01, 0.016), (dict(dmax=3.5, enrich="sqrt-r"), 0.006, 0.005),
-    (dict(dmax=3.0, enrich="fleming"), 0.00086, 0.0025)],
+    (dict(dmax=3.5), 0.0148, 0.0249), (dict(dmax=3.5, enrich="sqrt-r"), 0.006, 0.005),
+    (dict(dmax=3.0, enrich="fleming"), 0.0008, 0.0025)],
     ids=["linear", "sqrt-r", "fleming"])
 def test_williams_patch(kw, far, near):
     """Williams field (K_I = 1, K_II = 0.5) imposed (Lagrange) on the boundary
     of a 42²-node patch with a crack from the edge to the centre: within
     ``far`` for d = 6, 8 Δx, within ``near`` for d = 3, 4 Δx (measured values
     above, re-measured 2026-12-17; each bound ≤ 1.5× the largest error it
-    holds, e.g. Fleming 0.23 % near, 0.057 % far). The √r basis misses the
+    holds, e.g. Fleming 0.21 % near, 0.05 % far). The √r basis misses the
     issue's 0.3 % here (0.54 % at d = 8Δx) and meets it on 82² nodes
     (:func:`test_williams_patch_sqrt_r_fine`); prescribed displacements hide its stiff tip, see
     :func:`test_single_edge_crack_sqrt_r`."""
@@ -305,13 +304,13 @@ def test_bad_cracks_and_domains():
 def test_single_edge_crack_fleming():
     """SENT, plane strain, H/W = 2, 40 cells across, Fleming basis with the
     diffraction criterion, d = 6Δx, against Tada's F (itself within 0.5 %
-    for α ≤ 0.6). Measured 2026-12-17: −0.29, −0.03, +0.34, −0.14, +0.04 %
-    for α = 0.2 … 0.6, so within 0.34 %; held at 1.5× that: 0.51 %."""
+    for α ≤ 0.6). Measured 2026-12-17: −0.30, −0.03, +0.33, −0.14, +0.04 %
+    for α = 0.2 … 0.6, so within 0.33 %; held at 1.5× that: 0.50 %."""
 
     for alpha in (0.2, 0.3, 0.4, 0.5, 0.6):
         KI, _, _ = sent(40, "fleming", 3.0, alpha=alpha, dfac=6.0)
         err = KI / (np.sqrt(np.pi * alpha) * tada_F(alpha)) - 1
-        assert abs(err) < 0.0051, (alpha, err)
+        assert abs(err) < 0.0050, (alpha, err)
 
 
 
@@ -326,14 +325,14 @@ def test_williams_patch_sqrt_r_fine():
         assert KI == pytest.approx(1.0, rel=0.003) and KII == pytest.approx(0.5, rel=0.003), f
 
 
-SQRT_R_SENT = {0.2: -0.0284, 0.3: -0.0265, 0.4: -0.0258, 0.5: -0.0351, 0.6: -0.0407}
+SQRT_R_SENT = {0.2: -0.0273, 0.3: -0.0255, 0.4: -0.0247, 0.5: -0.0340, 0.6: -0.0395}
 
 
 @pytest.mark.parametrize("alpha", list(SQRT_R_SENT))
 def test_single_edge_crack_sqrt_r(alpha):
     """SENT as :func:`test_single_edge_crack_fleming` with the seed's √r basis
     (d_max 3.5, its best setting): K_I is *below* Tada for α = 0.2 … 0.6.
-    Measured 2026-12-17: −2.84, −2.65, −2.58, −3.51, −4.07 % (−2.68,
+    Measured 2026-12-17: −2.73, −2.55, −2.47, −3.40, −3.95 % (−2.68,
     −1.31, −2.36, −3.02, −3.10 % before the diffraction round-off fix), so
     it misses the issue's 1 %; each held between 1/1.5 and 1.5× its value.
     A single radial √r term has no angular shape: with diffraction weights
@@ -392,11 +391,11 @@ def inclined_centre_crack(beta):
 def test_inclined_centre_crack(beta):
     """K_I = √(πa) cos²β, K_II = √(πa) sin β cos β (infinite plate) at
     both tips of :func:`inclined_centre_crack`. Measured 2026-12-17:
-    K_I +1.1 … +1.4 %, K_II +0.8 … +1.0 % over β = 0 … 60° (the finite
-    plate alone adds ≈ +0.6 %); held at 1.5× the largest: 2.1 %; K_II at
-    β = 0 is 0 to 0.2 % of √(πa)."""
+    K_I +1.16 … +1.33 %, K_II +0.87 … +1.04 % over β = 0 … 60° (the
+    finite plate alone adds ≈ +0.6 %); held at 1.5× the largest: 2.0 %;
+    K_II at β = 0 is 0 to 0.2 % of √(πa)."""
     e = inclined_centre_crack(beta)
-    assert np.all(abs(e) < 0.021), e
+    assert np.all(abs(e) < 0.020), e
 
 
 def test_degenerate_cells_are_refused():
@@ -442,14 +441,16 @@ def test_diffraction_weights_are_continuous_around_the_tip():
 
 def test_diffraction_patch():
     """The diffraction criterion on the Williams patch, linear basis,
-    d_max 3.5, d = 3…8Δx: measured 2026-12-17 ≤ 1.58 % (the values above
-    :data:`D_FACTORS`); held at 1.5×: 2.4 %."""
+    d_max 3.5, d = 3…8Δx: measured 2026-12-17 ≤ 1.66 % (the values above
+    :data:`D_FACTORS`); held at 1.5×: 2.5 %. The functions of every cell in
+    use (the Gauss part's live slots, the cut part) sum to 1."""
     model, u, crack, h = williams_patch(dmax=3.5, criterion="diffraction")
-    b = model.efg if model.efg is not None else model.efg_cut
-    assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
+    live = model.cache.efg_live
+    for b, rows in ((model.efg, live), (model.efg_cut, slice(None))):
+        assert abs(b.phi[rows].sum(axis=1) - 1).max() < 1e-12
     for f in D_FACTORS:
         KI, KII = stress_intensity(model, u, crack, d=f * h)
-        assert KI == pytest.approx(1.0, rel=0.024) and KII == pytest.approx(0.5, rel=0.024)
+        assert KI == pytest.approx(1.0, rel=0.025) and KII == pytest.approx(0.5, rel=0.025)
 
 
 def hole_stress(r, cavity_criterion="auto"):
@@ -492,15 +493,14 @@ def test_circular_hole_stress_concentration():
 
 def test_k_is_independent_of_the_domain_size():
     """SENT a/W = 0.5, 40 cells across, Fleming: K for d = 1 … 3 Δx against
-    the converged F*. Measured 2026-12-17: +0.78, −0.34, +0.17, −0.10,
-    +0.10 % (so within 0.8 %, spread 1.12 %); held at 1 % and 1.5 %
-    (1.28× and 1.34×; cells with a tip on their boundary get the fan quadrature around
-    it)."""
+    the converged F*. Measured 2026-12-17: −0.02, −0.37, +0.17, −0.11,
+    +0.09 % (so within 0.37 %, spread 0.55 %; +0.78 … −0.34 %, spread
+    1.12 %, before the tip rule); held at 1.5×: 0.56 % and 0.83 %."""
     model, u, crack = sent(40, "fleming", 3.0, solution=True)
     ref = np.sqrt(np.pi * 0.5) * F_STAR
     K = np.array([stress_intensity(model, u, crack, d=f / 40)[0] for f in (1, 1.5, 2, 2.5, 3)])
-    assert np.all(np.abs(K / ref - 1) < 0.01)
-    assert np.ptp(K) / ref < 0.015
+    assert np.all(np.abs(K / ref - 1) < 0.0056)
+    assert np.ptp(K) / ref < 0.0083
 
 
 def test_short_last_segment_shifts_the_domain():

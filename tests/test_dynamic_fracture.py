@@ -152,11 +152,12 @@ def test_freund_suddenly_loaded_crack():
     """Freund's K_I(t) on an EFG plate (121×41 nodes, h = 0.1, β₁ = 0.99),
     dynamic interaction integral with the ρü term, d = 2h and 3h, against
     the exact history over c_d(t − t₀) ∈ [10h, H = 40h]. Measured
-    2026-12-17: max error 1.84 % for d = 2h (at 10.9h), 0.66 % for 3h; the
-    two d agree within 1.74 %; d = 1.5h: 6.3 % (at 10.9h), 2.0 % from 16h
-    on; held at 1.5× these (the issue's target was 5 % and 3 %). Before 10h
-    the front, smeared over a few h by dispersion, is still passing: −17 %
-    at 1.6h, −4.3 % (2h) / −6.2 % (3h) at 6.3h (docs/fracture.md's table,
+    2026-12-17 (the tip rule round the tip): max error 1.87 % for d = 2h
+    (at 10.9h), 0.78 % for 3h; the two d agree within 1.86 %; d = 1.5h:
+    5.9 % (at 10.9h), 1.9 % from 16h on; held at 1.5× these (the issue's
+    target was 5 % and 3 %). Before 10h the front, smeared over a few h by
+    dispersion, is still passing: −17 % at 1.6h, −4.5 % (2h) / −6.4 % (3h)
+    at 6.3h (docs/fracture.md's table,
     not asserted: the front's arrival, not accuracy). (The first measurement,
     1.3 % / 1.0 %, was of a plate whose tip cell missed half its area: the
     cut-cell fix of 7a46db7 moved it here.)"""
@@ -168,11 +169,11 @@ def test_freund_suddenly_loaded_crack():
     win = (s >= 10 * r["h"]) & (s <= cd * r["window"] * (1 + 1e-9))
     assert win.sum() >= 10
     err = np.abs(r["KI"][win] / r["K_freund"][win, None] - 1).max(axis=0)
-    assert err[0] < 1.5 * 0.0184 and err[1] < 1.5 * 0.0066 and err[2] < 1.5 * 0.063, err
+    assert err[0] < 1.5 * 0.0187 and err[1] < 1.5 * 0.0078 and err[2] < 1.5 * 0.059, err
     late = win & (s >= 16 * r["h"])
-    assert np.abs(r["KI"][late, 2] / r["K_freund"][late] - 1).max() < 1.5 * 0.020
+    assert np.abs(r["KI"][late, 2] / r["K_freund"][late] - 1).max() < 1.5 * 0.0192
     spread = np.abs(r["KI"][win, 0] / r["KI"][win, 1] - 1)
-    assert spread.max() < 1.5 * 0.0174, spread
+    assert spread.max() < 1.5 * 0.0186, spread
     assert np.all(np.isfinite(r["KI"]))
 
 

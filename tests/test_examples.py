@@ -93,9 +93,9 @@ def parameter_study(tmp_path_factory):
 
 def test_parameter_study_regression_guard(parameter_study):
     """Regression guard (values recorded from this code, first in the
-    example's test, relabelled 2026-12-17; not an independent reference):
-    at 10 cells, d = 1.5Δx, the linear basis gives F −7.15 % and the
-    Fleming basis −1.36 % against the code's own converged F* = 2.8246.
+    example's test, re-recorded 2026-12-17 with the tip rule; not an
+    independent reference): at 10 cells, d = 1.5Δx, the linear basis gives
+    F −6.79 % and the Fleming basis −1.45 % against the converged F* = 2.8246.
     It guards the example's two reference rows (basis, J-domain,
     quadrature) against unintended change at ±0.2 % of F; what the SENT
     numbers are worth is verified against Tada in test_studies.py
@@ -103,8 +103,8 @@ def test_parameter_study_regression_guard(parameter_study):
     _, res, _ = parameter_study
     ref = res.select(nx=10, d=1.5, dmax=3.5, enrich=None)[0]
     fleming = res.select(nx=10, d=1.5, dmax=3.5, enrich="fleming")[0]
-    assert ref["error_ref"] == pytest.approx(-0.0715, abs=2e-3)
-    assert fleming["error_ref"] == pytest.approx(-0.0136, abs=2e-3)
+    assert ref["error_ref"] == pytest.approx(-0.0679, abs=2e-3)
+    assert fleming["error_ref"] == pytest.approx(-0.0145, abs=2e-3)
 
 
 def test_parameter_study_example(parameter_study):

@@ -40,37 +40,38 @@ def _check(r, mode, angle, start):
 
 def test_kalthoff_31():
     """31² nodes, 90 µs, the seed's pre-kink, measured 2026-12-17: average
-    angle (chord notch tip → final tip) 73.7° (seed 72.1° on 31²,
-    experiment 70°), the tip starts at 21.2 µs in mode I (K_I 65, K_II 7.0
-    MPa√m at the check before; |K_II| < K_I/3 asserted)."""
-    _check(kalthoff.run(n=31), "I", 73.66, 21.22e-6)
+    angle (chord notch tip → final tip) 77.3° (73.7° before the tip rule;
+    seed 72.1° on 31², experiment 70°), the tip starts at 21.2 µs in mode
+    I (K_I 64, K_II 6.9 MPa√m at the check before; |K_II| < K_I/3
+    asserted)."""
+    _check(kalthoff.run(n=31), "I", 77.31, 21.22e-6)
 
 
 def test_kalthoff_31_bare_notch():
-    """Without the pre-kink, measured 2026-12-17: 75.5°; initiation in mode
-    II at 16.5 µs; at the check before, K_I −30.0, K_II −71.8 MPa√m
+    """Without the pre-kink, measured 2026-12-17: 75.1°; initiation in mode
+    II at 16.5 µs; at the check before, K_I −30.0, K_II −71.9 MPa√m
     (regression guard, not verification: values from the code, held to
     2 %), whose hoop-stress kink angle is 78.65° (the page's 78.6°; the
     formula, held to 0.5°)."""
-    KI, KII = _check(kalthoff.run(n=31, prekink=None), "II", 75.54, 16.51e-6)
-    assert abs(KI / -30.0e6 - 1) < 0.02 and abs(KII / -71.8e6 - 1) < 0.02, (KI, KII)
+    KI, KII = _check(kalthoff.run(n=31, prekink=None), "II", 75.09, 16.51e-6)
+    assert abs(KI / -30.0e6 - 1) < 0.02 and abs(KII / -71.9e6 - 1) < 0.02, (KI, KII)
     assert abs(np.degrees(kink_angle(KI, KII)) - 78.65) < 0.5
 
 
 @pytest.mark.slow
 def test_kalthoff_76():
-    """76² nodes, measured 2026-12-17: 74.8° (seed 75.2°), start at
-    20.3 µs in mode I (K_I 67, K_II 3.8 MPa√m at the check before; 21 s
-    on an idle machine)."""
-    _check(kalthoff.run(n=76), "I", 74.81, 20.28e-6)
+    """76² nodes, measured 2026-12-17: 73.8° (seed 75.2°), start at
+    20.8 µs in mode I (K_I 67, K_II 3.1 MPa√m at the check before;
+    docs/fracture.md's table)."""
+    _check(kalthoff.run(n=76), "I", 73.8, 20.8e-6)
 
 
 @pytest.mark.slow
 def test_kalthoff_76_bare_notch():
-    """76² nodes without the pre-kink, measured 2026-12-17: 76.4°, start at
-    16.0 µs in mode II (K_I −28, K_II −70 MPa√m at the check before; 21 s
-    on an idle machine)."""
-    _check(kalthoff.run(n=76, prekink=None), "II", 76.42, 16.03e-6)
+    """76² nodes without the pre-kink, measured 2026-12-17: 76.8°, start at
+    16.0 µs in mode II (K_I −28, K_II −70 MPa√m at the check before;
+    docs/fracture.md's table)."""
+    _check(kalthoff.run(n=76, prekink=None), "II", 76.8, 16.0e-6)
 
 
 def test_kalthoff_bad_input():

@@ -28,6 +28,7 @@ STEP_DOFS = (10_000, 100_000)
 SIF_FAST, SIF_SLOW = (20, 40), (80,)
 STUDY_RUNS, STUDY_SLEEP = 40, 0.25
 CRACK_REPEAT, CRACK_ADVANCES = 3, 10
+TIP_REPEAT = 5
 
 
 def _load() -> float:
@@ -349,6 +350,24 @@ def crack_update() -> Block:
         _loads(l0, l1, l2)])
 
 
+def tip_rule() -> Block:
+    from benchmarks.tip_quadrature import measure
+
+    l0 = _load()
+    idle = measure(TIP_REPEAT)
+    l1 = _load()
+    with one_core_busy():
+        busy = measure(TIP_REPEAT)
+        l2 = _load()
+    rows = [(name, _s(t), f"{pts:,}", f"{cells}") for name, t, pts, cells in idle["rows"]]
+    return Block(rows, notes=[
+        f"The tip rule adds {100 * (idle['points'] - 1):.1f} % points."], timed_notes=[
+        f"Build + K + m with the tip rule / without: {idle['ratio']:.2f} (target ≤ 1.20: "
+        f"{_met(idle['ratio'] <= 1.20)}); {busy['ratio']:.2f} with one core busy. Best of "
+        f"{TIP_REPEAT}, alternating, the rule caches cleared before each build.",
+        _loads(l0, l1, l2)])
+
+
 TABLES = [
     Table("bench-mls-throughput", PAGE,
           ("what is timed", "time", "points/s", "vs naive NumPy", "points/s, one core busy"),
@@ -383,4 +402,8 @@ TABLES = [
           ("advance", "cells affected", "of", "full rebuild", "update", "ratio (best / best)",
            "paired median", "`update_matrices` share", "ratio, one core busy"),
           crack_update, fast=False, what="incremental crack update against a full rebuild"),
+    Table("bench-tip-rule", PAGE,
+          ("quadrature round the tips", "build + K + m", "EFG points", "own-rule cells"),
+          tip_rule, fast=False, timing_columns=(1,),
+          what="the beam scene's build with and without the tip rule"),
 ]

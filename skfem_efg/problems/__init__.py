@@ -2,7 +2,9 @@
 
 - :mod:`.timoshenko`: the Timoshenko cantilever (exact solution, FE, EFG
   and hybrid runs); :mod:`.edge_crack`: the single-edge-crack plate with
-  Tada's geometry factor; :mod:`.freund`: Freund's suddenly loaded crack;
+  Tada's geometry factor; :mod:`.williams_patch`: Williams' field round a
+  square patch, the tip anywhere (exact K); :mod:`.freund`: Freund's
+  suddenly loaded crack;
   :mod:`.beam`: the three-point-bend beam with growing cracks;
   :mod:`.kalthoff`: the Kalthoff–Winkler plate; :mod:`.shear_wall`: the
   cracked shear wall under a pulse; :mod:`.metrics`: summary metrics of
