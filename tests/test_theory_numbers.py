@@ -14,6 +14,24 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
 
 from tables import theory  # noqa: E402
 
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "theory.md"
+
+
+def page_rows(name: str) -> list:
+    """The body rows (lists of cell texts) of table ``name`` on docs/theory.md,
+    as docs/gen_numbers.py wrote them from a run (the values these tests
+    hold at 1.5×)."""
+    text = PAGE.read_text()
+    start = text.index(f"<!-- table:{name} ")
+    body = text[start:text.index(f"<!-- /table:{name} -->")].splitlines()[1:]
+    rows = [[c.strip() for c in ln.strip().strip("|").split(" | ")] for ln in body
+            if ln.startswith("| ")]
+    return rows[2:] if rows and set(rows[1][0]) <= set("- ") else rows[1:]
+
+
+def _num(text: str) -> float:
+    return float(text.replace("−", "-"))
+
 from skfem_efg import EFGBasis  # noqa: E402
 from skfem_efg.bases.discontinuity import Discontinuities  # noqa: E402
 from skfem_efg.fracture import stress_intensity  # noqa: E402
@@ -52,7 +70,7 @@ def test_blended_sqrt_r_gradients_match_central_differences():
 def test_fleming_sent_within_0p2_percent_of_f_star():
     """docs/theory.md: the Fleming basis needs no help from the weights,
     SENT (a/W = 0.5, 40 cells, d_max 3) within 0.2 % of F* for d = 2 …
-    6Δx. Measured 2026-12-17: +0.17, −0.10, +0.10, +0.05, +0.02 % at d = 2,
+    6Δx. Measured 2026-12-17: +0.17, −0.11, +0.09, +0.05, +0.02 % at d = 2,
     2.5, 3, 4, 6Δx; held at 1.5× the largest: 0.26 %."""
     model, u, crack = sent(40, "fleming", 3.0, solution=True)
     ref = np.sqrt(np.pi * 0.5) * F_STAR
@@ -60,14 +78,10 @@ def test_fleming_sent_within_0p2_percent_of_f_star():
     assert np.all(np.abs(err) < 1.5 * 0.0017), err
 
 
-# the crack opening table (theory-cod), measured 2026-12-17: COD / Fleming's COD
-COD = {
-    ("linear", 3.5, "diffraction"): (0.972, 0.967, 0.952, 0.878, 0.811, 0.472, 0.267),
-    ("√r", 3.5, "diffraction"): (0.950, 0.933, 0.872, 0.925, 0.762, 0.401, 0.250),
-    ("√r", 2.5, "diffraction"): (0.925, 0.901, 0.835, 0.763, 0.569, 0.131, -0.038),
-    ("√r", 2.5, "visibility"): (0.963, 0.954, 0.904, 0.849, 0.881, 1.085, 1.380),
-    ("√r", 3.5, "visibility"): (1.065, 1.083, 1.099, 1.171, 1.528, 2.164, 2.857),
-}
+#: the crack opening table (theory-cod): COD / Fleming's COD per (basis, d_max, criterion)
+COD = {(lab, float(dm), crit): tuple(_num(v) for v in cells)
+       for (lab, dm, crit), cells in ((tuple(r[0].split(", ")), r[1:])
+                                      for r in page_rows("theory-cod"))}
 
 
 @pytest.mark.slow
@@ -89,20 +103,20 @@ def test_sent_at_40_cells_linear_and_sqrt_r():
     """Table theory-sent, diffraction λ = 2, d_max 3.5, 40 cells, against
     F*: the linear basis −1.3 / −1.8 % (d = 3Δx / 6Δx; −0.7 / −0.7 in the
     table before the diffraction round-off and tip-fan corrections), the √r
-    basis −3.8 / −3.4 %. Measured 2026-12-17 (linear −1.26 % at 3Δx); each
+    basis −3.6 / −3.2 %. Measured 2026-12-17 (linear −1.31 % at 3Δx); each
     held between 1/1.5 and 1.5× its value."""
-    for enrich, want in ((None, (-0.0126, -0.018)), ("sqrt-r", (-0.038, -0.034))):
+    for enrich, want in ((None, (-0.0131, -0.018)), ("sqrt-r", (-0.036, -0.032))):
         got = theory.sent_errors(40, enrich, 3.5)
         for g, w in zip(got, want):
             assert 1.5 * w < g < w / 1.5, (enrich, got)
 
 
 def test_sqrt_r_sent_converges_slowly():
-    """The √r basis converges, slowly: −7.4, −3.8, −2.3 % at 20, 40, 80
+    """The √r basis converges, slowly: −7.1, −3.6, −2.1 % at 20, 40, 80
     cells (d = 3Δx, d_max 3.5, against F*; measured 2026-12-17; the 80-cell
     solve is in the slow test below). Here 20 and 40 cells, each held
     between 1/1.5 and 1.5× its value."""
-    for nx, want in ((20, -0.074), (40, -0.038)):
+    for nx, want in ((20, -0.071), (40, -0.036)):
         got = theory.sent_errors(nx, "sqrt-r", 3.5, dfacs=(3,))[0]
         assert 1.5 * want < got < want / 1.5, (nx, got)
 
@@ -110,10 +124,10 @@ def test_sqrt_r_sent_converges_slowly():
 @pytest.mark.slow
 def test_sqrt_r_sent_at_80_cells():
     """Table theory-sent at 80 cells (d = 3Δx / 6Δx), measured 2026-12-17:
-    the default (diffraction λ = 2, d_max 3.5) −2.3 / −1.8 %, the closest
-    setting (λ = 4, d_max 4.0) −0.9 / −0.7 %; held between 1/1.5 and 1.5×
+    the default (diffraction λ = 2, d_max 3.5) −2.1 / −1.7 %, the closest
+    setting (λ = 4, d_max 4.0) −1.3 / −0.8 %; held between 1/1.5 and 1.5×
     (half a last digit added). About 50 s."""
-    for lam, dmax, want in ((2.0, 3.5, (-0.023, -0.018)), (4.0, 4.0, (-0.009, -0.007))):
+    for lam, dmax, want in ((2.0, 3.5, (-0.021, -0.017)), (4.0, 4.0, (-0.013, -0.008))):
         got = theory.sent_errors(80, "sqrt-r", dmax, lam=lam)
         for g, w in zip(got, want):
             assert 1.5 * w - 5e-4 < g < w / 1.5 + 5e-4, (lam, dmax, got)
@@ -136,24 +150,17 @@ def _held(got, want):
     return bool(np.all(ok & ((np.sign(got) == np.sign(want)) | (np.abs(want) < 2e-4))))
 
 
-# table theory-williams-patch, √r basis, 42² nodes, measured 2026-12-17
-PATCH = _table("""
-diffraction λ = 2 | 2.5 | −0.51 / +0.39 | +0.15 / +0.49 | +0.87 / +0.57 | +1.12 / +0.60
-diffraction λ = 2 | 3.5 | +0.46 / +0.33 | +0.08 / +0.27 | +0.43 / +0.30 | +0.54 / +0.32
-diffraction λ = 2 | 4.0 | +0.09 / −0.15 | +0.13 / −0.01 | +0.26 / +0.05 | +0.30 / +0.10
-diffraction λ = 4 | 3.5 | −0.50 / −0.61 | −0.11 / −0.23 | +0.34 / +0.14 | +0.54 / +0.30
-diffraction λ = 4 | 4.0 | −0.64 / −0.70 | −0.26 / −0.28 | +0.09 / −0.09 | +0.20 / +0.02
-visibility | 2.5 | −3.76 / −3.80 | −2.11 / −2.61 | −0.59 / −1.70 | −0.03 / −1.38
-visibility | 3.5 | −7.59 / −9.68 | −5.16 / −7.53 | −3.52 / −6.09 | −2.88 / −5.53
-""")
+#: table theory-williams-patch, √r basis, 42² nodes (the 82² row left out)
+PATCH = _table("\n".join(" | ".join(r) for r in page_rows("theory-williams-patch")
+                         if "82²" not in r[0]))
 
 
 @pytest.mark.slow
 def test_williams_patch_table():
     """Every K error of the 42²-node rows of table theory-williams-patch
-    (√r basis; the default d_max 3.5 ≤ 0.54 %, d_max 4.0 ≤ 0.30 %, λ = 4 at
-    d_max 4.0 ≤ 0.70 %, visibility to −9.7 %) within 1.5× its value
-    measured on 2026-12-17, on the same side of 0. About 45 s."""
+    (√r basis; the default d_max 3.5 ≤ 0.52 %, d_max 4.0 ≤ 0.33 %, λ = 4 at
+    d_max 4.0 ≤ 0.55 %, visibility to −8.7 %, as measured 2026-12-17) within
+    1.5× the page's value, on the same side of 0. About 45 s."""
     for label, crit, lam, dmax in theory.PATCH_ROWS:
         got = theory.williams_patch(dmax=dmax, criterion=crit, lam=lam)
         assert _held(got, PATCH[(label, dmax)]), (label, dmax, got)
@@ -163,12 +170,12 @@ def test_williams_patch_table():
 def test_williams_patch_loaded_by_tractions():
     """The note under theory-williams-patch: the patch loaded by its
     tractions, K_I for d = 3 … 8Δx, measured 2026-12-17: √r d_max 3.5
-    −1.6, −2.0, −1.7, −1.5 %; d_max 2.5 −3.2 … −4.8 %; linear −0.8 … −1.5 %;
-    Fleming +0.04 … +0.24 %. Each held at 1.5× (its range's ends for the
+    −1.7, −2.1, −1.7, −1.6 %; d_max 2.5 −3.2 … −4.8 %; linear −0.7 … −1.5 %;
+    Fleming +0.03 … +0.21 %. Each held at 1.5× (its range's ends for the
     ranges), on the same side of 0. About 25 s."""
-    cases = ((dict(), (-0.016, -0.020, -0.017, -0.015)), (dict(dmax=2.5), (-0.032, -0.048)),
-             (dict(enrich=None), (-0.008, -0.015)),
-             (dict(enrich="fleming", dmax=3.0), (0.0004, 0.0024)))
+    cases = ((dict(), (-0.017, -0.021, -0.017, -0.016)), (dict(dmax=2.5), (-0.032, -0.048)),
+             (dict(enrich=None), (-0.007, -0.015)),
+             (dict(enrich="fleming", dmax=3.0), (0.0003, 0.0021)))
     for kw, want in cases:
         KI = np.array([k[0] for k in theory.williams_patch(**kw, load="traction")])
         if len(want) == 4:
@@ -180,26 +187,15 @@ def test_williams_patch_loaded_by_tractions():
             assert np.abs(KI).min() >= abs(lo) / 1.5 - 5e-5, (kw, KI)
 
 
-# table theory-sent, 40-cell columns (√r basis, then the linear basis), 2026-12-17
-SENT40 = _table("""
-diffraction λ = 2 | 2.5 | −6.6 / −5.4 | −1.0 / −1.7
-diffraction λ = 2 | 3.5 | −3.8 / −3.4 | −1.3 / −1.8
-diffraction λ = 2 | 4.0 | −2.4 / −2.1 | −1.3 / −1.4
-diffraction λ = 4 | 2.5 | −6.7 / −5.2 | −1.5 / −1.7
-diffraction λ = 4 | 3.5 | −3.1 / −2.3 | −1.3 / −1.5
-diffraction λ = 4 | 4.0 | −1.5 / −1.2 | −1.1 / −1.2
-visibility | 2.5 | −7.5 / −3.7 | +0.5 / +3.7
-visibility | 3.5 | −2.4 / +2.4 | +1.5 / +9.0
-visibility | 4.0 | +0.7 / +7.9 | +0.8 / +13.5
-""")
+#: table theory-sent, 40-cell columns (√r basis, then the linear basis)
+SENT40 = _table("\n".join(" | ".join([r[0], r[1], r[3], r[5]]) for r in page_rows("theory-sent")))
 
 
 @pytest.mark.slow
 def test_sent_table_at_40_cells():
     """Every 40-cell entry of table theory-sent (√r and linear basis, d =
-    3Δx / 6Δx against F*) within 1.5× its value measured on 2026-12-17
-    (half a last digit added: the table shows 0.1 %), on the same side of
-    0. About 40 s."""
+    3Δx / 6Δx against F*) within 1.5× the page's value (half a last digit
+    added: the table shows 0.1 %), on the same side of 0. About 40 s."""
     for label, crit, lam, dmax in theory.SENT_ROWS:
         want = SENT40[(label, dmax)]
         for enrich, w in (("sqrt-r", want[0]), (None, want[1])):
@@ -209,10 +205,8 @@ def test_sent_table_at_40_cells():
             assert ok, (label, dmax, enrich, got)
 
 
-# table theory-lumping, measured 2026-12-17: min m / max m, Δt limit (s)
-LUMPING = {("linear, row sums"): (0.190, 0.02990), ("√r, row sums"): (0.115, 0.02990),
-           ("√r, HRZ"): (0.109, 0.02991), ("Fleming, row sums"): (0.180, 0.01991),
-           ("Fleming, HRZ"): (0.170, 0.02102)}
+#: table theory-lumping: min m / max m, Δt limit (s) per row
+LUMPING = {r[0]: (_num(r[1]), _num(r[2])) for r in page_rows("theory-lumping")}
 
 
 @pytest.mark.slow
@@ -244,8 +238,8 @@ def test_lumping_table():
 def test_sqrt_r_sent_over_a_w_at_d_max_4():
     """The note under theory-sent: √r basis, d_max 4.0, 40 cells, d = 6Δx
     against Tada for a/W = 0.2 … 0.6, measured 2026-12-17: −2.0, −1.7, −1.5,
-    −2.2, −2.5 % (steady; before the corrections +3.9 % at 0.6); each held
+    −2.3, −2.5 % (steady; before the corrections +3.9 % at 0.6); each held
     between 1/1.5 and 1.5× (half a last digit added). About 15 s."""
-    for alpha, want in zip((0.2, 0.3, 0.4, 0.5, 0.6), (-0.020, -0.017, -0.015, -0.022, -0.025)):
+    for alpha, want in zip((0.2, 0.3, 0.4, 0.5, 0.6), (-0.020, -0.017, -0.015, -0.023, -0.025)):
         got = theory.sent_errors(40, "sqrt-r", 4.0, alpha=alpha, dfacs=(6,), tada=True)[0]
         assert 1.5 * want - 5e-4 < got < want / 1.5 + 5e-4, (alpha, got)

@@ -194,3 +194,52 @@ def test_the_cavity_criterion_looks_at_the_supports_that_reach_the_cavity():
     assert not np.array_equal(phi["auto"], phi["visibility"])
     slot = {c: _graded_hole_model(c, slot=True)[0].efg.phi for c in ("auto", "visibility")}
     assert np.array_equal(slot["auto"], slot["visibility"])
+
+
+def _sent_tip_errors(enrich, fractions):
+    """SENT, 40 cells across, the tip at ``fractions`` of the cell past
+    a/W = 0.5, every setting the default: K_I against F*·F(a)/F(0.5)
+    (the converged F* at a/W = 0.5 carried to the tip by Tada's factor,
+    whose slope over a cell is good to far better than its 0.5 %)."""
+    from skfem_efg.problems.edge_crack import F_STAR, sent, tada_sent_factor
+
+    out = []
+    for f in fractions:
+        a = 0.5 + f / 40
+        model, u, crack = sent(40, enrich, 3.5, alpha=a, solution=True)
+        ref = np.sqrt(np.pi * a) * F_STAR * tada_sent_factor(a) / tada_sent_factor(0.5)
+        out.append(stress_intensity(model, u, crack)[0] / ref - 1)
+    return np.array(out)
+
+
+def test_sent_k_wherever_the_tip_sits_in_its_cell():
+    """SENT at the defaults with the tip at 0 … 0.98 of its cell: measured
+    2026-12-17 over 11 positions (0, 0.1, …, 0.9, 0.98) Fleming −0.02 …
+    +0.14 % (before the tip rule and the 3-spacing default: −0.25 …
+    +2.50 %, worst at 0.98), the linear basis −1.31 … −1.78 % (−1.81 …
+    +0.32 % before). Held at 1.5× the worst at five of them: 0.21 % and
+    2.7 %."""
+    f = (0.0, 0.5, 0.7, 0.9, 0.98)
+    assert np.abs(_sent_tip_errors("fleming", f)).max() < 1.5 * 0.0014
+    assert np.abs(_sent_tip_errors(None, f)).max() < 1.5 * 0.0178
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("nu", [0.2, 0.25, 0.3, 0.35])
+def test_freund_at_the_default_domain_for_any_poisson_ratio(nu):
+    """Freund's suddenly loaded crack (h = 0.1, linear basis, the default
+    J-domain 3h) with the crack on a node row (H = 4) and between rows
+    (H = 4.1), from c_d(t − t₀) = 10h to the window's end: measured
+    2026-12-17 at ν = 0.2, 0.25, 0.3, 0.35 on the row 0.62, 0.61, 0.78,
+    1.03 %, between rows 1.69, 0.96, 1.10, 1.50 % (the issue's 2 %; at
+    the former 1.5h 5.8–6.2 %); held at 1.5× the largest, 2.5 %."""
+    from skfem_efg.materials import Elastic
+    from skfem_efg.problems.freund import freund_plate
+
+    mat = Elastic(E=1.0, nu=nu, rho=1.0, plane="strain")
+    for height in (4.0, 4.1):
+        r = freund_plate(h=0.1, d_factors=(3.0,), material=mat, height=height)
+        s = mat.c_d * r["t"]
+        win = (s >= 1.0) & (r["t"] <= r["window"] * (1 + 1e-9))
+        err = np.abs(r["KI"][win, 0] / r["K_freund"][win] - 1).max()
+        assert err < 1.5 * 0.0169, (height, err)
