@@ -20,8 +20,8 @@ MEASURED = {("linear", 20): -0.03477, ("linear", 40): -0.01306,
             ("fleming", 20): -0.00153, ("fleming", 40): +0.00094,
             ("linear, visibility", 20): +0.02993, ("linear, visibility", 40): +0.00217,
             ("fleming, visibility", 20): -0.01103, ("fleming, visibility", 40): -0.00792}
-MEASURED_80 = {"linear": -0.0026, "sqrt-r": -0.0229, "fleming": +0.0018,
-               "linear, visibility": -0.0115, "fleming, visibility": -0.0055}
+MEASURED_80 = {"linear": -0.0027, "sqrt-r": -0.0212, "fleming": +0.0017,
+               "linear, visibility": -0.0117, "fleming, visibility": -0.0078}
 
 
 def _error(basis: str, nx: int) -> float:
