@@ -260,43 +260,14 @@ def test_contrast_inside_efg_cells_series_is_smeared_and_warned():
 # ---------------------------------------------------------------------------
 # the seed's steel bar in the shear wall
 # ---------------------------------------------------------------------------
-CONCRETE = Elastic(30e9, 0.2, 2400.0, name="concrete")
-STEEL = Elastic(210e9, 0.3, 7850.0, name="steel")
-
-
-def shear_wall_mesh():
-    """600 × 400 mm at 62 × 42 nodes (REFERENCES §9), the node lines nearest
-    x = 150, 450 mm and y = 390 mm moved onto them so the bar is exactly
-    300 × 10 mm."""
-    x = np.linspace(0.0, 0.6, 62)
-    y = np.linspace(0.0, 0.4, 42)
-    for v in (0.15, 0.45):
-        x[np.argmin(abs(x - v))] = v
-    y[np.argmin(abs(y - 0.39))] = 0.39
-    return skfem.MeshQuad.init_tensor(x, y)
-
-
-def bar(c):
-    return (c[0] > 0.15) & (c[0] < 0.45) & (c[1] > 0.39)
-
-
-HYBRID = (0.1, 0.5, 0.0, 0.3)  # EFG cells below the bar; the bar stays in FE cells
+HYBRID = robustness_tables.HYBRID  # EFG cells below the bar; the bar stays in FE cells
 
 
 @functools.cache
 def steel_bar_problem(efg):
-    """Top pressure 250 MPa over 40 mm at the centre, vertical supports over
-    50 mm at both bottom ends (one x fixed): model, K, f, the supported
-    nodes, the fixed dofs and the solution (cached: two tests use it)."""
-    m = shear_wall_mesh()
-    model = Model(m, [(STEEL, bar), (CONCRETE, lambda c: ~bar(c))], efg=efg)
-    K = model.stiffness()
-    top = m.facets_satisfying(lambda x: np.isclose(x[1], 0.4) & (abs(x[0] - 0.3) < 0.02 + 1e-9))
-    f = model.pressure(top, 250e6)
-    sup = np.nonzero(np.isclose(m.p[1], 0.0) & ((m.p[0] < 0.05 + 1e-9)
-                                                 | (m.p[0] > 0.55 - 1e-9)))[0]
-    D = np.concatenate([model.dofs(nodes=sup, components="y"), [2 * sup[0]]])
-    return model, K, f, top, sup, D, model.solve(K, f, D=D)
+    """:func:`tables.robustness.steel_bar_problem` with the bar (cached:
+    two tests use it)."""
+    return robustness_tables.steel_bar_problem(efg)
 
 
 @pytest.mark.parametrize("efg", [None, HYBRID])

@@ -18,8 +18,23 @@ Columns of run times are never compared: the machines are shared.
 
 from __future__ import annotations
 
+import importlib
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+def example(name: str):
+    """The module of ``examples/<name>.py`` (the examples folder is on the
+    path only while it is imported)."""
+    sys.path.insert(0, str(EXAMPLES))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.pop(0)
 
 
 @dataclass(frozen=True)

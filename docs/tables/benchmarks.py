@@ -48,6 +48,18 @@ def one_core_busy():
         spin.wait()
 
 
+def idle_and_busy(measure, *args) -> tuple[dict, dict, str]:
+    """``measure(*args)`` on the machine as it is, then with one core busy:
+    (idle result, busy result, the loads sentence of :func:`_loads`)."""
+    l0 = _load()
+    idle = measure(*args)
+    l1 = _load()
+    with one_core_busy():
+        busy = measure(*args)
+        l2 = _load()
+    return idle, busy, _loads(l0, l1, l2)
+
+
 def _loads(start: float, end: float, busy: float | None = None) -> str:
     """The 1-minute load averages of a table's run (the machine is shared)."""
     text = f"1-minute load average {start:.1f} at the start of the run, {end:.1f} at its end"
@@ -97,12 +109,7 @@ def mls() -> Block:
         "per_cell": "kernel only, per-cell lists (the lists `EFGBasis` uses)",
         "generic": "kernel only, straightforward numba (generic m×m Gauss–Jordan)",
         "naive": "naive NumPy kernel (loop over points, extrapolated from 2000)"}
-    l0 = _load()
-    idle = measure(MLS_N)
-    l1 = _load()
-    with one_core_busy():
-        busy = measure(MLS_N)
-        l2 = _load()
+    idle, busy, loads = idle_and_busy(measure, MLS_N)
     npts, t, tb = idle["points"], idle["times"], busy["times"]
     rows = [(labels[k].format(c=idle["candidates"]), _s(t[k]), _rate(npts / t[k]),
              f"{t['naive'] / t[k]:.0f}×", _rate(npts / tb[k])) for k in labels]
@@ -122,7 +129,7 @@ def mls() -> Block:
             f"({_rate(whole)}: the "
             f"search, the allocation and first-touch page faults are "
             f"{100 * (1 - t['per_cell'] / t['build']):.0f} % of it).",
-            _loads(l0, l1, l2)])
+            loads])
 
 
 def assembly() -> Block:
@@ -215,12 +222,7 @@ def _step_notes(idle: dict, busy: dict) -> list[str]:
 def explicit_step() -> Block:
     from benchmarks.explicit_step import measure
 
-    l0 = _load()
-    idle = measure(STEP_DOFS)
-    l1 = _load()
-    with one_core_busy():
-        busy = measure(STEP_DOFS)
-        l2 = _load()
+    idle, busy, loads = idle_and_busy(measure, STEP_DOFS)
     rows = []
     for r, b in zip(idle["rows"], busy["rows"]):
         mv = r["matvec"]
@@ -232,7 +234,7 @@ def explicit_step() -> Block:
                      f"{_ms(r['all'])}, {_x(r['all'] / mv)}",
                      f"{_x(b['step'] / b['matvec'])}, {_x(b['one'] / b['matvec'])}",
                      f"{r['rss_mb']:,.0f}"))
-    return Block(rows, timed_notes=[*_step_notes(idle, busy), _loads(l0, l1, l2)])
+    return Block(rows, timed_notes=[*_step_notes(idle, busy), loads])
 
 
 SIF_LABELS = {"linear": "linear, d_max 3.5 (diffraction)",
@@ -323,12 +325,7 @@ CRACK_LABELS = {"first, straight": "first after a build, straight",
 def crack_update() -> Block:
     from benchmarks.crack_update import measure
 
-    l0 = _load()
-    idle = measure(CRACK_REPEAT, CRACK_ADVANCES)
-    l1 = _load()
-    with one_core_busy():
-        busy = measure(CRACK_REPEAT, CRACK_ADVANCES)
-        l2 = _load()
+    idle, busy, loads = idle_and_busy(measure, CRACK_REPEAT, CRACK_ADVANCES)
     rows, ratios, busy_r = [], [], []
     for r, b in zip(idle["rows"], busy["rows"]):
         label = CRACK_LABELS.get(r[0], f"growing, {CRACK_ADVANCES} advances "
@@ -347,25 +344,20 @@ def crack_update() -> Block:
         f"{min(busy_r):.3f}–{max(busy_r):.3f} with one core busy). Patched K and m equal "
         f"a fresh build to {dk:.1e} / {dm:.1e} (largest entry difference over the "
         "largest entry).",
-        _loads(l0, l1, l2)])
+        loads])
 
 
 def tip_rule() -> Block:
     from benchmarks.tip_quadrature import measure
 
-    l0 = _load()
-    idle = measure(TIP_REPEAT)
-    l1 = _load()
-    with one_core_busy():
-        busy = measure(TIP_REPEAT)
-        l2 = _load()
+    idle, busy, loads = idle_and_busy(measure, TIP_REPEAT)
     rows = [(name, _s(t), f"{pts:,}", f"{cells}") for name, t, pts, cells in idle["rows"]]
     return Block(rows, notes=[
         f"The tip rule adds {100 * (idle['points'] - 1):.1f} % points."], timed_notes=[
         f"Build + K + m with the tip rule / without: {idle['ratio']:.2f} (target ≤ 1.20: "
         f"{_met(idle['ratio'] <= 1.20)}); {busy['ratio']:.2f} with one core busy. Best of "
         f"{TIP_REPEAT}, alternating, the rule caches cleared before each build.",
-        _loads(l0, l1, l2)])
+        loads])
 
 
 TABLES = [

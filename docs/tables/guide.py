@@ -3,32 +3,19 @@ reaction and interface reflection for FE, FE|EFG|FE and EFG."""
 
 from __future__ import annotations
 
-import importlib
-import sys
-from pathlib import Path
-
 import numpy as np
 
-from tables import Block, Table
+from tables import Block, Table, example
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 NX, NY, L = 200, 8, 0.2
 LAYOUTS = {"FE": None, "FE\\|EFG\\|FE": (0.25 * L, 0.75 * L, None, None),
            "EFG": (None, None, None, None)}
 
 
-def _example():
-    sys.path.insert(0, str(EXAMPLES))
-    try:
-        return importlib.import_module("wave_in_a_bar")
-    finally:
-        sys.path.pop(0)
-
-
 def wave_runs(beta1: float) -> dict:
     """{layout: measures} of the example's bar (200 × 8 cells, v₀ = 1 m/s,
     ended after 120 cells of travel) at this β₁."""
-    ex = _example()
+    ex = example("wave_in_a_bar")
     steel = ex.STEEL
     plateau = -steel.rho * steel.c_d * 1.0
     out = {}

@@ -151,27 +151,38 @@ def layered_block() -> Block:
 
 
 # ---------------------------------------------------------------- steel bar
-def steel_bar(efg, with_bar=True) -> dict:
-    """The seed's shear wall (REFERENCES §9), 600 × 400 mm at 62 × 42 nodes,
-    with (or without) the 300 × 10 mm steel bar: reaction − load and
-    residual (relative), max deflection [m], 1-norm condition estimate of
-    the condensed stiffness."""
+CONCRETE_BAR = (30e9, 0.2, 2400.0, "concrete")
+STEEL_BAR = (210e9, 0.3, 7850.0, "steel")
+
+
+def shear_wall_mesh():
+    """600 × 400 mm at 62 × 42 nodes (REFERENCES §9), the node lines nearest
+    x = 150, 450 mm and y = 390 mm moved onto them so the bar is exactly
+    300 × 10 mm."""
     import skfem
-    from scipy.sparse.linalg import LinearOperator, onenormest, splu
 
-    from skfem_efg import Elastic, Model
-
-    concrete = Elastic(30e9, 0.2, 2400.0, name="concrete")
-    steel = Elastic(210e9, 0.3, 7850.0, name="steel")
     x, y = np.linspace(0.0, 0.6, 62), np.linspace(0.0, 0.4, 42)
     for v in (0.15, 0.45):
         x[np.argmin(abs(x - v))] = v
     y[np.argmin(abs(y - 0.39))] = 0.39
-    m = skfem.MeshQuad.init_tensor(x, y)
+    return skfem.MeshQuad.init_tensor(x, y)
 
-    def bar(c):
-        return (c[0] > 0.15) & (c[0] < 0.45) & (c[1] > 0.39)
 
+def bar(c):
+    """The steel bar's cells (by centroid)."""
+    return (c[0] > 0.15) & (c[0] < 0.45) & (c[1] > 0.39)
+
+
+def steel_bar_problem(efg, with_bar=True):
+    """The wall with (or without) the bar, top pressure 250 MPa over 40 mm
+    at the centre, vertical supports over 50 mm at both bottom ends (one x
+    fixed): model, K, f, the loaded facets, the supported nodes, the fixed
+    DOFs and the solution."""
+    from skfem_efg import Elastic, Model
+
+    concrete = Elastic(*CONCRETE_BAR[:3], name=CONCRETE_BAR[3])
+    steel = Elastic(*STEEL_BAR[:3], name=STEEL_BAR[3])
+    m = shear_wall_mesh()
     materials = [(steel, bar), (concrete, lambda c: ~bar(c))] if with_bar else concrete
     model = Model(m, materials, efg=efg)
     K = model.stiffness()
@@ -180,7 +191,16 @@ def steel_bar(efg, with_bar=True) -> dict:
     sup = np.nonzero(np.isclose(m.p[1], 0.0) & ((m.p[0] < 0.05 + 1e-9)
                                                  | (m.p[0] > 0.55 - 1e-9)))[0]
     D = np.concatenate([model.dofs(nodes=sup, components="y"), [2 * sup[0]]])
-    u = model.solve(K, f, D=D)
+    return model, K, f, top, sup, D, model.solve(K, f, D=D)
+
+
+def steel_bar(efg, with_bar=True) -> dict:
+    """:func:`steel_bar_problem`: reaction − load and residual (relative),
+    max deflection [m], 1-norm condition estimate of the condensed
+    stiffness."""
+    from scipy.sparse.linalg import LinearOperator, onenormest, splu
+
+    model, K, f, _, sup, D, u = steel_bar_problem(efg, with_bar)
     r = K @ u - f
     load = f[1::2].sum()
     free = np.setdiff1d(np.arange(model.N), D)

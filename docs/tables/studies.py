@@ -3,24 +3,13 @@ examples/parameter_study.py around Sim-03 (F, errors, run time)."""
 
 from __future__ import annotations
 
-import importlib
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-from tables import Block, Table
+from tables import Block, Table, example
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 SERIES = {"d": "d / Δx", "dmax": "d_max / Δx", "basis": "basis", "nx": "cells across W"}
-
-
-def _example():
-    sys.path.insert(0, str(EXAMPLES))
-    try:
-        return importlib.import_module("parameter_study")
-    finally:
-        sys.path.pop(0)
 
 
 def sent_series() -> list[tuple[str, str, dict, dict]]:
@@ -29,7 +18,7 @@ def sent_series() -> list[tuple[str, str, dict, dict]]:
     in this process (numba warmed up first)."""
     from skfem_efg.problems.edge_crack import sent_scene, warm_up
 
-    ex = _example()
+    ex = example("parameter_study")
     ref, groups = ex.series(quick=False)
     warm_up()
     out, seen = [], []
