@@ -31,19 +31,13 @@ def build_once(reach: float, gauss: int) -> tuple[float, int, int]:
     from skfem_efg.bases import cutcells
     from skfem_efg.problems.beam import build
 
-    saved = cutcells.TIP_REACH, cutcells.TIP_GAUSS
-    cutcells.TIP_REACH, cutcells.TIP_GAUSS = reach, gauss
-    for cache in (cutcells._RULES, cutcells._REFERENCE, cutcells._CUT):
-        cache.clear()
-    try:
+    with cutcells.tip_rule(reach, gauss):
         t0 = time.perf_counter()
         setup = build()
         model = setup.model
         model.stiffness()
         model.mass()
         elapsed = time.perf_counter() - t0
-    finally:
-        cutcells.TIP_REACH, cutcells.TIP_GAUSS = saved
     parts = [b for b in (model.efg, model.efg_cut, model.interface) if b is not None]
     points = int(sum(np.count_nonzero(b.dx) for b in parts))
     refined = 0 if model.efg_cut is None else int(model.efg_cut.nelems)

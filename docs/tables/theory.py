@@ -267,14 +267,10 @@ def patch_errors(n, tip, enrich, angle=0.0, perturb=0.0, seed=0, tip_rule=True):
     from skfem_efg.fracture import stress_intensity
     from skfem_efg.problems.williams_patch import K_EXACT, williams_patch
 
-    saved = cutcells.TIP_REACH, cutcells.TIP_GAUSS
-    if not tip_rule:
-        cutcells.TIP_REACH, cutcells.TIP_GAUSS = 0.0, 4
-    try:
+    rule = (cutcells.TIP_REACH, cutcells.TIP_GAUSS) if tip_rule else (0.0, 4)
+    with cutcells.tip_rule(*rule):
         model, u, crack = williams_patch(n, tip=tip, angle=angle, enrich=enrich,
                                          perturb=perturb, seed=seed, solution=True)
-    finally:
-        cutcells.TIP_REACH, cutcells.TIP_GAUSS = saved
     h = 2.0 / n
     return np.array([np.array(stress_intensity(model, u, crack, d=f * h)) / K_EXACT - 1
                      for f in SCAN_D])

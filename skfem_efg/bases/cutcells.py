@@ -23,6 +23,7 @@ Returns reference points and weights per cell for :class:`EFGBasis`
 from __future__ import annotations
 
 from collections import OrderedDict
+from contextlib import contextmanager
 from functools import lru_cache
 
 import numpy as np
@@ -137,6 +138,25 @@ TIP_REACH = 1.0
 #: a tip, at least (4 leave K 0.3–0.5 % off on the Williams patch where 6
 #: reach 0.2–0.3 %: docs/theory.md)
 TIP_GAUSS = 6
+
+
+@contextmanager
+def tip_rule(reach: float, gauss: int):
+    """Within: ``TIP_REACH = reach``, ``TIP_GAUSS = gauss`` (0 and 4 give
+    the rule without the tip treatment: plain Gauss points in every uncut
+    cell), the rule caches cleared on entry and on exit. For measurements
+    (docs/theory.md's scan, benchmarks/tip_quadrature.py)."""
+    global TIP_REACH, TIP_GAUSS
+    saved = TIP_REACH, TIP_GAUSS
+    for cache in (_RULES, _REFERENCE, _CUT):
+        cache.clear()
+    TIP_REACH, TIP_GAUSS = reach, gauss
+    try:
+        yield
+    finally:
+        TIP_REACH, TIP_GAUSS = saved
+        for cache in (_RULES, _REFERENCE, _CUT):
+            cache.clear()
 
 
 def tip_points(table: ndarray) -> ndarray:

@@ -41,7 +41,7 @@ from scipy.sparse import csr_matrix
 from ..geometry import Crack, segments_cross
 from ..partition import EFG, find_cells
 from .criterion import equivalent_k, kink_angle
-from .interaction import spacing_at, stress_intensity
+from .interaction import SEED_D_SPACINGS, spacing_at, stress_intensity
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -205,7 +205,7 @@ class CrackGrowth:
     def _min_segment(self, tip_xy) -> float:
         if self.segment is not None:
             return self.segment
-        d = self.d if self.d is not None else 1.5 * spacing_at(self.model, tip_xy)
+        d = self.d if self.d is not None else SEED_D_SPACINGS * spacing_at(self.model, tip_xy)
         return (0.1 if self.speed == "stress" else 0.5) * d
 
     # driver protocol -----------------------------------------------------

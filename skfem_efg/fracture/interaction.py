@@ -322,6 +322,8 @@ def _meets(dom: Domain, cavity) -> bool:
 #: the default J-domain half side, in nodal spacings at the tip (chosen by
 #: measurement: docs/theory.md, "The J-domain")
 D_SPACINGS = 3.0
+#: the seed's J-domain half side, in nodal spacings (S3.9.2; its scenes use it)
+SEED_D_SPACINGS = 1.5
 #: the least the default shrinks to where the body, a cavity, another crack
 #: or another material leaves less room round the tip (nodal spacings)
 D_MIN_SPACINGS = 1.0

@@ -27,6 +27,7 @@ import skfem
 from ..bases.nodes import nodal_spacing
 from ..fracture.growth import CrackGrowth
 from ..fracture.history import SIFHistory
+from ..fracture.interaction import SEED_D_SPACINGS
 from ..geometry import Crack
 from ..materials import Elastic
 from ..model import Model
@@ -39,12 +40,11 @@ STEEL = Elastic(E=210e9, nu=0.3, rho=7850.0, plane="stress", thickness=THICKNESS
 K_IC = 0.8e6
 SIGMA0, T1 = 250e6, 0.12e-3
 EFG_BOX = (0.06, 0.54, 0.36)  # x from, x to, y below (m)
-D_SPACINGS = 1.5  # the seed's J-domain half side, in nodal spacings
 
 
 def _seed_d(model: Model) -> float:
     """The seed's J-domain half side (m) on the wall's uniform grid."""
-    return D_SPACINGS * float(nodal_spacing(model.mesh).max())
+    return SEED_D_SPACINGS * float(nodal_spacing(model.mesh).max())
 
 
 def _cracks(heights, length=0.01):
