@@ -1,8 +1,8 @@
 """The seed's beam at full size (74 × 25 nodes, 1.5 ms, 53 025 steps; about
-25 s each on an idle machine, hence slow): the default row of
-docs/fracture.md's table fracture-beam-outcomes, which the same function
-(docs/tables/fracture.py: beam_summary, one run per case and process)
-writes."""
+1.5 minutes each on two cores, hence slow): the default row of
+docs/fracture.md's table fracture-beam-outcomes and one cell of each other
+row, which the same function (docs/tables/fracture.py: beam_summary, one
+run per case and process) writes."""
 
 import sys
 from pathlib import Path
@@ -81,3 +81,35 @@ def test_regression_guard_beam_seed_visibility_three_quarter_inch_notch():
     r = ft.beam_summary(0.672, "constant", **kw)
     assert r["grew"] == "midspan", r
     assert abs(r["peak"] / 4000.0 - 1) < 0.01, r["peak"]
+
+
+#: one cell of each other row of the table (row index in ft.BEAM_ROWS, γ,
+#: speed) as the regenerated table has it on 2026-12-17: which crack grew,
+#: the first segments' angles, the peak load (N) and the first initiation (s)
+OTHER_ROWS = {
+    (1, 0.734, "stress"): ("midspan", {"midspan": 90.0}, 5420.0, 976e-6),
+    (2, 0.672, "constant"): ("midspan", {"midspan": 90.0}, 4830.0, 891e-6),
+    (3, 0.705, "constant"): ("notch", {"notch": 63.0}, 4540.0, 806e-6),
+    (4, 0.734, "constant"): ("both", {"midspan": 90.0, "notch": 61.0}, 4720.0, 891e-6),
+    (5, 0.705, "constant"): ("both", {"midspan": 90.0, "notch": 67.0}, 4700.0, 891e-6),
+    (6, 0.734, "constant"): ("midspan", {"midspan": 90.0}, 3970.0, 764e-6),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("row, gamma, speed", list(OTHER_ROWS))
+def test_regression_guard_beam_other_rows(row, gamma, speed):
+    """Regression guard, not verification: one cell of each non-default row
+    of docs/fracture.md's table (the seed's 300-step updates; Fleming with
+    the ½-, ¾- and ⅝-in notches; the seed's visibility criterion), the
+    cell the page's argument leans on: which crack grew, each first
+    segment's angle within 1.5°, the first initiation within one criterion
+    check, the peak within 1 % (the table's three digits)."""
+    grew, angles, peak, start = OTHER_ROWS[row, gamma, speed]
+    r = ft.beam_summary(gamma, speed, **dict(ft.BEAM_ROWS[row][2]))
+    assert r["grew"] == grew, r
+    assert set(r["angles"]) == set(angles)
+    for name, a in angles.items():
+        assert abs(r["angles"][name] - a) <= 1.5, (name, r["angles"])
+    assert abs(r["start"] - start) < CHECK * 1.01, r["start"]
+    assert abs(r["peak"] / peak - 1) < 0.01, r["peak"]

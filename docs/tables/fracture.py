@@ -50,6 +50,9 @@ def beam_summary(gamma: float, speed: str = "constant", **kw) -> dict:
     key = (gamma, speed, repr(sorted(kw.items())))
     if key in _BEAM_RUNS:
         return _BEAM_RUNS[key]
+    if not _BEAM_RUNS:  # compile (or load) the numba kernels outside the timed runs
+        beam.run(gamma=gamma, speed=speed, nx=38, ny=13, dt_factor=0.1,
+                 n_c=100, L_n=500, **{k: v for k, v in kw.items() if k == "model_options"})
     r = beam.run(gamma=gamma, speed=speed, **kw)
     s, tips = r["sif"], r["tips"]
     running = s["running"] > 0
