@@ -264,3 +264,110 @@ def mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
                     k = mypos[nbr[c, j]]
                     data[base + 2 * k] += g[j]
                     data[base + 2 * L + 2 * k + 1] += g[j]
+
+
+@njit(cache=True)
+def scatter_local(A, nbr, nnb, nc, nptr, nidx, data, mypos):
+    """data += the local matrices A (ng, nc·nmax, nc·nmax) of groups with
+    node lists nbr (ng, nmax), counts nnb (ng,) into CSR ``data`` of the
+    nc-DOF pattern built on the node pattern (nptr, nidx): local DOF
+    nc·i + a is DOF nc·nbr[g, i] + a, and entry (nc·I + a, nc·J + b) sits
+    at nc²·nptr[I] + a·nc·L + nc·k + b (L the length of node row I, k the
+    position of J in it: :func:`~skfem_efg.assembly.dof_pattern` for
+    nc = 2, the node pattern itself for nc = 1). Node rows are visited in
+    node order, so a row shared by several groups is located once."""
+    ng = A.shape[0]
+    cnt = 0
+    for r in range(ng):
+        cnt += nnb[r]
+    node = np.empty(cnt, dtype=np.int64)
+    cell = np.empty(cnt, dtype=np.int64)
+    place = np.empty(cnt, dtype=np.int64)
+    t = 0
+    for r in range(ng):
+        for i in range(nnb[r]):
+            node[t] = nbr[r, i]
+            cell[t] = r
+            place[t] = i
+            t += 1
+    prev = -1
+    r0 = 0
+    L = 0
+    for t in np.argsort(node, kind="mergesort"):
+        if node[t] != prev:
+            prev = node[t]
+            r0, L = mark_row(mypos, nptr, nidx, prev)
+        r = cell[t]
+        i = place[t]
+        for a in range(nc):
+            row = A[r, nc * i + a]
+            base = nc * nc * r0 + a * nc * L
+            for j in range(nnb[r]):
+                o = base + nc * mypos[nbr[r, j]]
+                for b in range(nc):
+                    data[o + b] += row[nc * j + b]
+
+
+@njit(cache=True, parallel=True)
+def scatter_cell_coefficients(P, C, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert, nthreads,
+                              data):
+    """data += the local matrices of a form whose coefficients are constant
+    in each group: entry (test node i, component f; trial node j, component
+    e) of group g is Σ_st C[g, e, s, f, t] P[g, t'·nmax + i, s'·nmax + j],
+    P the pair integrals Σ_q dx S_t(i) S_s(j) of the active function parts
+    s = s_act[s'], t = t_act[t'] (0 value, 1 ∂x, 2 ∂y). CSR layout as in
+    :func:`scatter_local`. Threads take contiguous runs of the visits in
+    node order, split where the node changes, so each owns its rows."""
+    ng, nmax = nbr.shape
+    cnt = 0
+    for g in range(ng):
+        cnt += nnb[g]
+    node = np.empty(cnt, dtype=np.int64)
+    cell = np.empty(cnt, dtype=np.int64)
+    place = np.empty(cnt, dtype=np.int64)
+    t = 0
+    for g in range(ng):
+        for i in range(nnb[g]):
+            node[t] = nbr[g, i]
+            cell[t] = g
+            place[t] = i
+            t += 1
+    order = np.argsort(node, kind="mergesort")
+    bounds = np.empty(nthreads + 1, dtype=np.int64)
+    bounds[0] = 0
+    for th in range(1, nthreads + 1):
+        b = max(bounds[th - 1], th * cnt // nthreads)
+        while 0 < b < cnt and node[order[b]] == node[order[b - 1]]:
+            b += 1
+        bounds[th] = b
+    bounds[nthreads] = cnt
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        buf = np.empty((nc, nmax))
+        prev = -1
+        r0 = 0
+        L = 0
+        for u in range(bounds[th], bounds[th + 1]):
+            t = order[u]
+            if node[t] != prev:
+                prev = node[t]
+                r0, L = mark_row(mypos, nptr, nidx, prev)
+            g = cell[t]
+            i = place[t]
+            n = nnb[g]
+            for f in range(nc):
+                buf[:, :n] = 0.0
+                for e in range(nc):
+                    for a in range(s_act.size):
+                        for b in range(t_act.size):
+                            c = C[g, e, s_act[a], f, t_act[b]]
+                            if c == 0.0:
+                                continue
+                            row = P[g, b * nmax + i]
+                            for j in range(n):
+                                buf[e, j] += c * row[a * nmax + j]
+                base = nc * nc * r0 + f * nc * L
+                for j in range(n):
+                    o = base + nc * mypos[nbr[g, j]]
+                    for e in range(nc):
+                        data[o + e] += buf[e, j]
