@@ -7,6 +7,7 @@ nav:
   - Benchmarks: benchmarks.md
   - Dynamic fracture: fracture.md
   - Studies: studies.md
+  - scikit-fem on EFG bases: skfem.md
   - API reference: api.md
   - Robustness: robustness.md
   - Architecture: architecture.md

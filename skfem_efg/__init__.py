@@ -16,6 +16,8 @@ _LAZY = {
     "EFGFacetBasis": "skfem_efg.bases.efg",
     "InterfaceBasis": "skfem_efg.bases.interface",
     "Model": "skfem_efg.model",
+    "asm": "skfem_efg.forms",
+    "ScalarEFGBasis": "skfem_efg.bases.toolbox",
     "consistent_mass": "skfem_efg.assembly",
     "stiffness": "skfem_efg.assembly",
     "mass": "skfem_efg.assembly",

@@ -36,7 +36,15 @@ from .materials import Elastic
 
 
 def _is_efg(basis) -> bool:
-    return hasattr(basis, "mls") and hasattr(basis, "nbr")
+    """A compact (EFG, interface, EFG facet) vector basis; a scalar view is
+    refused here (the kernels add 2×2 blocks): its forms go through
+    :func:`skfem_efg.asm`."""
+    if not (hasattr(basis, "mls") and hasattr(basis, "nbr")):
+        return False
+    if getattr(basis, "ncomp", 2) != 2:
+        raise ValueError(f"{type(basis).__name__} is scalar: the elasticity and mass kernels "
+                         f"take vector bases; assemble scalar forms with skfem_efg.asm")
+    return True
 
 
 def _D_per_cell(material, ncells: int) -> ndarray:

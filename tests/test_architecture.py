@@ -20,7 +20,7 @@ LAYERS = {
     "skfem_efg.materials": 0, "skfem_efg.files": 0, "skfem_efg.threads": 0,
     "skfem_efg.geometry": 0, "skfem_efg.checks": 0,
     "skfem_efg.mls": 1, "skfem_efg.partition": 1,
-    "skfem_efg.bases": 2, "skfem_efg.assembly": 2, "skfem_efg.kernels": 2,
+    "skfem_efg.bases": 2, "skfem_efg.assembly": 2, "skfem_efg.forms": 2, "skfem_efg.kernels": 2,
     "skfem_efg.selective": 2, "skfem_efg.boundary": 2,
     # a static solve works on assembled matrices and conditions, not on models
     "skfem_efg.solvers.static": 2,

@@ -13,7 +13,7 @@ import pytest
 from skfem_efg.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = ("README.md", "docs/index.md")
+DOCS = ("README.md", "docs/index.md", "docs/skfem.md")
 
 
 def blocks(doc: str, lang: str = "python") -> list[str]:
@@ -90,17 +90,30 @@ def _guide_fast_path(out: str):
     assert mass == pytest.approx(500.0, rel=1e-12)
 
 
+def _skfem_page(out: str):
+    """docs/skfem.md's block: ∫(1 + x)|∇T|² of T = 3x − y on [0, 2] × [0, 1]
+    is 10 · 4 = 40 and ∫div u = 0.5 · area = 1. Both hold to round-off:
+    the projection reproduces the linear fields, their MLS gradients are
+    exact at every point (linear consistency) and 4 × 4 Gauss integrates
+    1 + x exactly; printed to six decimals."""
+    lines = out.splitlines()
+    assert lines[0].startswith("(231, 231)") and lines[1].startswith("(231, 462)")
+    energy, total = _numbers(lines[0])[-1], _numbers(lines[1])[-1]
+    assert energy == pytest.approx(40.0, abs=1e-6) and total == pytest.approx(1.0, abs=1e-6)
+
+
 #: checks of the printed output: (doc, block index) -> check(stdout)
 CHECKS = {("README.md", 0): _readme_first, ("README.md", 1): _readme_hybrid,
           ("docs/index.md", 0): _guide_first, ("docs/index.md", 1): _guide_basis,
           ("docs/index.md", 2): _guide_fast_path, ("docs/index.md", 5): _guide_sif,
-          ("docs/index.md", 6): _guide_growth}
+          ("docs/index.md", 6): _guide_growth, ("docs/skfem.md", 0): _skfem_page}
 
 CASES = [(doc, k) for doc in DOCS for k in range(len(blocks(doc)))]
 
 
 def test_the_docs_have_their_blocks():
     assert len(blocks("README.md")) == 2 and len(blocks("docs/index.md")) == 9
+    assert len(blocks("docs/skfem.md")) == 1
     assert set(CHECKS) <= set(CASES)
 
 

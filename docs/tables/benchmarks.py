@@ -17,6 +17,8 @@ import sys
 import time
 from contextlib import contextmanager
 
+import numpy as np
+
 from tables import Block, Table
 
 PAGE = "docs/benchmarks.md"
@@ -360,6 +362,46 @@ def tip_rule() -> Block:
         loads])
 
 
+GENERIC_SIZES = ((48, 12), (96, 24))
+
+
+def generic_forms() -> Block:
+    from benchmarks.generic_forms import measure
+
+    l0 = _load()
+    idle = measure(GENERIC_SIZES, loop=True)
+    l1 = _load()
+    with one_core_busy():
+        busy = measure(GENERIC_SIZES, loop=False)
+        l2 = _load()
+    rows, worst_hand, worst_loop = [], 0.0, np.inf
+    for size, r in idle.items():
+        for name, row in r["forms"].items():
+            b = busy[size]["forms"][name]
+            gh = row["generic"] / row["hand"] if row["hand"] else None
+            gh_busy = b["generic"] / b["hand"] if b["hand"] else None
+            lg = row["loop"] / row["generic"]
+            worst_hand = max(worst_hand, gh or 0.0, gh_busy or 0.0)
+            worst_loop = min(worst_loop, lg)
+            rows.append((f"{size.replace('x', ' × ')} ({r['dofs']} DOFs)", name,
+                         _s(row["loop"]), _ms(row["generic"]),
+                         _ms(row["hand"]) if row["hand"] else "(none)",
+                         _x(gh) if gh else "", f"{lg:.0f}×",
+                         _x(gh_busy) if gh_busy else "",
+                         f"{row['diff']:.0e}"))
+    threads = next(iter(idle.values()))["threads"]
+    return Block(rows, notes=[
+        f"The Timoshenko cantilever's EFG basis (4 × 4 Gauss, d_max 3.5). scikit-fem's loop: "
+        f"one run; the others best of 3. Threads: scikit-fem's loop one; the generic path "
+        f"numba on {threads} threads for the cell-wise-constant forms (elasticity, mass), "
+        f"one BLAS thread per small product; the hand-written kernels numba on {threads} "
+        f"threads. Largest difference: the largest entry of the difference of two paths' "
+        f"matrices over the largest entry."], timed_notes=[
+        f"Targets: generic within 2× of the hand-written path: {_met(worst_hand <= 2.0)} "
+        f"(worst {_x(worst_hand)}, idle or busy); ≥ 50× faster than scikit-fem's loop: "
+        f"{_met(worst_loop >= 50)} (least {worst_loop:.0f}×).", _loads(l0, l1, l2)])
+
+
 TABLES = [
     Table("bench-mls-throughput", PAGE,
           ("what is timed", "time", "points/s", "vs naive NumPy", "points/s, one core busy"),
@@ -394,6 +436,12 @@ TABLES = [
           ("advance", "cells affected", "of", "full rebuild", "update", "ratio (best / best)",
            "paired median", "`update_matrices` share", "ratio, one core busy"),
           crack_update, fast=False, what="incremental crack update against a full rebuild"),
+    Table("bench-generic-forms", "docs/skfem.md",
+          ("mesh", "form", "scikit-fem's loop", "generic (`skfem_efg.asm`)", "hand-written",
+           "generic / hand", "loop / generic", "one core busy: generic / hand",
+           "largest difference"),
+          generic_forms, fast=False, timing_columns=(2, 3, 4, 5, 6, 7),
+          what="any form on an EFG basis: scikit-fem's loop, the generic path, the kernels"),
     Table("bench-tip-rule", PAGE,
           ("quadrature round the tips", "build + K + m", "EFG points", "own-rule cells"),
           tip_rule, fast=False, timing_columns=(1,),

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 from numpy import ndarray
@@ -21,14 +22,28 @@ from skfem.element import DiscreteField
 
 from .nodes import MLSData, NodeCloud
 
+DIRICHLET_HINT = (
+    "EFG DOFs are node parameters, not nodal values (EFG shape functions do not "
+    "interpolate), so condense/enforce on them would impose the wrong condition: use "
+    "skfem_efg.Dirichlet(basis.boundary(facets), value) (Lagrange, Nitsche or penalty), or "
+    "a row of interface cells (Model(..., fe_edges=...)) whose FE nodes take nodal DOFs")
+
+
+def refuse_dofs(basis, facets: Any = None, elements: Any = None, nodes: Any = None) -> None:
+    """Raise the ValueError of ``get_dofs`` on EFG DOFs, naming the call."""
+    given = ", ".join(f"{k}={v!r}" for k, v in (("facets", facets), ("elements", elements),
+                                                 ("nodes", nodes)) if v is not None)
+    raise ValueError(f"{type(basis).__name__}.get_dofs({given[:80]}): {DIRICHLET_HINT}")
+
 
 class _LazyBasis(Sequence):
     """scikit-fem's ``basis``: item j is ``(DiscreteField,)`` of local DOF j,
     value (2, ng, nq), grad (2, 2, ng, nq); built on access."""
 
-    def __init__(self, data: MLSData):
+    def __init__(self, data: MLSData, ncomp: int = 2):
         self._data = data
-        self._n = 2 * data.nbr.shape[1]
+        self._nc = ncomp
+        self._n = ncomp * data.nbr.shape[1]
         self._get = lru_cache(maxsize=4)(self._build)
 
     def __len__(self) -> int:
@@ -44,9 +59,11 @@ class _LazyBasis(Sequence):
         return self._get(j)
 
     def _build(self, j: int):
-        k, c = divmod(j, 2)
+        k, c = divmod(j, self._nc)
         phi, dphi = self._data.phi, self._data.dphi
         ng, _, nq = phi.shape
+        if self._nc == 1:
+            return (DiscreteField(phi[:, k, :].copy(), dphi[:, :, k, :].copy()),)
         value = np.zeros((2, ng, nq))
         grad = np.zeros((2, 2, ng, nq))
         value[c] = phi[:, k, :]
@@ -63,6 +80,7 @@ class CompactBasis(AbstractBasis):
 
     mls: MLSData
     cloud: NodeCloud
+    ncomp: int = 2  # DOFs per node: components of the field
     xq: ndarray
     dx: ndarray
     h: ndarray
@@ -71,8 +89,8 @@ class CompactBasis(AbstractBasis):
         """Rebuild ``Nbfun`` and the lazy ``basis`` after ``mls`` changed
         (element DOFs are rebuilt when next asked for)."""
         self.__dict__.pop("_element_dofs", None)  # built when first asked for
-        self.Nbfun = 2 * self.mls.nbr.shape[1]
-        self.basis = _LazyBasis(self.mls)
+        self.Nbfun = self.ncomp * self.mls.nbr.shape[1]
+        self.basis = _LazyBasis(self.mls, self.ncomp)
 
     @property
     def element_dofs(self) -> ndarray:
@@ -83,16 +101,48 @@ class CompactBasis(AbstractBasis):
             nbr = self.mls.nbr
             first = np.where(nbr[:, :1] >= 0, nbr[:, :1], 0)
             filled = np.where(nbr >= 0, nbr, first)
-            ed = np.empty((2 * nbr.shape[1], nbr.shape[0]), dtype=np.int64)
-            ed[0::2] = 2 * filled.T
-            ed[1::2] = 2 * filled.T + 1
+            nc = self.ncomp
+            ed = np.empty((nc * nbr.shape[1], nbr.shape[0]), dtype=np.int64)
+            for c in range(nc):
+                ed[c::nc] = nc * filled.T + c
             self._element_dofs = ed
         return ed
 
     def refresh(self) -> None:
         """Forget ``basis`` items built from shape functions that were since
         overwritten in place (same neighbours, so the DOFs stay)."""
-        self.basis = _LazyBasis(self.mls)
+        self.basis = _LazyBasis(self.mls, self.ncomp)
+
+    def get_dofs(self, facets: Any = None, elements: Any = None, nodes: Any = None,
+                 skip: Any = None):
+        """Refused: EFG DOFs are node parameters (see
+        :data:`DIRICHLET_HINT`)."""
+        refuse_dofs(self, facets, elements, nodes)
+
+    def _cell_only(self, name: str):
+        raise ValueError(f"{type(self).__name__}.{name} is offered on the cell basis (an "
+                         f"EFGBasis): a facet basis only integrates boundary forms")
+
+    def project(self, interp: Any, **kwargs):
+        """Refused on facets (see :meth:`EFGBasis.project`)."""
+        self._cell_only("project")
+
+    def split_bases(self) -> list:
+        """Refused on facets (see :meth:`EFGBasis.split_bases`)."""
+        self._cell_only("split_bases")
+
+    def with_element(self, elem: Any):
+        """Refused on facets (see :meth:`EFGBasis.with_element`)."""
+        self._cell_only("with_element")
+
+    def __mul__(self, other):
+        raise TypeError("scikit-fem's CompositeBasis does not take EFG bases: assemble the "
+                        "blocks (skfem_efg.asm(form, efg, other)) and combine them with "
+                        "scipy.sparse.bmat")
+
+    __matmul__ = __mul__
+    __rmul__ = __mul__
+    __rmatmul__ = __mul__
 
     # compact arrays ------------------------------------------------------
     @property
@@ -130,17 +180,19 @@ class CompactBasis(AbstractBasis):
 
     def interpolate(self, w: ndarray) -> DiscreteField:
         """Values (2, ng, nq) and gradients (2, 2, ng, nq) of the vector field
-        with DOF vector w at the quadrature points."""
+        with DOF vector w at the quadrature points ((ng, nq), (2, ng, nq) for
+        a scalar basis)."""
         w = np.asarray(w)
         if w.shape[0] != self.N:
             raise ValueError(f"DOF vector has length {w.shape[0]}, expected {self.N}")
         nbr = self.mls.nbr
         valid = nbr >= 0
-        ui = np.where(valid[None], w[2 * np.maximum(nbr, 0)[None] + np.arange(2)[:, None, None]],
-                      0.0)  # (2, ng, nmax)
+        nc = self.ncomp
+        ui = np.where(valid[None], w[nc * np.maximum(nbr, 0)[None] + np.arange(nc)[:, None, None]],
+                      0.0)  # (nc, ng, nmax)
         value = np.einsum("cgk,gkq->cgq", ui, self.mls.phi)
         grad = np.einsum("cgk,dgkq->cdgq", ui, self.mls.dphi)
-        return DiscreteField(value, grad)
+        return DiscreteField(value, grad) if nc == 2 else DiscreteField(value[0], grad[0])
 
     def zeros(self, dtype: type | None = None) -> ndarray:
         """A zero DOF vector (N,)."""

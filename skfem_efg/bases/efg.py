@@ -22,6 +22,8 @@ import numpy as np
 from numpy import ndarray
 from scipy.sparse import csr_matrix
 from skfem import ElementQuad1, ElementVector, MeshQuad
+from skfem.assembly import CellBasis
+from skfem.assembly.basis import AbstractBasis
 from skfem.element import DiscreteField
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
@@ -33,6 +35,7 @@ from .compact import CompactBasis
 from .discontinuity import Discontinuities
 from .nodes import MLSData, NodeCloud
 from .q1 import probe_matrix
+from .toolbox import CellMethods
 
 DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
 
@@ -64,7 +67,7 @@ def _normalize_elements(mesh, elements: Any) -> ndarray:
     return np.asarray(idx, dtype=np.int64)
 
 
-class EFGBasis(CompactBasis):
+class EFGBasis(CellMethods, CompactBasis, CellBasis):
     """EFG basis over all or some cells of a ``skfem.MeshQuad``.
 
     Parameters
@@ -110,8 +113,10 @@ class EFGBasis(CompactBasis):
             intorder = positive_integer(intorder, "intorder (the Gauss order per cell)")
         cond_max = positive_number(cond_max, "cond_max")
         elem = ElementVector(ElementQuad1())
-        super().__init__(mesh, elem, intorder=DEFAULT_INTORDER if intorder is None else intorder,
-                         quadrature=quadrature, refdom=mesh.refdom)
+        # scikit-fem's CellBasis set-up would build FE functions: only the common part
+        AbstractBasis.__init__(self, mesh, elem,
+                               intorder=DEFAULT_INTORDER if intorder is None else intorder,
+                               quadrature=quadrature, refdom=mesh.refdom)
         self.tind = _normalize_elements(mesh, elements)
         self.nelems = len(self.tind)
         if discontinuities is None and (cracks or cavities or enrich):
@@ -232,10 +237,6 @@ class EFGBasis(CompactBasis):
         lin.dphi[:, near, :ne] = (R[None, :, None] * e.dphi + (1 - R[None, :, None]) * dl
                                   + gR[:, :, None, :] * (e.phi - pl)[None])
         return lin
-
-    def default_parameters(self) -> dict:
-        """scikit-fem's form parameters ``x`` and ``h``."""
-        return {"x": self.global_coordinates(), "h": self.mesh_parameters()}
 
     def __repr__(self):
         return (f"<skfem_efg EFGBasis: {self.nelems} cells, {self.cloud.index.size} nodes, "

@@ -19,7 +19,9 @@ from typing import Any
 import numpy as np
 from numpy import ndarray
 from skfem import MeshQuad
+from skfem.assembly.basis import AbstractBasis
 
+from .compact import refuse_dofs
 from .discontinuity import Discontinuities
 from .efg import EFGBasis
 from .nodes import MLSData, NodeCloud
@@ -91,6 +93,24 @@ class InterfaceBasis(EFGBasis):
         if np.any(nfe == 0):
             bad = self.tind[nfe == 0]
             raise ValueError(f"interface cells {bad[:10].tolist()} have no FE node")
+
+    def get_dofs(self, facets: Any = None, elements: Any = None, nodes: Any = None,
+                 skip: Any = None):
+        """scikit-fem's ``get_dofs`` on facets or nodes whose vertices are all
+        FE nodes (R = 0 there: the approximation is the bilinear one and
+        interpolates); anything touching an EFG node is refused."""
+        if elements is not None or (facets is None and nodes is None):
+            refuse_dofs(self, facets, elements, nodes)
+        dofs = AbstractBasis.get_dofs(self, facets=facets, nodes=nodes, skip=skip)
+        flat = dofs.all() if hasattr(dofs, "all") else np.concatenate([d.all() for d in dofs])
+        verts = np.unique(flat // 2)
+        efg_nodes = verts[~self.fe_node[verts]]
+        if efg_nodes.size:
+            try:
+                refuse_dofs(self, facets, elements, nodes)
+            except ValueError as err:
+                raise ValueError(f"nodes {efg_nodes[:10].tolist()} are EFG nodes: {err}") from None
+        return dofs
 
     def ramp_at(self, cells: ndarray, X: ndarray) -> tuple[ndarray, ndarray, ndarray, ndarray]:
         """FE functions and ramp at reference points X of ``cells``:
