@@ -37,7 +37,7 @@ from skfem.assembly.form.form import FormExtraParams
 from skfem.element import DiscreteField, ElementVector
 
 from .assembly import csr_pattern
-from .kernels import scatter_cell_coefficients, scatter_local
+from .kernels import constant_form_kernel, scatter_local
 
 #: entries of the local matrices held at once (about 16 MB)
 _CHUNK_ENTRIES = 1 << 21
@@ -117,10 +117,12 @@ def _call(form: Form, fields: tuple, w: FormExtraParams, shape: tuple) -> ndarra
 
 
 def _check_multilinear(form, ncs, coeffs, w, shape) -> None:
-    """One call with random fields against Σ C U V (or Σ c V)."""
+    """One call with random fields against Σ C U V (or Σ c V); coeffs may
+    be constant along the points (…, ng, 1)."""
     rng = np.random.default_rng(7)
     comps = [rng.uniform(-1.0, 1.0, (3 * nc,) + shape) for nc in ncs]
     got = _call(form, tuple(_field(nc, *shape, c) for nc, c in zip(ncs, comps)), w, shape)
+    coeffs = np.broadcast_to(coeffs, coeffs.shape[:-1] + shape[-1:])
     if len(ncs) == 2:
         want = np.einsum("abgq,agq,bgq->gq", coeffs, comps[0], comps[1])
         scale = np.einsum("abgq,agq,bgq->gq", np.abs(coeffs), np.abs(comps[0]),
@@ -129,26 +131,68 @@ def _check_multilinear(form, ncs, coeffs, w, shape) -> None:
         want = np.einsum("agq,agq->gq", coeffs, comps[0])
         scale = np.einsum("agq,agq->gq", np.abs(coeffs), np.abs(comps[0]))
     err = np.abs(got - want).max()
-    if not err <= 1e-9 * (scale.max() + 1e-300):
+    if not err <= 1e-11 * (scale.max() + 1e-300):
         kind = "bilinear" if len(ncs) == 2 else "linear"
         raise NotFirstOrder(f"the form is not {kind} in the values and gradients "
                             f"(off by {err:.3g})")
 
 
-def coefficients(form: Form, ncs: tuple[int, ...], w: FormExtraParams,
-                 shape: tuple[int, int]) -> ndarray:
-    """C (na, nb, ng, nq) of a bilinear form, or c (nb, ng, nq) of a linear
-    one, at the quadrature points (ng, nq), from one call per component
-    (pair) with unit fields; checked with one call on random fields.
-    Raises :class:`NotFirstOrder` when the form is not bilinear (linear) in
-    the components of its fields' values and gradients."""
+def form_parameters(basis, kwargs: dict) -> FormExtraParams:
+    """``w`` as scikit-fem builds it: the basis's default parameters and the
+    keyword fields (a DOF vector is interpolated at the points, an array of
+    the points' shape becomes a field, numbers and tuples pass)."""
+    w = dict(basis.default_parameters())
+    nq = basis.X.shape[-1]
+    for k, v in kwargs.items():
+        if isinstance(v, DiscreteField):
+            if v.shape[-1] != nq:
+                raise ValueError(f"quadrature mismatch: {k!r} has {v.shape[-1]} points per "
+                                 f"group, the basis {nq}")
+        elif isinstance(v, ndarray) and v.ndim == 1:
+            v = basis.interpolate(v)
+        elif isinstance(v, ndarray):
+            v = DiscreteField(v)
+        w[k] = v
+    return FormExtraParams(w)
+
+
+def _first_points(w: FormExtraParams) -> FormExtraParams:
+    """w at the first point of each group (every field sliced to […, :1])."""
+    out = {}
+    for k, v in w.items():
+        if isinstance(v, DiscreteField):
+            v = DiscreteField(*(None if c is None else c[..., :1] for c in v.astuple))
+        out[k] = v
+    return FormExtraParams(out)
+
+
+def _probe(form, ncs, w, shape) -> ndarray:
     units = [_unit_fields(nc, *shape) for nc in ncs]
     if len(ncs) == 2:
-        C = np.array([[_call(form, (ua, vb), w, shape) for vb in units[1]] for ua in units[0]])
-    else:
-        C = np.array([_call(form, (vb,), w, shape) for vb in units[0]])
+        return np.array([[_call(form, (ua, vb), w, shape) for vb in units[1]]
+                         for ua in units[0]])
+    return np.array([_call(form, (vb,), w, shape) for vb in units[0]])
+
+
+def coefficients(form: Form, ncs: tuple[int, ...], w: FormExtraParams,
+                 shape: tuple[int, int]) -> tuple[ndarray, bool]:
+    """The coefficients of a bilinear form, C (na, nb, ng, nq), or of a
+    linear one, c (nb, ng, nq), at the quadrature points (ng, nq), and
+    whether they are the same at every point of each group (then the last
+    axis has length 1). One call per component (pair) with unit fields at
+    the first point of each group, checked at all points with one call on
+    random fields; where that fails, the same at all points. Raises
+    :class:`NotFirstOrder` when the form is not bilinear (linear) in the
+    components of its fields' values and gradients."""
+    first = _probe(form, ncs, _first_points(w), (shape[0], 1))
+    try:
+        _check_multilinear(form, ncs, first, w, shape)
+        return first, True
+    except NotFirstOrder:
+        pass
+    C = _probe(form, ncs, w, shape)
     _check_multilinear(form, ncs, C, w, shape)
-    return C
+    return C, False
 
 
 # -- local matrices and their assembly ---------------------------------------
@@ -199,45 +243,23 @@ def _same_quadrature(ub, vb) -> None:
                          f"efg.with_element(ElementQuad1()))")
 
 
-def _cellwise_constant(C: ndarray) -> bool:
-    """Whether every coefficient is the same at all points of each group."""
-    scale = np.abs(C).max()
-    return bool(np.all(np.abs(C - C[..., :1]) <= 1e-14 * scale))
-
-
-def _parts(basis, cells: slice, which: ndarray) -> ndarray:
-    """(G, len(which), nmax, nq): the parts ``which`` (0 value, 1 ∂x, 2 ∂y)
-    of a compact basis's functions on a chunk of groups."""
-    m = basis.mls
-    pick = [m.phi, m.dphi[0], m.dphi[1]]
-    return np.stack([pick[t][cells] for t in which], axis=1)
-
-
 def _add_constant(data: ndarray, C: ndarray, basis, nc: int, nptr: ndarray,
                   nidx: ndarray) -> None:
-    """data += the matrix of a form with coefficients C (3nc, 3nc, ng, nq)
-    constant in each group: pair integrals of the parts of the functions
-    the form reads (values, gradients) by BLAS, a chunk of groups at a
-    time, contracted with C while they are added into the CSR rows (as the
-    hand-written stiffness kernel: the same work per node pair)."""
+    """data += the matrix of a form with coefficients C (3nc, 3nc, ng, 1)
+    constant in each group, by one numba kernel over the parts of the
+    functions the form reads (values, gradients): the hand-written
+    stiffness kernel's work for elasticity."""
     Cg = np.ascontiguousarray(C[..., 0].reshape(nc, 3, nc, 3, -1).transpose(4, 0, 1, 2, 3))
     s_act = np.nonzero(np.abs(Cg).max(axis=(0, 1, 3, 4)) > 0)[0].astype(np.int64)
     t_act = np.nonzero(np.abs(Cg).max(axis=(0, 1, 2, 3)) > 0)[0].astype(np.int64)
     if not s_act.size or not t_act.size:
         return
-    ng, nmax, nq = basis.phi.shape
-    step = max(1, _CHUNK_ENTRIES // (s_act.size * t_act.size * nmax * nmax))
-    nbr = np.ascontiguousarray(basis.nbr, dtype=np.int64)
-    nnb = np.ascontiguousarray(basis.nnb, dtype=np.int64)
-    threads = get_num_threads()
-    for c0 in range(0, ng, step):
-        c = slice(c0, min(ng, c0 + step))
-        left = _parts(basis, c, t_act) * basis.dx[c][:, None, None, :]
-        right = _parts(basis, c, s_act)
-        G = left.shape[0]
-        P = left.reshape(G, -1, nq) @ right.reshape(G, -1, nq).transpose(0, 2, 1)
-        scatter_cell_coefficients(P, Cg[c], s_act, t_act, nbr[c], nnb[c], nc, nptr, nidx,
-                                  basis.mesh.nvertices, threads, data)
+    m = basis.mls
+    constant_form_kernel(np.ascontiguousarray(m.phi), np.ascontiguousarray(m.dphi),
+                         np.ascontiguousarray(basis.dx), Cg, s_act, t_act,
+                         np.ascontiguousarray(basis.nbr, dtype=np.int64),
+                         np.ascontiguousarray(basis.nnb, dtype=np.int64), nc, nptr, nidx,
+                         basis.mesh.nvertices, get_num_threads(), data)
 
 
 def _bilinear(form: BilinearForm, ub, vb, kwargs: dict) -> csr_matrix:
@@ -251,12 +273,12 @@ def _bilinear(form: BilinearForm, ub, vb, kwargs: dict) -> csr_matrix:
     else:
         Su, ncu = scalar_functions(ub)
         Sv, ncv = scalar_functions(vb)
-    w = FormExtraParams({**ub.default_parameters(), **form._normalize_asm_kwargs(kwargs, ub)})
-    C = coefficients(form, (ncu, ncv), w, ub.dx.shape)
+    w = form_parameters(ub, kwargs)
+    C, constant = coefficients(form, (ncu, ncv), w, ub.dx.shape)
     if same:
         nptr, nidx, indptr, indices = _patterns(ub, ncu)
         data = np.zeros(indices.size)
-        if _cellwise_constant(C):
+        if constant:
             _add_constant(data, C, ub, ncu, nptr, nidx)
             return csr_matrix((data, indices, indptr), shape=(vb.N, ub.N))
         Su = Sv = scalar_functions(ub)[0]
@@ -287,8 +309,8 @@ def _bilinear(form: BilinearForm, ub, vb, kwargs: dict) -> csr_matrix:
 
 def _linear(form: LinearForm, vb, kwargs: dict) -> ndarray:
     Sv, ncv = scalar_functions(vb)
-    w = FormExtraParams({**vb.default_parameters(), **form._normalize_asm_kwargs(kwargs, vb)})
-    cdx = coefficients(form, (ncv,), w, vb.dx.shape) * vb.dx  # (3 ncv, ng, nq)
+    w = form_parameters(vb, kwargs)
+    cdx = coefficients(form, (ncv,), w, vb.dx.shape)[0] * vb.dx  # (3 ncv, ng, nq)
     local = np.einsum("ftgq,gltq->glf", cdx.reshape(ncv, 3, *vb.dx.shape), Sv)
     return np.bincount(vb.element_dofs.T.ravel(), weights=local.reshape(vb.nelems, -1).ravel(),
                        minlength=vb.N)

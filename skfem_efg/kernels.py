@@ -308,66 +308,82 @@ def scatter_local(A, nbr, nnb, nc, nptr, nidx, data, mypos):
                     data[o + b] += row[nc * j + b]
 
 
-@njit(cache=True, parallel=True)
-def scatter_cell_coefficients(P, C, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert, nthreads,
-                              data):
-    """data += the local matrices of a form whose coefficients are constant
-    in each group: entry (test node i, component f; trial node j, component
-    e) of group g is Σ_st C[g, e, s, f, t] P[g, t'·nmax + i, s'·nmax + j],
-    P the pair integrals Σ_q dx S_t(i) S_s(j) of the active function parts
-    s = s_act[s'], t = t_act[t'] (0 value, 1 ∂x, 2 ∂y). CSR layout as in
-    :func:`scatter_local`. Threads take contiguous runs of the visits in
-    node order, split where the node changes, so each owns its rows."""
-    ng, nmax = nbr.shape
-    cnt = 0
-    for g in range(ng):
-        cnt += nnb[g]
-    node = np.empty(cnt, dtype=np.int64)
-    cell = np.empty(cnt, dtype=np.int64)
-    place = np.empty(cnt, dtype=np.int64)
-    t = 0
-    for g in range(ng):
-        for i in range(nnb[g]):
-            node[t] = nbr[g, i]
-            cell[t] = g
-            place[t] = i
-            t += 1
-    order = np.argsort(node, kind="mergesort")
-    bounds = np.empty(nthreads + 1, dtype=np.int64)
-    bounds[0] = 0
-    for th in range(1, nthreads + 1):
-        b = max(bounds[th - 1], th * cnt // nthreads)
-        while 0 < b < cnt and node[order[b]] == node[order[b - 1]]:
-            b += 1
-        bounds[th] = b
-    bounds[nthreads] = cnt
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
+def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
+                         nthreads, data):
+    """Add a form with coefficients constant in each group into CSR ``data``
+    (layout of :func:`scatter_local`): entry (test node i, component f;
+    trial node j, component e) is Σ_st C[g, e, s, f, t] ∫ S_s(j) S_t(i),
+    S_0 = φ, S_1 = ∂φ/∂x, S_2 = ∂φ/∂y, over the parts the form reads
+    (s in s_act, t in t_act). Rows owned per thread as in
+    :func:`stiffness_kernel`: the same work per node pair for elasticity."""
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = dx.shape[1]
+    ns = s_act.size
+    nt = t_act.size
+    used = np.zeros(3, dtype=np.bool_)
+    used[s_act] = True
+    used[t_act] = True
     for th in prange(nthreads):
         mypos = np.zeros(nvert, dtype=np.int64)
-        buf = np.empty((nc, nmax))
-        prev = -1
-        r0 = 0
-        L = 0
-        for u in range(bounds[th], bounds[th + 1]):
-            t = order[u]
-            if node[t] != prev:
-                prev = node[t]
-                r0, L = mark_row(mypos, nptr, nidx, prev)
-            g = cell[t]
-            i = place[t]
-            n = nnb[g]
+        B = np.zeros((3, nq, nmax))
+        W = np.zeros((3, nq, nmax))
+        g = np.empty((nt * ns, nmax))
+        cc = np.empty((nc, nc, nt * ns))
+        rb = np.empty((nc, nc, nmax))
+        live = np.zeros((nc, nc), dtype=np.bool_)
+        for c in range(ng):
+            n = nnb[c]
+            if not owns_a_row(nbr, c, n, th, nthreads):
+                continue
+            for q in range(nq):
+                w = dx[c, q]
+                for p in range(3):
+                    if not used[p]:
+                        continue
+                    for j in range(n):
+                        b = phi[c, j, q] if p == 0 else dphi[p - 1, c, j, q]
+                        B[p, q, j] = b
+                        W[p, q, j] = b * w
             for f in range(nc):
-                buf[:, :n] = 0.0
                 for e in range(nc):
-                    for a in range(s_act.size):
-                        for b in range(t_act.size):
-                            c = C[g, e, s_act[a], f, t_act[b]]
-                            if c == 0.0:
-                                continue
-                            row = P[g, b * nmax + i]
+                    live[f, e] = False
+                    for tb in range(nt):
+                        for sa in range(ns):
+                            cf = C[c, e, s_act[sa], f, t_act[tb]]
+                            cc[f, e, tb * ns + sa] = cf
+                            if cf != 0.0:
+                                live[f, e] = True
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for k in range(nt * ns):
+                    for j in range(n):
+                        g[k, j] = 0.0
+                for q in range(nq):
+                    for tb in range(nt):
+                        a = W[t_act[tb], q, i]
+                        for sa in range(ns):
+                            k = tb * ns + sa
+                            s = s_act[sa]
                             for j in range(n):
-                                buf[e, j] += c * row[a * nmax + j]
-                base = nc * nc * r0 + f * nc * L
-                for j in range(n):
-                    o = base + nc * mypos[nbr[g, j]]
+                                g[k, j] += a * B[s, q, j]
+                for f in range(nc):
                     for e in range(nc):
-                        data[o + e] += buf[e, j]
+                        for j in range(n):
+                            rb[f, e, j] = 0.0
+                        for k in range(nt * ns):
+                            cf = cc[f, e, k]
+                            if cf != 0.0:
+                                for j in range(n):
+                                    rb[f, e, j] += cf * g[k, j]
+                r0, L = mark_row(mypos, nptr, nidx, I)
+                for f in range(nc):
+                    base = nc * nc * r0 + f * nc * L
+                    for e in range(nc):
+                        if not live[f, e]:  # a block the form does not couple
+                            continue
+                        for j in range(n):
+                            data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]

@@ -30,10 +30,9 @@ def test_dof_numbering_is_scikit_fem_vector_q4():
     valid = nb >= 0
     np.testing.assert_array_equal(ed[0::2].T[valid], 2 * nb[valid])
     np.testing.assert_array_equal(ed[1::2].T[valid], 2 * nb[valid] + 1)
-    # boundary DOF queries work as in scikit-fem
-    left = b.get_dofs(lambda x: np.isclose(x[0], 0.0)).all()
-    np.testing.assert_array_equal(np.sort(left), np.sort(fe.get_dofs(
-        lambda x: np.isclose(x[0], 0.0)).all()))
+    # nodal DOF queries are refused: EFG DOFs are node parameters (Dirichlet instead)
+    with pytest.raises(ValueError, match="node parameters.*Dirichlet"):
+        b.get_dofs(lambda x: np.isclose(x[0], 0.0))
 
 
 @pytest.mark.parametrize("perturb", [0.0, 0.3])

@@ -258,7 +258,8 @@ def test_project_reproduces_linear_fields(bases, which):
     assert abs(b.interpolator(u)(pts) - linear_field(pts)).max() < 1e-10
     ux, sx = b.split(u)[0]
     assert abs(sx.interpolator(ux)(pts) - linear_field(pts)[0]).max() < 1e-10
-    assert abs(sx.project(lambda x: linear_field(x)[0]) - ux)[ux != 0].max() < 1e-10
+    tx = sx.project(lambda x: linear_field(x)[0])  # the scalar basis's own projection
+    assert abs(sx.interpolator(tx)(pts) - linear_field(pts)[0]).max() < 1e-10
 
 
 def test_project_on_some_elements(bases):
@@ -347,7 +348,8 @@ def test_compatibility_table_lists_every_basis_method():
     scikit-fem's AbstractBasis and CellBasis."""
     text = (ROOT / "docs" / "skfem.md").read_text()
     table = text[text.index("<!-- compatibility -->"):text.index("<!-- /compatibility -->")]
-    listed = set(re.findall(r"^\| `([A-Za-z_0-9]+)", table, flags=re.M))
+    first = [row.split("|")[1] for row in table.splitlines() if row.startswith("| `")]
+    listed = {n for cell in first for n in re.findall(r"`([A-Za-z_0-9]+)`", cell)}
     public = {k for cls in (skfem.assembly.basis.AbstractBasis, skfem.CellBasis)
               for k in vars(cls) if not k.startswith("_")}
     public |= {"N", "Nbfun", "nelems", "X", "W", "dx", "mesh", "elem", "mapping", "dofs",
