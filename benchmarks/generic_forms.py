@@ -78,14 +78,14 @@ def measure_size(nx: int, ny: int, loop: bool = True) -> dict:
     out = {"dofs": int(efg.N), "cells": int(efg.nelems), "nbfun": int(efg.Nbfun),
            "threads": numba.get_num_threads(), "forms": {}}
     for name, form in forms.items():
-        tg, Kg = _best(lambda: asm(form, efg))
+        tg, Kg = _best(lambda f=form: asm(f, efg))
         row = {"generic": tg, "hand": None, "loop": None, "diff": 0.0}
         scale = abs(Kg).max()
         if name in hand:
             row["hand"], Kh = _best(hand[name])
             row["diff"] = max(row["diff"], abs(Kg - Kh).max() / scale)
         if loop:
-            row["loop"], Kl = _best(lambda: skfem.asm(form, efg), repeat=1)
+            row["loop"], Kl = _best(lambda f=form: skfem.asm(f, efg), repeat=1)
             row["diff"] = max(row["diff"], abs(Kg - Kl).max() / scale)
         out["forms"][name] = row
     return out

@@ -37,7 +37,7 @@ from skfem.assembly.form.form import FormExtraParams
 from skfem.element import DiscreteField, ElementVector
 
 from .assembly import csr_pattern
-from .kernels import constant_form_kernel, scatter_local
+from .kernels import constant_form_kernel, variable_form_kernel
 
 #: entries of the local matrices held at once (about 16 MB)
 _CHUNK_ENTRIES = 1 << 21
@@ -243,6 +243,13 @@ def _same_quadrature(ub, vb) -> None:
                          f"efg.with_element(ElementQuad1()))")
 
 
+def _active(mag: ndarray) -> tuple[ndarray, ndarray]:
+    """The parts (0 value, 1 ∂x, 2 ∂y) of the trial and of the test
+    functions a form reads, from |C| (nc, 3, nc, 3)."""
+    return (np.nonzero(mag.max(axis=(0, 2, 3)) > 0)[0].astype(np.int64),
+            np.nonzero(mag.max(axis=(0, 1, 2)) > 0)[0].astype(np.int64))
+
+
 def _add_constant(data: ndarray, C: ndarray, basis, nc: int, nptr: ndarray,
                   nidx: ndarray) -> None:
     """data += the matrix of a form with coefficients C (3nc, 3nc, ng, 1)
@@ -250,14 +257,29 @@ def _add_constant(data: ndarray, C: ndarray, basis, nc: int, nptr: ndarray,
     functions the form reads (values, gradients): the hand-written
     stiffness kernel's work for elasticity."""
     Cg = np.ascontiguousarray(C[..., 0].reshape(nc, 3, nc, 3, -1).transpose(4, 0, 1, 2, 3))
-    s_act = np.nonzero(np.abs(Cg).max(axis=(0, 1, 3, 4)) > 0)[0].astype(np.int64)
-    t_act = np.nonzero(np.abs(Cg).max(axis=(0, 1, 2, 3)) > 0)[0].astype(np.int64)
+    s_act, t_act = _active(np.abs(Cg).max(axis=0))
     if not s_act.size or not t_act.size:
         return
     m = basis.mls
     constant_form_kernel(np.ascontiguousarray(m.phi), np.ascontiguousarray(m.dphi),
                          np.ascontiguousarray(basis.dx), Cg, s_act, t_act,
                          np.ascontiguousarray(basis.nbr, dtype=np.int64),
+                         np.ascontiguousarray(basis.nnb, dtype=np.int64), nc, nptr, nidx,
+                         basis.mesh.nvertices, get_num_threads(), data)
+
+
+def _add_variable(data: ndarray, Cdx: ndarray, basis, nc: int, nptr: ndarray,
+                  nidx: ndarray) -> None:
+    """data += the matrix of a form with coefficients·weights Cdx (3nc, 3nc,
+    ng, nq) that vary from point to point (one numba kernel)."""
+    Cq = np.ascontiguousarray(Cdx.reshape(nc, 3, nc, 3, *Cdx.shape[2:]).transpose(4, 5, 0, 1,
+                                                                                  2, 3))
+    s_act, t_act = _active(np.abs(Cq).max(axis=(0, 1)))
+    if not s_act.size or not t_act.size:
+        return
+    m = basis.mls
+    variable_form_kernel(np.ascontiguousarray(m.phi), np.ascontiguousarray(m.dphi), Cq,
+                         s_act, t_act, np.ascontiguousarray(basis.nbr, dtype=np.int64),
                          np.ascontiguousarray(basis.nnb, dtype=np.int64), nc, nptr, nidx,
                          basis.mesh.nvertices, get_num_threads(), data)
 
@@ -280,20 +302,12 @@ def _bilinear(form: BilinearForm, ub, vb, kwargs: dict) -> csr_matrix:
         data = np.zeros(indices.size)
         if constant:
             _add_constant(data, C, ub, ncu, nptr, nidx)
-            return csr_matrix((data, indices, indptr), shape=(vb.N, ub.N))
-        Su = Sv = scalar_functions(ub)[0]
+        else:
+            _add_variable(data, C * ub.dx, ub, ncu, nptr, nidx)
+        return csr_matrix((data, indices, indptr), shape=(vb.N, ub.N))
     Cdx = C * ub.dx
     ng = ub.nelems
     step = max(1, _CHUNK_ENTRIES // max(Su.shape[1] * ncu * Sv.shape[1] * ncv, 1))
-    if same:
-        mypos = np.zeros(ub.mesh.nvertices, dtype=np.int64)
-        nbr = np.ascontiguousarray(ub.nbr, dtype=np.int64)
-        nnb = np.ascontiguousarray(ub.nnb, dtype=np.int64)
-        for c0 in range(0, ng, step):
-            c = slice(c0, min(ng, c0 + step))
-            A = _local_matrices(Cdx[:, :, c], Su[c], ncu, Sv[c], ncv)
-            scatter_local(A, nbr[c], nnb[c], ncu, nptr, nidx, data, mypos)
-        return csr_matrix((data, indices, indptr), shape=(vb.N, ub.N))
     rows, cols, vals = [], [], []
     for c0 in range(0, ng, step):
         c = slice(c0, min(ng, c0 + step))

@@ -1,7 +1,8 @@
 """numba kernels of the assembly (:mod:`skfem_efg.assembly` holds the
 Python side): the node graph of a CSR pattern, the row-owned stiffness and
 mass kernels (each thread adds only the rows it owns, so there are no
-races) and the scatter of BLAS pair integrals into CSR data.
+races), the scatter of BLAS pair integrals into CSR data, and the kernels
+of any first-order form (:mod:`skfem_efg.forms`).
 """
 
 from __future__ import annotations
@@ -266,56 +267,16 @@ def mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
                     data[base + 2 * L + 2 * k + 1] += g[j]
 
 
-@njit(cache=True)
-def scatter_local(A, nbr, nnb, nc, nptr, nidx, data, mypos):
-    """data += the local matrices A (ng, nc·nmax, nc·nmax) of groups with
-    node lists nbr (ng, nmax), counts nnb (ng,) into CSR ``data`` of the
-    nc-DOF pattern built on the node pattern (nptr, nidx): local DOF
-    nc·i + a is DOF nc·nbr[g, i] + a, and entry (nc·I + a, nc·J + b) sits
-    at nc²·nptr[I] + a·nc·L + nc·k + b (L the length of node row I, k the
-    position of J in it: :func:`~skfem_efg.assembly.dof_pattern` for
-    nc = 2, the node pattern itself for nc = 1). Node rows are visited in
-    node order, so a row shared by several groups is located once."""
-    ng = A.shape[0]
-    cnt = 0
-    for r in range(ng):
-        cnt += nnb[r]
-    node = np.empty(cnt, dtype=np.int64)
-    cell = np.empty(cnt, dtype=np.int64)
-    place = np.empty(cnt, dtype=np.int64)
-    t = 0
-    for r in range(ng):
-        for i in range(nnb[r]):
-            node[t] = nbr[r, i]
-            cell[t] = r
-            place[t] = i
-            t += 1
-    prev = -1
-    r0 = 0
-    L = 0
-    for t in np.argsort(node, kind="mergesort"):
-        if node[t] != prev:
-            prev = node[t]
-            r0, L = mark_row(mypos, nptr, nidx, prev)
-        r = cell[t]
-        i = place[t]
-        for a in range(nc):
-            row = A[r, nc * i + a]
-            base = nc * nc * r0 + a * nc * L
-            for j in range(nnb[r]):
-                o = base + nc * mypos[nbr[r, j]]
-                for b in range(nc):
-                    data[o + b] += row[nc * j + b]
-
-
 @njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
 def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
                          nthreads, data):
     """Add a form with coefficients constant in each group into CSR ``data``
-    (layout of :func:`scatter_local`): entry (test node i, component f;
-    trial node j, component e) is Σ_st C[g, e, s, f, t] ∫ S_s(j) S_t(i),
-    S_0 = φ, S_1 = ∂φ/∂x, S_2 = ∂φ/∂y, over the parts the form reads
-    (s in s_act, t in t_act). Rows owned per thread as in
+    (entry (nc·I + a, nc·J + b) at nc²·nptr[I] + a·nc·L + nc·k + b, L the
+    length of node row I and k the position of J in it: the DOF pattern of
+    :func:`~skfem_efg.assembly.dof_pattern` for nc = 2, the node pattern
+    for nc = 1). Entry (test node i, component f; trial node j, component
+    e) is Σ_st C[g, e, s, f, t] ∫ S_s(j) S_t(i), S_0 = φ, S_1 = ∂φ/∂x,
+    S_2 = ∂φ/∂y, over the parts the form reads (s in s_act, t in t_act). Rows owned per thread as in
     :func:`stiffness_kernel`: the same work per node pair for elasticity."""
     ng = nbr.shape[0]
     nmax = nbr.shape[1]
@@ -387,3 +348,77 @@ def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nid
                             continue
                         for j in range(n):
                             data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
+
+
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
+def variable_form_kernel(phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
+                         nthreads, data):
+    """As :func:`constant_form_kernel` for coefficients that vary from
+    point to point: Cdx (ng, nq, nc, 3, nc, 3) holds C[e, s, f, t]·dx at
+    each point; entry (i, f; j, e) is Σ_q Σ_st Cdx[g, q, e, s, f, t]
+    S_s(j) S_t(i). Per row i and point q the test side is folded in first
+    (nc²·len(s_act) numbers), then one pass over the trial nodes j."""
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = Cdx.shape[1]
+    ns = s_act.size
+    nt = t_act.size
+    used = np.zeros(3, dtype=np.bool_)
+    used[s_act] = True
+    used[t_act] = True
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        B = np.zeros((3, nq, nmax))
+        a = np.empty((nq, nc, nc, ns))
+        rb = np.empty((nc, nc, nmax))
+        live = np.zeros((nc, nc), dtype=np.bool_)
+        for c in range(ng):
+            n = nnb[c]
+            if not owns_a_row(nbr, c, n, th, nthreads):
+                continue
+            for q in range(nq):
+                for p in range(3):
+                    if used[p]:
+                        for j in range(n):
+                            B[p, q, j] = phi[c, j, q] if p == 0 else dphi[p - 1, c, j, q]
+            for f in range(nc):
+                for e in range(nc):
+                    live[f, e] = False
+                    for q in range(nq):
+                        for sa in range(ns):
+                            for tb in range(nt):
+                                if Cdx[c, q, e, s_act[sa], f, t_act[tb]] != 0.0:
+                                    live[f, e] = True
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for q in range(nq):
+                    for f in range(nc):
+                        for e in range(nc):
+                            for sa in range(ns):
+                                acc = 0.0
+                                for tb in range(nt):
+                                    t = t_act[tb]
+                                    acc += Cdx[c, q, e, s_act[sa], f, t] * B[t, q, i]
+                                a[q, f, e, sa] = acc
+                for f in range(nc):
+                    for e in range(nc):
+                        for j in range(n):
+                            rb[f, e, j] = 0.0
+                        if not live[f, e]:
+                            continue
+                        for q in range(nq):
+                            for sa in range(ns):
+                                cf = a[q, f, e, sa]
+                                if cf != 0.0:
+                                    s = s_act[sa]
+                                    for j in range(n):
+                                        rb[f, e, j] += cf * B[s, q, j]
+                r0, L = mark_row(mypos, nptr, nidx, I)
+                for f in range(nc):
+                    base = nc * nc * r0 + f * nc * L
+                    for e in range(nc):
+                        if live[f, e]:
+                            for j in range(n):
+                                data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
