@@ -9,12 +9,14 @@ bilinear in (u, ∇u) and (v, ∇v), so at each quadrature point
 
 U_a the components of u and ∇u (3 for a scalar field, 6 for a 2D vector
 field). Calling the form once per pair (a, b) with unit fields gives C at
-the quadrature points (36 calls for two vector fields), one call with
-random fields checks that the form really is of that kind, and the local
-matrices come from batched BLAS products of the compact shape-function
-arrays, added into the basis's CSR pattern by a numba kernel. Linear
-forms go the same way with one field; functionals have no basis loop and
-go to scikit-fem.
+the quadrature points (36 calls for two vector fields; at one point per
+cell first, which is all a form with cell-wise constant coefficients
+needs), one call with random fields checks that the form really is of
+that kind, and a numba kernel adds the pair integrals of the function
+parts the form reads, contracted with C, into the basis's CSR rows (the
+hand-written stiffness kernel's work for elasticity). A mixed form (two
+bases) gets batched BLAS local matrices. Linear forms go the same way with
+one field; functionals have no basis loop and go to scikit-fem.
 
 scikit-fem's loop is used (with a warning naming why) when a form is not
 of this kind (it reads ``u.hess``, is nonlinear in u or v, is complex), or
