@@ -1,7 +1,8 @@
 """numba kernels of the assembly (:mod:`skfem_efg.assembly` holds the
 Python side): the node graph of a CSR pattern, the row-owned stiffness and
 mass kernels (each thread adds only the rows it owns, so there are no
-races) and the scatter of BLAS pair integrals into CSR data.
+races), the scatter of BLAS pair integrals into CSR data, and the kernels
+of any first-order form (:mod:`skfem_efg.forms`).
 """
 
 from __future__ import annotations
@@ -264,3 +265,160 @@ def mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
                     k = mypos[nbr[c, j]]
                     data[base + 2 * k] += g[j]
                     data[base + 2 * L + 2 * k + 1] += g[j]
+
+
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
+def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
+                         nthreads, data):
+    """Add a form with coefficients constant in each group into CSR ``data``
+    (entry (nc·I + a, nc·J + b) at nc²·nptr[I] + a·nc·L + nc·k + b, L the
+    length of node row I and k the position of J in it: the DOF pattern of
+    :func:`~skfem_efg.assembly.dof_pattern` for nc = 2, the node pattern
+    for nc = 1). Entry (test node i, component f; trial node j, component
+    e) is Σ_st C[g, e, s, f, t] ∫ S_s(j) S_t(i), S_0 = φ, S_1 = ∂φ/∂x,
+    S_2 = ∂φ/∂y, over the parts the form reads (s in s_act, t in t_act). Rows owned per thread as in
+    :func:`stiffness_kernel`: the same work per node pair for elasticity."""
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = dx.shape[1]
+    ns = s_act.size
+    nt = t_act.size
+    used = np.zeros(3, dtype=np.bool_)
+    used[s_act] = True
+    used[t_act] = True
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        B = np.zeros((3, nq, nmax))
+        W = np.zeros((3, nq, nmax))
+        g = np.empty((nt * ns, nmax))
+        cc = np.empty((nc, nc, nt * ns))
+        rb = np.empty((nc, nc, nmax))
+        live = np.zeros((nc, nc), dtype=np.bool_)
+        for c in range(ng):
+            n = nnb[c]
+            if not owns_a_row(nbr, c, n, th, nthreads):
+                continue
+            for q in range(nq):
+                w = dx[c, q]
+                for p in range(3):
+                    if not used[p]:
+                        continue
+                    for j in range(n):
+                        b = phi[c, j, q] if p == 0 else dphi[p - 1, c, j, q]
+                        B[p, q, j] = b
+                        W[p, q, j] = b * w
+            for f in range(nc):
+                for e in range(nc):
+                    live[f, e] = False
+                    for tb in range(nt):
+                        for sa in range(ns):
+                            cf = C[c, e, s_act[sa], f, t_act[tb]]
+                            cc[f, e, tb * ns + sa] = cf
+                            if cf != 0.0:
+                                live[f, e] = True
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for k in range(nt * ns):
+                    for j in range(n):
+                        g[k, j] = 0.0
+                for q in range(nq):
+                    for tb in range(nt):
+                        a = W[t_act[tb], q, i]
+                        for sa in range(ns):
+                            k = tb * ns + sa
+                            s = s_act[sa]
+                            for j in range(n):
+                                g[k, j] += a * B[s, q, j]
+                for f in range(nc):
+                    for e in range(nc):
+                        for j in range(n):
+                            rb[f, e, j] = 0.0
+                        for k in range(nt * ns):
+                            cf = cc[f, e, k]
+                            if cf != 0.0:
+                                for j in range(n):
+                                    rb[f, e, j] += cf * g[k, j]
+                r0, L = mark_row(mypos, nptr, nidx, I)
+                for f in range(nc):
+                    base = nc * nc * r0 + f * nc * L
+                    for e in range(nc):
+                        if not live[f, e]:  # a block the form does not couple
+                            continue
+                        for j in range(n):
+                            data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
+
+
+@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
+def variable_form_kernel(phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
+                         nthreads, data):
+    """As :func:`constant_form_kernel` for coefficients that vary from
+    point to point: Cdx (ng, nq, nc, 3, nc, 3) holds C[e, s, f, t]·dx at
+    each point; entry (i, f; j, e) is Σ_q Σ_st Cdx[g, q, e, s, f, t]
+    S_s(j) S_t(i). Per row i and point q the test side is folded in first
+    (nc²·len(s_act) numbers), then one pass over the trial nodes j."""
+    ng = nbr.shape[0]
+    nmax = nbr.shape[1]
+    nq = Cdx.shape[1]
+    ns = s_act.size
+    nt = t_act.size
+    used = np.zeros(3, dtype=np.bool_)
+    used[s_act] = True
+    used[t_act] = True
+    for th in prange(nthreads):
+        mypos = np.zeros(nvert, dtype=np.int64)
+        B = np.zeros((3, nq, nmax))
+        a = np.empty((nq, nc, nc, ns))
+        rb = np.empty((nc, nc, nmax))
+        live = np.zeros((nc, nc), dtype=np.bool_)
+        for c in range(ng):
+            n = nnb[c]
+            if not owns_a_row(nbr, c, n, th, nthreads):
+                continue
+            for q in range(nq):
+                for p in range(3):
+                    if used[p]:
+                        for j in range(n):
+                            B[p, q, j] = phi[c, j, q] if p == 0 else dphi[p - 1, c, j, q]
+            for f in range(nc):
+                for e in range(nc):
+                    live[f, e] = False
+                    for q in range(nq):
+                        for sa in range(ns):
+                            for tb in range(nt):
+                                if Cdx[c, q, e, s_act[sa], f, t_act[tb]] != 0.0:
+                                    live[f, e] = True
+            for i in range(n):
+                I = nbr[c, i]
+                if I % nthreads != th:
+                    continue
+                for q in range(nq):
+                    for f in range(nc):
+                        for e in range(nc):
+                            for sa in range(ns):
+                                acc = 0.0
+                                for tb in range(nt):
+                                    t = t_act[tb]
+                                    acc += Cdx[c, q, e, s_act[sa], f, t] * B[t, q, i]
+                                a[q, f, e, sa] = acc
+                for f in range(nc):
+                    for e in range(nc):
+                        for j in range(n):
+                            rb[f, e, j] = 0.0
+                        if not live[f, e]:
+                            continue
+                        for q in range(nq):
+                            for sa in range(ns):
+                                cf = a[q, f, e, sa]
+                                if cf != 0.0:
+                                    s = s_act[sa]
+                                    for j in range(n):
+                                        rb[f, e, j] += cf * B[s, q, j]
+                r0, L = mark_row(mypos, nptr, nidx, I)
+                for f in range(nc):
+                    base = nc * nc * r0 + f * nc * L
+                    for e in range(nc):
+                        if live[f, e]:
+                            for j in range(n):
+                                data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
