@@ -393,8 +393,9 @@ def generic_forms() -> Block:
     return Block(rows, notes=[
         f"The Timoshenko cantilever's EFG basis (4 × 4 Gauss, d_max 3.5). scikit-fem's loop: "
         f"one run; the others best of 3. Threads: scikit-fem's loop one; the generic path "
-        f"and the hand-written kernels numba on {threads} threads. Largest difference: the largest entry of the difference of two paths' "
-        f"matrices over the largest entry."], timed_notes=[
+        f"and the hand-written kernels numba on {threads} threads. Largest difference: the "
+        f"largest entry of the difference of two paths' matrices over the largest entry."],
+        timed_notes=[
         f"Targets: generic within 2× of the hand-written path: {_met(worst_hand <= 2.0)} "
         f"(worst {_x(worst_hand)}, idle or busy); ≥ 50× faster than scikit-fem's loop: "
         f"{_met(worst_loop >= 50)} (least {worst_loop:.0f}×).", _loads(l0, l1, l2)])
