@@ -267,6 +267,35 @@ def mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
                     data[base + 2 * L + 2 * k + 1] += g[j]
 
 
+@njit(cache=True, inline="always")
+def _load_parts(B, W, phi, dphi, dx, c, n, used, weighted):
+    """B[p, q, j] = part p (0 φ, 1 ∂φ/∂x, 2 ∂φ/∂y) of node j of cell c at
+    point q, for the parts marked ``used``; W = B·dx where ``weighted``."""
+    for q in range(dx.shape[1]):
+        w = dx[c, q]
+        for p in range(3):
+            if not used[p]:
+                continue
+            for j in range(n):
+                b = phi[c, j, q] if p == 0 else dphi[p - 1, c, j, q]
+                B[p, q, j] = b
+                if weighted:
+                    W[p, q, j] = b * w
+
+
+@njit(cache=True, inline="always")
+def _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos):
+    """data += rb[f, e, j] at (row nc·I + f, column nc·nbr[c, j] + e) of
+    node row I (start r0, length L, positions marked in mypos), for the
+    component blocks that are ``live``."""
+    for f in range(nc):
+        base = nc * nc * r0 + f * nc * L
+        for e in range(nc):
+            if live[f, e]:
+                for j in range(n):
+                    data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
+
+
 @njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
 def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
                          nthreads, data):
@@ -276,8 +305,9 @@ def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nid
     :func:`~skfem_efg.assembly.dof_pattern` for nc = 2, the node pattern
     for nc = 1). Entry (test node i, component f; trial node j, component
     e) is Σ_st C[g, e, s, f, t] ∫ S_s(j) S_t(i), S_0 = φ, S_1 = ∂φ/∂x,
-    S_2 = ∂φ/∂y, over the parts the form reads (s in s_act, t in t_act). Rows owned per thread as in
-    :func:`stiffness_kernel`: the same work per node pair for elasticity."""
+    S_2 = ∂φ/∂y, over the parts the form reads (s in s_act, t in t_act).
+    Rows owned per thread as in :func:`stiffness_kernel`: the same work per
+    node pair for elasticity."""
     ng = nbr.shape[0]
     nmax = nbr.shape[1]
     nq = dx.shape[1]
@@ -298,15 +328,7 @@ def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nid
             n = nnb[c]
             if not owns_a_row(nbr, c, n, th, nthreads):
                 continue
-            for q in range(nq):
-                w = dx[c, q]
-                for p in range(3):
-                    if not used[p]:
-                        continue
-                    for j in range(n):
-                        b = phi[c, j, q] if p == 0 else dphi[p - 1, c, j, q]
-                        B[p, q, j] = b
-                        W[p, q, j] = b * w
+            _load_parts(B, W, phi, dphi, dx, c, n, used, True)
             for f in range(nc):
                 for e in range(nc):
                     live[f, e] = False
@@ -341,13 +363,7 @@ def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nid
                                 for j in range(n):
                                     rb[f, e, j] += cf * g[k, j]
                 r0, L = mark_row(mypos, nptr, nidx, I)
-                for f in range(nc):
-                    base = nc * nc * r0 + f * nc * L
-                    for e in range(nc):
-                        if not live[f, e]:  # a block the form does not couple
-                            continue
-                        for j in range(n):
-                            data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
+                _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos)
 
 
 @njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
@@ -361,6 +377,7 @@ def variable_form_kernel(phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx,
     ng = nbr.shape[0]
     nmax = nbr.shape[1]
     nq = Cdx.shape[1]
+    dxq = np.ones((ng, nq))  # the weights are in Cdx; _load_parts only reads nq from it
     ns = s_act.size
     nt = t_act.size
     used = np.zeros(3, dtype=np.bool_)
@@ -376,11 +393,7 @@ def variable_form_kernel(phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx,
             n = nnb[c]
             if not owns_a_row(nbr, c, n, th, nthreads):
                 continue
-            for q in range(nq):
-                for p in range(3):
-                    if used[p]:
-                        for j in range(n):
-                            B[p, q, j] = phi[c, j, q] if p == 0 else dphi[p - 1, c, j, q]
+            _load_parts(B, B, phi, dphi, dxq, c, n, used, False)
             for f in range(nc):
                 for e in range(nc):
                     live[f, e] = False
@@ -416,9 +429,4 @@ def variable_form_kernel(phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx,
                                     for j in range(n):
                                         rb[f, e, j] += cf * B[s, q, j]
                 r0, L = mark_row(mypos, nptr, nidx, I)
-                for f in range(nc):
-                    base = nc * nc * r0 + f * nc * L
-                    for e in range(nc):
-                        if live[f, e]:
-                            for j in range(n):
-                                data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
+                _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos)
