@@ -369,3 +369,28 @@ def test_what_has_no_meaning_is_refused_with_what_to_use(bases):
                         (lambda: b.refinterp(np.zeros(7)), "expected")):
         with pytest.raises((ValueError, TypeError), match=match):
             call()
+
+
+@pytest.mark.parametrize("efg", [(1.0, 2.0, None, None), None])
+def test_a_whole_hybrid_solution_plots(efg):
+    """Model.refinterp and Model.plot: |u^h| over FE, interface and EFG
+    cells at once (a pure-FE model too), equal to the model's own
+    evaluation at the refined vertices."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    m = grid(12, 6, L=3.0, H=1.5, perturb=0.0)
+    model = skfem_efg.Model(m, MAT, efg=efg)
+    u = np.random.default_rng(2).normal(size=model.N)
+    M, w = model.refinterp(u, nrefs=2)
+    assert M.nelements == 16 * m.nelements and w.shape == (M.nvertices,)
+    inner = (M.p[0] > 1e-9) & (M.p[0] < 3.0 - 1e-9) & (M.p[1] > 1e-9) & (M.p[1] < 1.5 - 1e-9)
+    sample = np.nonzero(inner)[0][::37]
+    want = np.hypot(*model.displacement(u, M.p[:, sample]))
+    assert abs(w[sample] - want).max() < 1e-12 * abs(want).max()
+    assert model.plot(u, shading="gouraud") is not None
+    plt.close("all")
+    with pytest.raises(ValueError, match="nrefs"):
+        model.refinterp(u, nrefs=-1)

@@ -441,6 +441,18 @@ class Model:
         """(Px, Py): (2n, N) matrices of ∂u_c/∂x and ∂u_c/∂y at x."""
         return evaluation.gradient_probes(self, x, cells)
 
+    def refinterp(self, u: ndarray, nrefs: int = 1):
+        """(refined mesh, |u^h| at its vertices) over all parts, for plots
+        (see :func:`~skfem_efg.model.evaluation.refinterp`)."""
+        return evaluation.refinterp(self, u, nrefs)
+
+    def plot(self, u: ndarray, nrefs: int = 1, **kwargs):
+        """|u^h| of the whole model with ``skfem.visuals.matplotlib.plot``
+        (its keywords: ``ax``, ``shading``, ``colorbar``…); returns the axes."""
+        from skfem.visuals.matplotlib import plot  # optional: matplotlib
+
+        return plot(*self.refinterp(u, nrefs), **kwargs)
+
     def displacement(self, u: ndarray, x: ndarray) -> ndarray:
         """u^h at points (2, n) → (2, n)."""
         u = evaluation.check_u(u, self.N)

@@ -133,3 +133,25 @@ def nodal_values(model: Model, u: ndarray) -> ndarray:
         cells = model.vertex_cells()[other]
         out[:, other] = (probes_at(model, model.mesh.p[:, other], cells) @ u).reshape(2, -1)
     return out
+
+
+def refinterp(model: Model, u: ndarray, nrefs: int = 1):
+    """|u^h| at the vertices of every cell refined ``nrefs`` times, whatever
+    the cell's part: (``skfem.MeshQuad`` of the refined cells, unconnected,
+    one value per vertex), for ``skfem.visuals`` plots of a whole hybrid
+    solution (as :meth:`EFGBasis.refinterp` does for one basis)."""
+    from skfem import MeshQuad
+
+    u = check_u(u, model.N)
+    if not (isinstance(nrefs, (int, np.integer)) and 0 <= nrefs <= 6):
+        raise ValueError(f"nrefs must be an integer in 0…6, got {nrefs!r}")
+    ref = MeshQuad.init_refdom().refined(int(nrefs))
+    xi, eta = ref.p
+    N = np.array([(1 - xi) * (1 - eta), xi * (1 - eta), xi * eta, (1 - xi) * eta])  # (4, nx)
+    mesh = model.mesh
+    x = np.einsum("kn,dkt->dtn", N, mesh.p[:, mesh.t])  # (2, nt, nx): the bilinear map
+    nx = ref.p.shape[1]
+    cells = np.repeat(np.arange(mesh.nelements), nx)
+    vals = (probes_at(model, x.reshape(2, -1), cells) @ u).reshape(2, -1)
+    t = ref.t[:, None, :] + nx * np.arange(mesh.nelements)[None, :, None]
+    return MeshQuad(x.reshape(2, -1), t.reshape(4, -1)), np.hypot(vals[0], vals[1])
