@@ -217,7 +217,8 @@ def test_interface_get_dofs_on_fe_nodes_only():
 def test_condense_on_an_efg_edge_cannot_be_written():
     """The issue's case: condense(K, f, D=efg.get_dofs("left")) gave a
     99.6 % energy error on the Timoshenko beam; it is now refused, and the
-    refusal's advice (Dirichlet) gives the converged answer."""
+    refusal's advice (Dirichlet, Lagrange) gives the EFG answer: energy
+    error 1.159e-2 on 12 × 3 cells (measured 2026-12-17), held at 1.5×."""
     from skfem_efg.problems import timoshenko
 
     problem = timoshenko.Cantilever()
@@ -225,7 +226,7 @@ def test_condense_on_an_efg_edge_cannot_be_written():
     efg = skfem_efg.EFGBasis(m)
     with pytest.raises(ValueError, match="Dirichlet"):
         efg.get_dofs("left")
-    assert timoshenko.solve_efg(12, 3).energy_error < 0.05
+    assert timoshenko.solve_efg(12, 3).energy_error < 1.5 * 1.159e-2
 
 
 # -- CellBasis methods ---------------------------------------------------------
