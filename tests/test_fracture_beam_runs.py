@@ -4,6 +4,7 @@ docs/fracture.md's table fracture-beam-outcomes and one cell of each other
 row, which the same function (docs/tables/fracture.py: beam_summary, one
 run per case and process) writes."""
 
+import re
 import sys
 from pathlib import Path
 
@@ -83,33 +84,108 @@ def test_regression_guard_beam_seed_visibility_three_quarter_inch_notch():
     assert abs(r["peak"] / 4000.0 - 1) < 0.01, r["peak"]
 
 
-#: one cell of each other row of the table (row index in ft.BEAM_ROWS, γ,
-#: speed) as the regenerated table has it on 2026-12-17: which crack grew,
-#: the first segments' angles, the peak load (N) and the first initiation (s)
-OTHER_ROWS = {
-    (1, 0.734, "stress"): ("midspan", {"midspan": 90.0}, 5420.0, 976e-6),
-    (2, 0.672, "constant"): ("midspan", {"midspan": 90.0}, 4830.0, 891e-6),
-    (3, 0.705, "constant"): ("notch", {"notch": 63.0}, 4540.0, 806e-6),
-    (4, 0.734, "constant"): ("both", {"midspan": 90.0, "notch": 61.0}, 4720.0, 891e-6),
-    (5, 0.705, "constant"): ("both", {"midspan": 90.0, "notch": 67.0}, 4700.0, 891e-6),
-    (6, 0.734, "constant"): ("midspan", {"midspan": 90.0}, 3970.0, 764e-6),
-}
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "fracture.md"
+NUMBER = re.compile(r"\d+(?:\.\d+)?")
+
+
+def page_rows(name: str) -> list:
+    """The body rows (lists of cell texts) of table ``name`` on
+    docs/fracture.md, as docs/gen_numbers.py wrote them from the runs."""
+    text = PAGE.read_text()
+    body = text[text.index(f"<!-- table:{name} "):text.index(f"<!-- /table:{name} -->")]
+    rows = [[c.strip() for c in ln.strip().strip("|").split(" | ")]
+            for ln in body.splitlines() if ln.startswith("| ")]
+    return rows[2:]
+
+
+def _tolerance(value: float, unit: str, advance: float) -> float | None:
+    """The stated precision of one number of the beam tables, by the unit
+    that follows it (docs/fracture.md under the outcome table): angles 1.5°
+    (the criterion's angle moves with round-off), loads 1 %, times one
+    criterion check, speeds 3 % or 1 m/s, the cap's onset one advance at
+    the cap speed, counts exactly."""
+    unit = unit.strip()
+    if unit.startswith("°"):
+        return 1.5
+    if unit.startswith(("kN", "N")) or unit.startswith("–"):
+        return 0.01 * value
+    if unit.startswith("µs"):
+        return CHECK * 1.01e6
+    if unit.startswith("m/s"):
+        return max(0.03 * value, 1.0)
+    if unit.startswith("mm"):
+        return advance * 1e3
+    if unit.startswith("arrest"):
+        return None
+    return 0.0
+
+
+def _assert_same_cell(old: str, new: str, advance: float) -> None:
+    """Same text between the numbers; each number within its precision
+    (at least one unit of its last digit shown; counts exactly)."""
+    assert NUMBER.sub("#", old) == NUMBER.sub("#", new), (old, new)
+    pieces = NUMBER.split(old)[1:]
+    for x, y, unit in zip(NUMBER.findall(old), NUMBER.findall(new), pieces):
+        digit = 10.0 ** -len(x.split(".")[1]) if "." in x else 1.0
+        tol = _tolerance(float(x), unit, advance)
+        tol = 0.0 if tol is None else max(tol, digit * 1.01)
+        assert abs(float(x) - float(y)) <= tol, (old, new, x, y, tol)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("row, gamma, speed", list(OTHER_ROWS))
-def test_regression_guard_beam_other_rows(row, gamma, speed):
-    """Regression guard, not verification: one cell of each non-default row
-    of docs/fracture.md's table (the seed's 300-step updates; Fleming with
-    the ½-, ¾- and ⅝-in notches; the seed's visibility criterion), the
-    cell the page's argument leans on: which crack grew, each first
-    segment's angle within 1.5°, the first initiation within one criterion
-    check, the peak within 1 % (the table's three digits)."""
-    grew, angles, peak, start = OTHER_ROWS[row, gamma, speed]
-    r = ft.beam_summary(gamma, speed, **dict(ft.BEAM_ROWS[row][2]))
-    assert r["grew"] == grew, r
-    assert set(r["angles"]) == set(angles)
-    for name, a in angles.items():
-        assert abs(r["angles"][name] - a) <= 1.5, (name, r["angles"])
-    assert abs(r["start"] - start) < CHECK * 1.01, r["start"]
-    assert abs(r["peak"] / peak - 1) < 0.01, r["peak"]
+def test_regression_guard_beam_every_cell():
+    """Regression guard, not verification: every cell of docs/fracture.md's
+    table fracture-beam-outcomes (29 full runs, the other tests' among them)
+    as its generator writes it today, against the page, each number within
+    the precision the page states (angles 1.5°, peak 1 %, first initiation
+    one check, speeds 3 % or 1 m/s, the cap's onset one advance at the cap
+    speed, arrests exactly)."""
+    dt = beam.build(0.672).solver.dt
+    new = ft.beam_outcomes().rows
+    old = page_rows("fracture-beam-outcomes")
+    assert len(old) == len(new) == len(ft.BEAM_ROWS)
+    for (_, _, kw, _), a, b in zip(ft.BEAM_ROWS, old, new):
+        cap = 0.9 * beam.CONCRETE.c_R * kw.get("n_c", beam.N_C) * dt
+        assert a[:2] == list(b[:2])
+        for x, y in zip(a[2:], b[2:]):
+            _assert_same_cell(x, y, cap)
+
+
+@pytest.mark.slow
+def test_regression_guard_beam_checks():
+    """Regression guard, not verification: docs/fracture.md's table
+    fracture-beam-checks (the left support's peak, the load nodes' inertia,
+    1 × 1 FE Gauss points; one run more than the outcome table's), each
+    number within the precision of the outcome table's."""
+    new = ft.beam_checks().rows
+    old = page_rows("fracture-beam-checks")
+    assert [r[0] for r in old] == [r[0] for r in new]
+    for a, b in zip(old, new):
+        _assert_same_cell(a[1], b[1], 0.0)
+
+
+def test_beam_cell_comparison_fails_on_what_it_must():
+    """The cell comparison of the two regression guards above: it passes
+    the page's own cell against a copy moved within the stated precision
+    and fails a moved angle, peak, start, speed, cap onset, arrest count
+    or word."""
+    old = ("**midspan** 90°, 5.43 kN, 976 µs; midspan 28 m/s at the start, ≤ 914 m/s "
+           "below the cap, 2 arrests, cap (1.9 km/s) from y = 42 mm")
+    advance = 2.7e-3
+    _assert_same_cell(old, old.replace("90°", "91°").replace("5.43", "5.47")
+                      .replace("914", "930").replace("42 mm", "44 mm"), advance)
+    for a, b in (("90°", "92°"), ("5.43", "5.50"), ("976", "1025"), ("914", "950"),
+                 ("28 m/s", "30 m/s"), ("42 mm", "45 mm"), ("2 arrests", "3 arrests"),
+                 ("midspan 28", "notch 28")):
+        with pytest.raises(AssertionError):
+            _assert_same_cell(old, old.replace(a, b), advance)
+
+
+def test_beam_advance_per_update_in_nodal_spacings():
+    """The advance per stiffness update at 0.2 c_R the page quotes: 1.15
+    nodal spacings with the seed's 300-step updates (1.145; Freund's plate's in
+    tests/test_crack_growth.py), 0.19 with the default 50 (0.191), to one
+    unit of the last digit shown."""
+    s = beam.build(0.672)
+    per_step = beam.CONSTANT_SPEED * beam.CONCRETE.c_R * s.solver.dt / s.dx
+    assert abs(300 * per_step - 1.15) < 0.01 and abs(beam.N_C * per_step - 0.19) < 0.01

@@ -1,17 +1,20 @@
 """The Kalthoff–Winkler plate: the crack runs at about 70° (experiment),
 72–77° (seed's EFG)."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from skfem_efg.fracture.criterion import kink_angle
 from skfem_efg.problems import kalthoff
 
-#: how far round-off moves the average angle: summation orders of the
-#: stiffness patch that all give K equal to a fresh build to 1e-14 moved the
-#: bare-notch angle over 74.5–76.1° on 31² and 73.3–75.4° on 76² (up to
-#: 2.1°, docs/fracture.md); the tests hold the angle to ±1.5° of its
-#: measured value (the band's half width, 1.05°, ×1.5 ≈ 1.6)
+#: how far round-off moves the average angle: K's entries perturbed at
+#: random by 1e-14 (another summation order of the stiffness patch gives K
+#: equal to a fresh build to about that) move the bare-notch angle on 31²
+#: (docs/fracture.md, table fracture-kalthoff-roundoff, held below); the
+#: tests hold every angle to ±1.5° of its measured value
 ANGLE_BAND = 1.5
 
 
@@ -91,3 +94,29 @@ def test_kalthoff_prekink():
     e = p[2] - p[1]
     assert np.isclose(np.hypot(*e), 0.1 / 30)
     assert np.isclose(np.degrees(np.arctan2(e[1], e[0])), 79.0)
+
+
+@pytest.mark.slow
+def test_regression_guard_kalthoff_roundoff_band():
+    """Regression guard, not verification: docs/fracture.md's table
+    fracture-kalthoff-roundoff (the 31² bare-notch angle unperturbed and
+    with K perturbed by 1e-14 at random, five runs), each angle within
+    ANGLE_BAND of the page's, the spread within ANGLE_BAND of the page's;
+    and the band the other tests allow holds the spread measured here."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
+    from tables import fracture as ft
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "fracture.md").read_text()
+    body = page[page.index("<!-- table:fracture-kalthoff-roundoff "):
+                page.index("<!-- /table:fracture-kalthoff-roundoff -->")]
+    old = [ln.strip().strip("|").split(" | ") for ln in body.splitlines()
+           if ln.startswith("| 31")][0]
+    new = ft.kalthoff_roundoff().rows[0]
+
+    def angles(cells):
+        return [float(a.strip().rstrip("°")) for c in cells[1:] for a in c.split(",")]
+
+    a, b = angles(old), angles(new)
+    assert len(a) == len(b) == 6
+    assert np.all(np.abs(np.subtract(a, b)) <= ANGLE_BAND), (old, new)
+    assert b[-1] <= 2 * ANGLE_BAND, new

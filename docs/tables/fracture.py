@@ -61,7 +61,9 @@ def beam_summary(gamma: float, speed: str = "constant", **kw) -> dict:
     window = ld["t"] <= start + 100e-6
     starts = [float(s["t"][np.argmax(running[:, k])]) if running[:, k].any() else np.inf
               for k in range(len(tips))]
+    left = r["supports"]["each"][:, 0]  # the left support node's y reaction
     out = {"grew": r["grew"], "peak": float(np.max(np.abs(ld["force"][window, 1]))),
+           "left_peak": float(np.max(np.abs(left))),
            "start": start, "first": tips[int(np.argmin(starts))][0], "angles": {},
            "speeds": {}, "time": r["time"],
            "steps": r["steps"], "updates": r["setup"].growth.updates}
@@ -112,6 +114,28 @@ def beam_outcomes() -> Block:
                 continue
             row.append(_beam_cell(beam_summary(g, speed, **kw), k == 0, speed == "stress"))
         rows.append(row)
+    return Block(rows)
+
+
+def beam_checks() -> Block:
+    """What the seed's ≈ 4 kN could be besides the load-point reaction: the
+    left support alone, the load nodes' inertia, coarser FE quadrature."""
+    from skfem_efg.problems import beam
+
+    rows = []
+    for k in (0, len(BEAM_ROWS) - 1):
+        notch, basis, kw, _ = BEAM_ROWS[k]
+        peaks = [beam_summary(g, s, **kw)["left_peak"] for g, s in CELLS]
+        rows.append([f"left support alone, peak over the run ({notch.strip('*')}, {basis}; "
+                     "the four cells)", f"{min(peaks) / 1e3:.1f}–{max(peaks) / 1e3:.1f} kN"])
+    setup = beam.build(0.672)
+    load = next(mo for mo in setup.solver.motions if mo.name == setup.load)
+    inertia = float(setup.solver.m[load.dofs].sum()) * beam.V0 / beam.T1
+    rows.append(["load nodes' inertia during the ramp, Σm·V₀/T₁", f"{inertia:.1f} N"])
+    fine, coarse = (beam_summary(0.734, **kw) for kw in ({}, {"model_options": {"fe_gauss": 1}}))
+    rows.append(["1 × 1 FE Gauss points (default 2 × 2), γ = 0.734: peak, first initiation",
+                 f"{coarse['peak'] / 1e3:.2f} kN (2 × 2: {fine['peak'] / 1e3:.2f} kN), "
+                 f"{coarse['start'] * 1e6:.0f} µs (2 × 2: {fine['start'] * 1e6:.0f} µs)"])
     return Block(rows)
 
 
@@ -171,6 +195,29 @@ def kalthoff_angles() -> Block:
     return Block(rows, notes=notes, timed_notes=timed)
 
 
+ROUNDOFF = 1e-14  # relative size of the perturbation of K's entries
+
+
+def kalthoff_roundoff() -> Block:
+    """The bare-notch path's sensitivity to round-off on 31²: the average
+    angle unperturbed and with K's entries perturbed by ROUNDOFF × N(0, 1)
+    (seeds 0–3; the size of another summation order of the patch)."""
+    from skfem_efg.problems import kalthoff
+
+    def perturbed(seed):
+        def before(model, solver, growth):
+            rng = np.random.default_rng(seed)
+            solver.K.data *= 1.0 + ROUNDOFF * rng.standard_normal(solver.K.nnz)
+            solver.update_matrices(solver.K, solver.m)
+        return before
+
+    angles = [kalthoff.run(n=31, prekink=None, before=None if s is None else perturbed(s))
+              ["angle"] for s in (None, 0, 1, 2, 3)]
+    rest = ", ".join(f"{a:.1f}°" for a in angles[1:])
+    return Block([["31², bare notch", f"{angles[0]:.1f}°", rest,
+                   f"{max(angles) - min(angles):.1f}°"]])
+
+
 TABLES = [
     Table("fracture-interaction-checks", PAGE,
           ("check (tests/test_dynamic_fracture.py)", "result"), lambda: interaction_checks(),
@@ -188,6 +235,12 @@ TABLES = [
            "0.734, stress-driven speed"),
           beam_outcomes, fast=False,
           what="seed's beam: which crack grows, first angle, peak load, initiation (29 runs)"),
+    Table("fracture-kalthoff-roundoff", PAGE,
+          ("nodes", "average angle", "K perturbed by 1e-14 (seeds 0–3)", "spread"),
+          kalthoff_roundoff, fast=False,
+          what="Kalthoff–Winkler 31²: the bare-notch angle with K perturbed at round-off"),
+    Table("fracture-beam-checks", PAGE, ("check", "value"), beam_checks, fast=False,
+          what="seed's beam: left support's peak, load nodes' inertia, 1 × 1 FE Gauss points"),
     Table("fracture-beam-run-times", PAGE,
           ("updates every", "γ = 0.672", "0.705", "0.734", "0.734 stress", "split (γ = 0.672)"),
           beam_run_times, fast=False, timing_columns=(1, 2, 3, 4, 5),

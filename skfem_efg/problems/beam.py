@@ -153,7 +153,8 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
 def run(gamma: float = 0.672, speed: str | float = "constant", t_end: float = 1.5e-3,
         progress: bool = False, checkpoint: str | None = None, recorders=(), **kw) -> dict:
     """Run the beam to ``t_end`` (s). Returns histories (reaction at the load
-    and the supports, SIFs per tip), crack paths, which crack grew, the peak
+    and the supports, the supports' also per node: ``each`` columns left,
+    right; SIFs per tip), crack paths, which crack grew, the peak
     load reaction (N) and the run-time split (s). ``recorders``: more
     recorders, or a callable setup -> recorders (to attach output to the
     model built here)."""
@@ -164,7 +165,7 @@ def run(gamma: float = 0.672, speed: str | float = "constant", t_end: float = 1.
     every = max(1, setup.growth.n_c // 10)
     extra = list(recorders(setup) if callable(recorders) else recorders)
     recs = [ReactionHistory("load", every=every, name="load"),
-            ReactionHistory("supports", every=every, name="supports"), *extra]
+            ReactionHistory("supports", every=every, name="supports", each=True), *extra]
     t1 = time.perf_counter()
     res = solver.run(t_end=t_end, recorders=recs, driver=growth, progress=progress,
                      checkpoint=checkpoint)

@@ -90,12 +90,17 @@ def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_I
     return model, solver, growth
 
 
-def run(n: int = 31, t_end: float = 90e-6, progress: bool = False, recorders=(), **kw) -> dict:
+def run(n: int = 31, t_end: float = 90e-6, progress: bool = False, recorders=(),
+        before=None, **kw) -> dict:
     """Run the plate; returns the SIF histories, the crack path, its average
     angle (degrees, chord from the notch tip to the final tip, from the x
-    axis), the growth length and the run-time split."""
+    axis), the growth length and the run-time split. ``before``: a callable
+    (model, solver, growth) -> None called after the build (to change the
+    set-up, e.g. perturb K at round-off)."""
     t0 = time.perf_counter()
     model, solver, growth = build(n, **kw)
+    if before is not None:
+        before(model, solver, growth)
     t_build = time.perf_counter() - t0
     t1 = time.perf_counter()
     res = solver.run(t_end=t_end, recorders=recorders, driver=growth, progress=progress)

@@ -118,17 +118,22 @@ class PointHistory(HistoryRecorder):
 
 
 class ReactionHistory(HistoryRecorder):
-    """Sum of the reaction forces (x, y) of one motion or support."""
+    """Sum of the reaction forces (x, y) of one motion or support (N per
+    unit thickness); with ``each`` also every DOF's reaction, ``each``
+    (n_records, n_dofs) in the motion's DOF order (one support node from
+    another)."""
 
     name = "reactions"
 
-    def __init__(self, motion: str, every: int = 1, name: str | None = None):
+    def __init__(self, motion: str, every: int = 1, name: str | None = None,
+                 each: bool = False):
         super().__init__(every, name or f"reaction {motion}")
         self.motion = motion
+        self.each = bool(each)
 
     def settings(self) -> dict:
-        """The motion's name (for a checkpoint)."""
-        return {"motion": self.motion}
+        """The motion's name and ``each`` (for a checkpoint)."""
+        return {"motion": self.motion, "each": self.each}
 
     def start(self, solver: Explicit) -> None:
         """Find the motion's reactions in the solver (ValueError: no such motion)."""
@@ -146,7 +151,11 @@ class ReactionHistory(HistoryRecorder):
     def record(self, solver: Explicit, st: State) -> None:
         """Append the summed reaction (x, y)."""
         r = st.reactions[self._slice]
-        self._append(st.t, force=np.array([r[self._comp == 0].sum(), r[self._comp == 1].sum()]))
+        force = np.array([r[self._comp == 0].sum(), r[self._comp == 1].sum()])
+        if self.each:
+            self._append(st.t, force=force, each=r.copy())
+        else:
+            self._append(st.t, force=force)
 
 
 class EnergyHistory(HistoryRecorder):
