@@ -11,19 +11,23 @@ from skfem_efg.fracture.criterion import kink_angle
 from skfem_efg.problems import kalthoff
 
 #: how far round-off moves the average angle: K's entries perturbed at
-#: random by 1e-14 (another summation order of the stiffness patch gives K
-#: equal to a fresh build to about that) move the bare-notch angle on 31²
-#: (docs/fracture.md, table fracture-kalthoff-roundoff, held below); the
-#: tests hold every angle to ±1.5° of its measured value
+#: random by 1e-14 at the start and after every crack update (another
+#: summation order of the stiffness patch gives K equal to a fresh build to
+#: about that) move the 31² angle by 0.0° with the pre-kink and by up to
+#: 3.3° from the bare notch (docs/fracture.md, table
+#: fracture-kalthoff-roundoff, measured 2026-12-17, held below); the tests
+#: hold the angles with the pre-kink to ±1.5° of their measured values and
+#: those from the bare notch to 1.5 × 3.3 ≈ ±5°
 ANGLE_BAND = 1.5
+ANGLE_BAND_BARE = 5.0
 
 
-def _check(r, mode, angle, start):
-    """The average angle within ±ANGLE_BAND of its measured value, the
+def _check(r, mode, angle, start, band=ANGLE_BAND):
+    """The average angle within ±``band`` of its measured value, the
     first running time within 0.5 µs of its measured value (the criterion
     checks every 20 steps: 1.2 µs apart on 31², 0.47 µs on 76²), the crack
     grown over 3 cm, and the mode just before initiation."""
-    assert abs(r["angle"] - angle) <= ANGLE_BAND, r["angle"]
+    assert abs(r["angle"] - angle) <= band, r["angle"]
     assert r["length"] > 0.03
     s = r["sif"]
     grew = s["running"][:, 0] > 0
@@ -56,7 +60,8 @@ def test_kalthoff_31_bare_notch():
     (regression guard, not verification: values from the code, held to
     2 %), whose hoop-stress kink angle is 78.65° (the page's 78.6°; the
     formula, held to 0.5°)."""
-    KI, KII = _check(kalthoff.run(n=31, prekink=None), "II", 75.09, 16.51e-6)
+    KI, KII = _check(kalthoff.run(n=31, prekink=None), "II", 75.09, 16.51e-6,
+                     ANGLE_BAND_BARE)
     assert abs(KI / -30.0e6 - 1) < 0.02 and abs(KII / -71.9e6 - 1) < 0.02, (KI, KII)
     assert abs(np.degrees(kink_angle(KI, KII)) - 78.65) < 0.5
 
@@ -74,7 +79,24 @@ def test_kalthoff_76_bare_notch():
     """76² nodes without the pre-kink, measured 2026-12-17: 76.8°, start at
     16.0 µs in mode II (K_I −28, K_II −70 MPa√m at the check before;
     docs/fracture.md's table)."""
-    _check(kalthoff.run(n=76, prekink=None), "II", 76.8, 16.0e-6)
+    _check(kalthoff.run(n=76, prekink=None), "II", 76.8, 16.0e-6, ANGLE_BAND_BARE)
+
+
+@pytest.mark.slow
+def test_kalthoff_100():
+    """100² nodes (the seed's 101² puts the notch on a node row), measured
+    2026-12-17: 74.7° (seed 76.6° on 101²), start at 20.4 µs in mode I
+    (K_I 67, K_II 4.1 MPa√m at the check before; docs/fracture.md's
+    table)."""
+    _check(kalthoff.run(n=100), "I", 74.7, 20.4e-6)
+
+
+@pytest.mark.slow
+def test_kalthoff_100_bare_notch():
+    """100² nodes without the pre-kink, measured 2026-12-17: the path turns
+    back, 166.5° (docs/fracture.md's table, which says so), start at
+    16.1 µs in mode II (K_I −26, K_II −70 MPa√m at the check before)."""
+    _check(kalthoff.run(n=100, prekink=None), "II", 166.5, 16.1e-6, ANGLE_BAND_BARE)
 
 
 def test_kalthoff_bad_input():
@@ -99,10 +121,10 @@ def test_kalthoff_prekink():
 @pytest.mark.slow
 def test_regression_guard_kalthoff_roundoff_band():
     """Regression guard, not verification: docs/fracture.md's table
-    fracture-kalthoff-roundoff (the 31² bare-notch angle unperturbed and
-    with K perturbed by 1e-14 at random, five runs), each angle within
-    ANGLE_BAND of the page's, the spread within ANGLE_BAND of the page's;
-    and the band the other tests allow holds the spread measured here."""
+    fracture-kalthoff-roundoff (the 31² angle unperturbed and with K
+    perturbed by 1e-14 at every update, with the pre-kink and from the bare
+    notch; ten runs): each angle within its case's band of the page's; and
+    each case's band holds the round-off deviations measured here."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
     from tables import fracture as ft
 
@@ -110,13 +132,14 @@ def test_regression_guard_kalthoff_roundoff_band():
     body = page[page.index("<!-- table:fracture-kalthoff-roundoff "):
                 page.index("<!-- /table:fracture-kalthoff-roundoff -->")]
     old = [ln.strip().strip("|").split(" | ") for ln in body.splitlines()
-           if ln.startswith("| 31")][0]
-    new = ft.kalthoff_roundoff().rows[0]
+           if ln.startswith("| 31")]
 
     def angles(cells):
-        return [float(a.strip().rstrip("°")) for c in cells[1:] for a in c.split(",")]
+        return np.array([float(a.strip().rstrip("°")) for c in cells[1:3]
+                         for a in c.split(",")])
 
-    a, b = angles(old), angles(new)
-    assert len(a) == len(b) == 6
-    assert np.all(np.abs(np.subtract(a, b)) <= ANGLE_BAND), (old, new)
-    assert b[-1] <= 2 * ANGLE_BAND, new
+    for o, n, band in zip(old, ft.kalthoff_roundoff().rows, (ANGLE_BAND, ANGLE_BAND_BARE)):
+        a, b = angles(o), angles(n)
+        assert o[0] == n[0] and a.size == b.size == 5
+        assert np.all(np.abs(a - b) <= band), (o, n)
+        assert np.all(np.abs(b - b[0]) <= band), n

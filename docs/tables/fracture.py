@@ -126,8 +126,9 @@ def beam_checks() -> Block:
     for k in (0, len(BEAM_ROWS) - 1):
         notch, basis, kw, _ = BEAM_ROWS[k]
         peaks = [beam_summary(g, s, **kw)["left_peak"] for g, s in CELLS]
+        lo, hi = (f"{p / 1e3:.1f}" for p in (min(peaks), max(peaks)))
         rows.append([f"left support alone, peak over the run ({notch.strip('*')}, {basis}; "
-                     "the four cells)", f"{min(peaks) / 1e3:.1f}–{max(peaks) / 1e3:.1f} kN"])
+                     "the four cells)", f"{lo} kN" if lo == hi else f"{lo}–{hi} kN"])
     setup = beam.build(0.672)
     load = next(mo for mo in setup.solver.motions if mo.name == setup.load)
     inertia = float(setup.solver.m[load.dofs].sum()) * beam.V0 / beam.T1
@@ -199,23 +200,35 @@ ROUNDOFF = 1e-14  # relative size of the perturbation of K's entries
 
 
 def kalthoff_roundoff() -> Block:
-    """The bare-notch path's sensitivity to round-off on 31²: the average
+    """The path's sensitivity to round-off on 31², with the pre-kink and
+    from the bare notch: the average
     angle unperturbed and with K's entries perturbed by ROUNDOFF × N(0, 1)
-    (seeds 0–3; the size of another summation order of the patch)."""
+    at the start and after every crack update (seeds 0–3; the size of
+    another summation order of each patch)."""
     from skfem_efg.problems import kalthoff
 
     def perturbed(seed):
+        rng = np.random.default_rng(seed)
+
         def before(model, solver, growth):
-            rng = np.random.default_rng(seed)
-            solver.K.data *= 1.0 + ROUNDOFF * rng.standard_normal(solver.K.nnz)
-            solver.update_matrices(solver.K, solver.m)
+            update = solver.update_matrices
+
+            def perturbed_update(K, m):
+                K.data *= 1.0 + ROUNDOFF * rng.standard_normal(K.nnz)
+                update(K, m)
+
+            solver.update_matrices = perturbed_update
+            perturbed_update(solver.K, solver.m)
         return before
 
-    angles = [kalthoff.run(n=31, prekink=None, before=None if s is None else perturbed(s))
-              ["angle"] for s in (None, 0, 1, 2, 3)]
-    rest = ", ".join(f"{a:.1f}°" for a in angles[1:])
-    return Block([["31², bare notch", f"{angles[0]:.1f}°", rest,
-                   f"{max(angles) - min(angles):.1f}°"]])
+    rows = []
+    for label, kw in (("31², the seed's pre-kink (default)", {}),
+                      ("31², bare notch", {"prekink": None})):
+        angles = [kalthoff.run(n=31, before=None if s is None else perturbed(s), **kw)
+                  ["angle"] for s in (None, 0, 1, 2, 3)]
+        rest = ", ".join(f"{a:.1f}°" for a in angles[1:])
+        rows.append([label, f"{angles[0]:.1f}°", rest, f"{max(angles) - min(angles):.1f}°"])
+    return Block(rows)
 
 
 TABLES = [
@@ -236,9 +249,9 @@ TABLES = [
           beam_outcomes, fast=False,
           what="seed's beam: which crack grows, first angle, peak load, initiation (29 runs)"),
     Table("fracture-kalthoff-roundoff", PAGE,
-          ("nodes", "average angle", "K perturbed by 1e-14 (seeds 0–3)", "spread"),
+          ("nodes", "average angle", "K perturbed by 1e-14 at every update (seeds 0–3)", "spread"),
           kalthoff_roundoff, fast=False,
-          what="Kalthoff–Winkler 31²: the bare-notch angle with K perturbed at round-off"),
+          what="Kalthoff–Winkler 31²: the path's angle with K perturbed at round-off"),
     Table("fracture-beam-checks", PAGE, ("check", "value"), beam_checks, fast=False,
           what="seed's beam: left support's peak, load nodes' inertia, 1 × 1 FE Gauss points"),
     Table("fracture-beam-run-times", PAGE,
