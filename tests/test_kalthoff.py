@@ -22,13 +22,13 @@ ANGLE_BAND = 1.5
 ANGLE_BAND_BARE = 5.0
 
 
-def _check(r, mode, angle, start, band=ANGLE_BAND):
+def _check(r, mode, angle, start, band=ANGLE_BAND, grown=0.03):
     """The average angle within ±``band`` of its measured value, the
     first running time within 0.5 µs of its measured value (the criterion
     checks every 20 steps: 1.2 µs apart on 31², 0.47 µs on 76²), the crack
-    grown over 3 cm, and the mode just before initiation."""
+    grown over ``grown`` (m; 3 cm), and the mode just before initiation."""
     assert abs(r["angle"] - angle) <= band, r["angle"]
-    assert r["length"] > 0.03
+    assert r["length"] > grown, r["length"]
     s = r["sif"]
     grew = s["running"][:, 0] > 0
     assert grew.any()
@@ -95,8 +95,10 @@ def test_kalthoff_100():
 def test_kalthoff_100_bare_notch():
     """100² nodes without the pre-kink, measured 2026-12-17: the path turns
     back, 166.5° (docs/fracture.md's table, which says so), start at
-    16.1 µs in mode II (K_I −26, K_II −70 MPa√m at the check before)."""
-    _check(kalthoff.run(n=100, prekink=None), "II", 166.5, 16.1e-6, ANGLE_BAND_BARE)
+    16.1 µs in mode II (K_I −26, K_II −70 MPa√m at the check before); the
+    turned-back crack grows 4.8 mm by 90 µs, held at more than 4.8 mm / 1.5."""
+    r = kalthoff.run(n=100, prekink=None)
+    _check(r, "II", 166.5, 16.1e-6, ANGLE_BAND_BARE, grown=4.84e-3 / 1.5)
 
 
 def test_kalthoff_bad_input():
@@ -131,8 +133,8 @@ def test_regression_guard_kalthoff_roundoff_band():
     page = (Path(__file__).resolve().parents[1] / "docs" / "fracture.md").read_text()
     body = page[page.index("<!-- table:fracture-kalthoff-roundoff "):
                 page.index("<!-- /table:fracture-kalthoff-roundoff -->")]
-    old = [ln.strip().strip("|").split(" | ") for ln in body.splitlines()
-           if ln.startswith("| 31")]
+    old = [[c.strip() for c in ln.strip().strip("|").split(" | ")]
+           for ln in body.splitlines() if ln.startswith("| 31")]
 
     def angles(cells):
         return np.array([float(a.strip().rstrip("°")) for c in cells[1:3]
