@@ -12,13 +12,10 @@ from __future__ import annotations
 
 import os
 import re
-import subprocess
-import sys
-import time
-from contextlib import contextmanager
 
 import numpy as np
 
+from benchmarks.busy import one_core_busy
 from tables import Block, Table
 
 PAGE = "docs/benchmarks.md"
@@ -35,19 +32,6 @@ TIP_REPEAT = 5
 
 def _load() -> float:
     return os.getloadavg()[0]
-
-
-@contextmanager
-def one_core_busy():
-    """One other process busy on a whole core while inside (started and
-    stopped here; it is the only process this module starts)."""
-    spin = subprocess.Popen([sys.executable, "-c", "while True: pass"])
-    try:
-        time.sleep(1.0)  # let it take its core
-        yield
-    finally:
-        spin.kill()
-        spin.wait()
 
 
 def idle_and_busy(measure, *args) -> tuple[dict, dict, str]:
@@ -202,22 +186,21 @@ def hybrid() -> Block:
 
 def _step_notes(idle: dict, busy: dict) -> list[str]:
     nt = idle["threads"]
-    ratio = [r["step"] / r["matvec"] for r in idle["rows"]]
-    ratio_b = [r["step"] / r["matvec"] for r in busy["rows"]]
-    fe10 = [(a, b) for a, b in zip(idle["rows"], busy["rows"]) if a["model"] == "FE"][0]
+    ratio = [r["auto"] / r["matvec"] for r in idle["rows"]]
+    idle_best = max(r["auto"] / min(r["serial"], r["parallel"]) for r in idle["rows"])
+    busy_one = max(r["auto"] / r["serial"] for r in busy["rows"])
     bad = [f"{r['model']} {r['dofs']:,}" for r, x in zip(idle["rows"], ratio) if x > 1.3]
     return [
-        f"scipy's `K @ u` runs on one thread; the default kernel on one thread below "
-        f"`explicit.PARALLEL_NNZ` = {idle['parallel_nnz']:,} stiffness entries and on all "
-        f"{nt} numba threads from it; the forced kernels are each against the same "
-        "one-thread `K @ u`.",
-        f"Target default step / K@u ≤ 1.3: {_met(not bad)}"
-        + ("" if not bad else " on any row" if len(bad) == len(ratio)
-           else f" on {', '.join(bad)}")
-        + f" (measured {_x(min(ratio))}–{_x(max(ratio))}). With one other process busy on "
-        f"a whole core the default step costs {_x(min(ratio_b))}–{_x(max(ratio_b))} "
-        f"`K @ u`; the forced {nt}-thread step on the FE {fe10[0]['dofs']:,}-DOF row takes "
-        f"{_ms(fe10[0]['all'])} without the busy process and {_ms(fe10[1]['all'])} with it.",
+        f"scipy's `K @ u` runs on one thread; the step kernels on one thread and on all "
+        f"{nt} numba threads; `auto` (the default) times both on the run's own steps from "
+        f"`explicit.PARALLEL_NNZ` = {idle['parallel_nnz']:,} stiffness entries, below it one "
+        "thread. Each step time is the mean of a 400-step run on a fresh integrator (its "
+        "first probe included).",
+        f"Targets: idle, auto within 5 % of the better kernel: {_met(idle_best <= 1.05)} "
+        f"(worst {_x(idle_best)}); one core busy, auto no slower than one thread (5 %): "
+        f"{_met(busy_one <= 1.05)} (worst {_x(busy_one)}); auto step / K@u ≤ 1.3: "
+        f"{_met(not bad)}" + ("" if not bad else f" on {', '.join(bad)}")
+        + f" (measured {_x(min(ratio))}–{_x(max(ratio))}).",
     ]
 
 
@@ -229,12 +212,11 @@ def explicit_step() -> Block:
     for r, b in zip(idle["rows"], busy["rows"]):
         mv = r["matvec"]
         rows.append((r["model"].replace("|", "\\|"), f"{r['dofs']:,}",
-                     f"{r['nnz'] / r['dofs']:.0f}", _ms(mv),
-                     "1 thread" if r["default"] == 1 else f"{r['default']} threads",
-                     _ms(r["step"]), _x(r["step"] / mv), f"{1 / r['step']:,.0f}",
-                     f"{_ms(r['one'])}, {_x(r['one'] / mv)}",
-                     f"{_ms(r['all'])}, {_x(r['all'] / mv)}",
-                     f"{_x(b['step'] / b['matvec'])}, {_x(b['one'] / b['matvec'])}",
+                     f"{r['nnz'] / r['dofs']:.0f}", _ms(mv), _ms(r["serial"]),
+                     _ms(r["parallel"]), f"{_ms(r['auto'])} ({r['kernel']})",
+                     _x(r["auto"] / mv), _x(r["auto"] / min(r["serial"], r["parallel"])),
+                     f"{_ms(b['serial'])}, {_ms(b['parallel'])}, {_ms(b['auto'])} "
+                     f"({b['kernel']})", _x(b["auto"] / b["serial"]),
                      f"{r['rss_mb']:,.0f}"))
     return Block(rows, timed_notes=[*_step_notes(idle, busy), loads])
 
@@ -414,11 +396,11 @@ TABLES = [
            "assemble [s]", "total", "vs skfem", "peak MB"),
           hybrid, fast=False, what="hybrid FE|EFG model build + assembly against the EFG share"),
     Table("bench-explicit-step", PAGE,
-          ("model", "DOFs", "nnz/row", "K@u (1 thread)", "default kernel", "step",
-           "step/K@u", "steps/s", "forced 1 thread: step, /K@u",
-           "forced all threads: step, /K@u", "one core busy: default, forced 1 thread /K@u",
-           "RSS MB"),
-          explicit_step, fast=False, what="explicit step against one CSR product"),
+          ("model", "DOFs", "nnz/row", "K@u (1 thread)", "step, 1 thread", "all threads",
+           "auto (kernel kept)", "auto / K@u", "auto / better kernel",
+           "one core busy: 1 thread, all, auto", "busy: auto / 1 thread", "RSS MB"),
+          explicit_step, fast=False, timing_columns=tuple(range(3, 11)),
+          what="explicit step on one thread, all threads and auto, idle and busy"),
     Table("bench-sif", PAGE,
           ("basis (criterion)", f"{SIF_FAST[0]} cells across ({_nodes(SIF_FAST[0])} nodes)",
            "time", f"{SIF_FAST[1]} ({_nodes(SIF_FAST[1])} nodes)", "time"),

@@ -46,6 +46,7 @@ from .checkpoint import (
     state_fingerprint,
 )
 from .errors import BlowUpError, LumpedMassError, TimeStepError
+from .kernel_choice import KernelChoice, timed
 from .loads import Load, Motion, Support, check_load, check_motion
 from .protocols import Driver, Recorder, check_plugins
 from .state import State
@@ -58,9 +59,11 @@ __all__ = ["PARALLEL_NNZ", "BlowUpError", "Explicit", "Load", "LumpedMassError",
            "Result", "State", "Support", "TimeStepError", "courant_dt", "estimate_omega_max",
            "stable_limit"]
 
-#: stiffness entries from which a step runs on all threads (below it one thread
-#: is faster: see benchmarks/explicit_step.py)
-PARALLEL_NNZ = 1_000_000
+#: stiffness entries from which a run with ``threads="auto"`` times the
+#: parallel step kernel against the serial one and keeps the faster (below it
+#: one thread always: waking threads costs more than the product; see
+#: benchmarks/explicit_step.py and :mod:`.kernel_choice`)
+PARALLEL_NNZ = 200_000
 
 
 def _checked_matrices(K, m, N: int | None = None) -> tuple[csr_matrix, ndarray]:
@@ -94,6 +97,10 @@ class Explicit:
     energy_every : steps between energy evaluations and balance checks.
     energy_tol : a run stops when kinetic + strain energy exceeds
         ``energy_tol`` × (|external work| + initial energy) (a blow-up).
+    threads : "auto" (time the one-thread and the all-thread step kernels on
+        the run's own steps and keep the faster, again when the machine's
+        load changes; :mod:`.kernel_choice`), "serial" or "parallel". The
+        kernels give bit-identical results.
 
     Examples
     --------
@@ -108,13 +115,15 @@ class Explicit:
     def __init__(self, K: spmatrix | ndarray, m: ndarray, dt: float | None = None,
                  beta1: float = 0.5, loads: Sequence[Load] = (), motions: Sequence[Motion] = (),
                  omega_max: float | None = None, safety: float = 0.9, force: bool = False,
-                 check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0):
+                 check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0,
+                 threads: str = "auto"):
         # the numba boundary: the step kernels load with the first integrator,
         # so importing this module (or a static, pure-FE run) never imports numba
         from . import kernels
 
-        self._kernels = kernels
         K, m = _checked_matrices(K, m)
+        self.kernel_choice = KernelChoice(kernels.step_serial, kernels.step_parallel, K.nnz,
+                                          threads, min_nnz=PARALLEL_NNZ)
         N = K.shape[0]
         if not (0.5 <= beta1 < 1.0):
             raise ValueError(f"beta1 must lie in [0.5, 1), got {beta1}")
@@ -253,10 +262,8 @@ class Explicit:
         f1 = self._load_values(t1)
         F = self._F
         F[ls] = f1
-        kernels = self._kernels
-        kernel = kernels.step_parallel if self.K.nnz >= PARALLEL_NNZ else kernels.step_serial
-        kernel(self._indptr, self._indices, self.K.data, st.u, st.v, st.a, F, self.minv,
-               dt, self.beta1, P, uP1)
+        timed(self.kernel_choice, self._indptr, self._indices, self.K.data, st.u, st.v, st.a,
+              F, self.minv, dt, self.beta1, P, uP1)
         resid = st.a[P]
         o = 0
         for mo in self.motions:

@@ -1,0 +1,110 @@
+"""The explicit step's kernel choice: one thread or all, by timing the run's
+own steps (solvers/kernel_choice.py)."""
+
+import numpy as np
+import pytest
+import skfem
+
+from skfem_efg import Elastic, Explicit, Load, Model, Step, Support
+from skfem_efg.solvers import explicit
+from skfem_efg.solvers.kernel_choice import KernelChoice
+
+
+def _feed(choice: KernelChoice, times: dict, n: int) -> None:
+    """Run ``n`` steps whose time depends on the kernel chosen."""
+    for _ in range(n):
+        k = choice.kernel()
+        choice.took(times["serial" if k == "S" else "parallel"])
+
+
+def _choice(**kw) -> KernelChoice:
+    return KernelChoice("S", "P", nnz=10**7, probe=4, **kw)
+
+
+def test_fixed_modes_and_small_systems_never_probe():
+    """serial/parallel stay put whatever the times; auto below min_nnz is
+    serial without a probe."""
+    for mode, want in (("serial", "S"), ("parallel", "P")):
+        c = KernelChoice("S", "P", nnz=10**7, mode=mode)
+        _feed(c, {"serial": 9.0, "parallel": 9.0}, 100)
+        assert c.kernel() == want and c.probes == 0
+    c = KernelChoice("S", "P", nnz=10, min_nnz=100)
+    _feed(c, {"serial": 9.0, "parallel": 1e-9}, 100)
+    assert c.kernel() == "S" and c.probes == 0
+
+
+def test_auto_keeps_the_faster_and_follows_the_load():
+    """Idle the parallel kernel is faster: auto takes it. A busy process
+    then makes it 4× slower: the steps slow down, auto probes at once and
+    goes back to one thread; when the load goes the next probe (after the
+    interval) returns to the parallel kernel. Equal times keep one thread
+    (the margin)."""
+    c = _choice(interval=1.0)
+    _feed(c, {"serial": 1.0, "parallel": 0.5}, 8)
+    assert c.kernel() == "P" and c.probes == 1
+    _feed(c, {"serial": 1.0, "parallel": 2.0}, 4 + 8)  # slowed: probe at once
+    assert c.kernel() == "S" and c.probes == 2 and c.switches == 1
+    _feed(c, {"serial": 1.0, "parallel": 0.5}, 3)  # within the interval: no probe
+    assert c.probes == 2
+    _feed(c, {"serial": 1.0, "parallel": 0.5}, 1 + 8)
+    assert c.kernel() == "P" and c.probes == 3 and c.switches == 2
+    assert c.summary()["medians"] == {"serial": 1.0, "parallel": 0.5}
+    tie = _choice()
+    _feed(tie, {"serial": 1.0, "parallel": 0.99}, 8)
+    assert tie.kernel() == "S"
+
+
+def test_auto_probes_less_often_while_the_choice_stands():
+    """The interval between probes doubles while the choice stands (the
+    cost of timing the slower kernel falls), up to max_interval."""
+    c = _choice(interval=1.0, max_interval=4.0)
+    times = {"serial": 0.125, "parallel": 0.25}
+    while c.probes == 0:
+        _feed(c, times, 1)
+    counts = []
+    for _ in range(4):
+        before = c.probes
+        n = 0
+        while c.probes == before:
+            _feed(c, times, 1)
+            n += 1
+        counts.append(n)
+    # steps before each probe ends: the interval's steps of the chosen kernel
+    # (1, 2, 4, 4 s at 0.125 s) and the probe's 4 + 2 (the parallel block
+    # stops after its first counted step: 2× the serial median)
+    assert counts == [8 + 6, 16 + 6, 32 + 6, 32 + 6], counts
+    assert c.switches == 0 and c.kernel() == "S"
+
+
+def test_bad_mode_is_refused():
+    with pytest.raises(ValueError, match="threads must be one of"):
+        KernelChoice("S", "P", nnz=1, mode="two")
+    with pytest.raises(ValueError, match="threads must be one of"):
+        Explicit([[4.0]], [1.0], dt=0.01, omega_max=2.0, threads="all")
+    with pytest.raises(ValueError, match="probe"):
+        KernelChoice("S", "P", nnz=1, probe=1)
+
+
+def test_runs_are_bit_identical_whatever_the_kernel(monkeypatch):
+    """A hybrid strip run 300 steps on one thread, on all, and with auto
+    probing from the first step (PARALLEL_NNZ = 0): the same u, v, a and
+    reactions bit for bit, so a run that switches kernels under a changing
+    load gives the answer of any other."""
+    monkeypatch.setattr(explicit, "PARALLEL_NNZ", 0)
+    m = skfem.MeshQuad.init_tensor(np.linspace(0, 3, 31), np.linspace(0, 1, 11))
+    model = Model(m, Elastic(1e9, 0.25, 1000.0), efg=(1.0, 2.0, None, None))
+    left = model.dofs(facets=lambda x: np.isclose(x[0], 0))
+    top = model.traction(lambda x: np.isclose(x[1], 1.0), (0.0, -1e5))
+    K, mass = model.stiffness(), model.mass()
+    base = Explicit(K, mass, loads=[Load(top, Step(0.0))], motions=[Support(left, "clamp")])
+    out = {}
+    for mode in ("serial", "parallel", "auto"):
+        s = Explicit(K, mass, dt=base.dt, omega_max=base.omega_max, threads=mode,
+                     loads=[Load(top, Step(0.0))], motions=[Support(left, "clamp")])
+        st = s.run(steps=300).state
+        out[mode] = (st.u, st.v, st.a, st.reactions)
+        if mode == "auto":
+            assert s.kernel_choice.probes >= 1
+    for mode in ("parallel", "auto"):
+        for a, b in zip(out["serial"], out[mode]):
+            assert np.array_equal(a, b), mode
