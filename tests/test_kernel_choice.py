@@ -108,3 +108,25 @@ def test_runs_are_bit_identical_whatever_the_kernel(monkeypatch):
     for mode in ("parallel", "auto"):
         for a, b in zip(out["serial"], out[mode]):
             assert np.array_equal(a, b), mode
+
+
+def test_a_run_reports_its_time_split(capsys):
+    """Result.timing splits the run's time into the step, the checks, the
+    driver, the recorders and the checkpoints (together within the run's
+    wall time) and names the kernel kept; with the progress bar on the same
+    split is printed after it."""
+    import time
+
+    from skfem_efg.solvers.explicit import TIMING
+
+    s = Explicit([[4.0]], [1.0], dt=0.01, omega_max=2.0)
+    s.run(steps=5)  # load the kernel
+    t0 = time.perf_counter()
+    r = s.run(steps=2000, progress=True)
+    wall = time.perf_counter() - t0
+    t = r.timing
+    assert t["steps_run"] == 2000 and t["kernel"]["kernel"] == "serial"
+    assert all(t[p] >= 0 for p in TIMING) and sum(t[p] for p in TIMING) <= wall
+    assert t["steps"] > 0.5 * sum(t[p] for p in TIMING)
+    err = capsys.readouterr().err
+    assert "2000 steps in" in err and "serial kernel" in err

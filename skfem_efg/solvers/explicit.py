@@ -28,7 +28,7 @@ import sys
 import time
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -345,7 +345,8 @@ class Explicit:
         progress : tqdm bar (simulated time, ETA); default: when stderr is a
             terminal.
 
-        Returns the final state and the histories by name (the driver's too).
+        Returns the final state, the histories by name (the driver's too)
+        and where the time went (``Result.timing``; printed after the bar).
         """
         steps = self._steps(t_end, steps)
         if checkpoint_every < 1:
@@ -356,29 +357,41 @@ class Explicit:
         st, start = self._begin(state, path if resume else None, recorders, driver, steps)
         watch = _Watch(self, st, steps)
         bar = _Progress(steps, st.step, sys.stderr.isatty() if progress is None else progress)
+        clock, first = time.perf_counter, st.step
+        spent = np.zeros(5)  # steps, checks, driver, recorders, checkpoints (s)
         try:
             while st.step < steps:
+                t0 = clock()
                 self.step(st)
+                t1 = clock()
                 n = st.step
                 saving = path is not None and (n % checkpoint_every == 0 or n == steps)
                 watch.check(st, saving)
+                t2 = clock()
                 if driver is not None and n % driver.every == 0:
                     driver.after_step(self, st)
+                t3 = clock()
                 for rec in recorders:
                     if n % rec.every == 0:
                         rec.record(self, st)
+                t4 = clock()
                 if saving:
                     save_checkpoint(path, self, st, recorders, driver, start)
+                spent += (t1 - t0, t2 - t1, t3 - t2, t4 - t3, clock() - t4)
                 bar.show(st)
         finally:
             bar.close()
+        timing = {"steps_run": st.step - first, **dict(zip(TIMING, spent.tolist())),
+                  "kernel": self.kernel_choice.summary()}
+        if bar.on:
+            print(timing_line(timing), file=sys.stderr)
         if st.step == steps:  # the last step, off a recorder's cadence: recorded after the
             for rec in recorders:  # checkpoint, so a longer resumed run does not keep it
                 if steps % rec.every:
                     rec.record(self, st)
         histories = {} if driver is None else {driver.name: driver.data()}
         histories.update((rec.name, rec.data()) for rec in recorders)
-        return Result(st, histories, self)
+        return Result(st, histories, self, timing)
 
     def _steps(self, t_end: float | None, steps: int | None) -> int:
         """The number of steps of a run to ``t_end`` or of ``steps``."""
@@ -468,8 +481,27 @@ class _Progress:
 
 @dataclass
 class Result:
-    """Final state, histories (by recorder or driver name) and the solver."""
+    """Final state, histories (by recorder or driver name), the solver and
+    the run's time split: ``timing`` (s per part of :data:`TIMING`, the
+    steps run and the step kernel's choice; :func:`timing_line`)."""
 
     state: State
     histories: dict
     solver: Explicit
+    timing: dict = field(default_factory=dict)
+
+
+#: the parts of a run's time split (s): the step itself (kernel and
+#: prescribed motions), the blow-up checks, the driver (crack growth:
+#: SIFs and updates), the recorders, the checkpoints
+TIMING = ("steps", "checks", "driver", "recorders", "checkpoints")
+
+
+def timing_line(timing: dict) -> str:
+    """One line: the run's time split and the step kernel kept."""
+    n = max(timing["steps_run"], 1)
+    k = timing["kernel"]
+    total = sum(timing[p] for p in TIMING)
+    parts = ", ".join(f"{p} {timing[p]:.2f} s" for p in TIMING if timing[p] >= 0.005)
+    return (f"{timing['steps_run']} steps in {total:.2f} s ({1e3 * timing['steps'] / n:.3f} ms "
+            f"a step, {k['kernel']} kernel, {k['probes']} probes): {parts}")
