@@ -6,10 +6,10 @@ The sparse matrix–vector product K·u is the memory-bound floor of an
 explicit step. Models: pure-FE and hybrid (EFG in the middle third) strips
 of ~10⁴ and ~10⁵ DOFs, and the seed's beam (problems.beam, 74 × 25 nodes;
 its K has just over 10⁶ entries). Per model, in one run: scipy's K @ u (one
-thread), and the mean step of 400-step runs (best of 3, each on a fresh
-integrator, so ``auto`` pays its probes) with the serial kernel, the
-parallel kernel and ``auto`` (the kernel it settled on shown). The kernels
-give bit-identical results.
+thread), and the mean step of runs of at least 400 steps and 2 s (best of
+3, each on a fresh integrator, so ``auto`` pays its probes) with the serial
+kernel, the parallel kernel and ``auto`` (the kernel it settled on shown).
+The kernels give bit-identical results.
 
 Targets (issue 4 and "threads that never hurt"): auto step / K@u ≤ 1.3;
 with one core busy, auto no slower than the one-thread step; idle, auto
@@ -29,7 +29,8 @@ import skfem
 
 from skfem_efg import Elastic, Explicit, Load, Model, Motion, Step, Support
 
-STEPS = 400
+STEPS = 400  # steps of a timed run at least
+RUN_SECONDS = 2.0  # and at least this long on one thread (probes amortise as in a run)
 MODES = ("serial", "parallel", "auto")
 
 
@@ -73,9 +74,10 @@ def measure(dofs=(10_000, 100_000)) -> dict:
     """The benchmark's measurements: ``threads`` (numba's), ``parallel_nnz``
     (below it ``auto`` keeps one thread without timing) and ``rows``, one
     dict per model: name, dofs, nnz, ``matvec`` (s, scipy's one-thread K @ u,
-    best of 3 × 50), ``serial``/``parallel``/``auto`` (s per step, the best
-    of three 400-step runs on a fresh integrator), ``kernel`` (what auto
-    settled on) and ``rss_mb``, this process's peak so far."""
+    best of 3 × 50), ``steps`` (of a timed run), ``serial``/``parallel``/
+    ``auto`` (s per step, the best of three runs on a fresh integrator),
+    ``kernel`` (what auto settled on) and ``rss_mb``, this process's peak
+    so far."""
     import numba
 
     from skfem_efg.solvers import explicit
@@ -87,11 +89,16 @@ def measure(dofs=(10_000, 100_000)) -> dict:
         K = s.K
         t_mv = _best(lambda K=K, u=u: [K @ u for _ in range(50)]) / 50
         row = {"model": name, "dofs": s.N, "nnz": int(K.nnz), "matvec": t_mv}
+        probe = _like(s, "serial")
+        probe.run(steps=5)  # load the kernels outside the timing
+        t1 = _best(lambda probe=probe: probe.run(steps=20), 1) / 20
+        steps = max(STEPS, int(np.ceil(RUN_SECONDS / t1)))
+        row["steps"] = steps
         for mode in MODES:
             solvers = [_like(s, mode) for _ in range(4)]
-            solvers[0].run(steps=5)  # load the kernels outside the timing
+            solvers[0].run(steps=5)
             runs = iter(solvers[1:])
-            row[mode] = _best(lambda runs=runs: next(runs).run(steps=STEPS)) / STEPS
+            row[mode] = _best(lambda runs=runs, n=steps: next(runs).run(steps=n)) / steps
             if mode == "auto":
                 row["kernel"] = solvers[-1].kernel_choice.choice
         row["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

@@ -48,7 +48,7 @@ def test_auto_keeps_the_faster_and_follows_the_load():
     assert c.probes == 2
     _feed(c, {"serial": 1.0, "parallel": 0.5}, 1 + 8)
     assert c.kernel() == "P" and c.probes == 3 and c.switches == 2
-    assert c.summary()["medians"] == {"serial": 1.0, "parallel": 0.5}
+    assert c.summary()["means"] == {"serial": 1.0, "parallel": 0.5}
     tie = _choice()
     _feed(tie, {"serial": 1.0, "parallel": 0.99}, 8)
     assert tie.kernel() == "S"
@@ -130,3 +130,17 @@ def test_a_run_reports_its_time_split(capsys):
     assert t["steps"] > 0.5 * sum(t[p] for p in TIMING)
     err = capsys.readouterr().err
     assert "2000 steps in" in err and "serial kernel" in err
+
+
+def test_a_probe_of_the_slower_kernel_stops_early():
+    """Probing the other kernel stops once it is clearly slower: after one
+    counted step over ``slow`` × the current median (2 steps of the probe's
+    8), or after three counted steps whose median is over it by the margin
+    (4 steps), so a loaded machine pays few slow steps per probe."""
+    for parallel, steps in ((2.0, 8 + 2), (1.2, 8 + 4), (1.02, 8 + 8)):
+        c = KernelChoice("S", "P", nnz=10**7, probe=8)
+        n = 0
+        while c.probes == 0:
+            _feed(c, {"serial": 1.0, "parallel": parallel}, 1)
+            n += 1
+        assert (n, c.kernel()) == (steps, "S"), parallel

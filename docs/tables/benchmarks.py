@@ -194,8 +194,10 @@ def _step_notes(idle: dict, busy: dict) -> list[str]:
         f"scipy's `K @ u` runs on one thread; the step kernels on one thread and on all "
         f"{nt} numba threads; `auto` (the default) times both on the run's own steps from "
         f"`explicit.PARALLEL_NNZ` = {idle['parallel_nnz']:,} stiffness entries, below it one "
-        "thread. Each step time is the mean of a 400-step run on a fresh integrator (its "
-        "first probe included).",
+        "thread. Each step time is the mean of a run on a fresh integrator (its probes "
+        f"included) of at least 400 steps and 2 s on one thread "
+        f"({min(r['steps'] for r in idle['rows']):,}–{max(r['steps'] for r in idle['rows']):,}"
+        " steps).",
         f"Targets: idle, auto within 5 % of the better kernel: {_met(idle_best <= 1.05)} "
         f"(worst {_x(idle_best)}); one core busy, auto no slower than one thread (5 %): "
         f"{_met(busy_one <= 1.05)} (worst {_x(busy_one)}); auto step / K@u ≤ 1.3: "

@@ -61,9 +61,10 @@ __all__ = ["PARALLEL_NNZ", "BlowUpError", "Explicit", "Load", "LumpedMassError",
 
 #: stiffness entries from which a run with ``threads="auto"`` times the
 #: parallel step kernel against the serial one and keeps the faster (below it
-#: one thread always: waking threads costs more than the product; see
+#: one thread always: waking threads costs more than such a product; from
+#: 1.8e5 entries two threads already win idle, 0.35 against 0.53 ms; see
 #: benchmarks/explicit_step.py and :mod:`.kernel_choice`)
-PARALLEL_NNZ = 200_000
+PARALLEL_NNZ = 50_000
 
 
 def _checked_matrices(K, m, N: int | None = None) -> tuple[csr_matrix, ndarray]:

@@ -28,12 +28,13 @@ class KernelChoice:
 
     In ``auto``, ``probe`` steps run on the kernel in use, then on the other
     (the first of each block is not counted: it may load the kernel; the
-    other's block stops early once each of its counted steps took over
-    ``slow`` × the first's median); the median step times decide, the
-    parallel kernel winning only when faster by ``margin``. The run then
+    other's block stops early once it is clearly slower: each counted step
+    over ``slow`` × the first's mean, or three over it by ``margin``);
+    the mean step times decide, the other kernel taking over only
+    when faster by ``margin`` (a run starts on one thread). The run then
     keeps that kernel and probes again after ``interval`` s of steps (the
     interval doubles up to ``max_interval`` while the choice stands, and
-    starts again when it flips), or at once when the median of the last
+    starts again when it flips), or at once when the mean of the last
     ``probe`` steps exceeds ``slow`` × the time measured for the choice.
     Below ``min_nnz`` stiffness entries the serial kernel is kept without
     probing (waking threads costs more than such a product).
@@ -55,7 +56,7 @@ class KernelChoice:
         self.margin = float(margin)
         self.probes = 0  # completed probes
         self.switches = 0
-        self.medians: dict[str, float] = {}
+        self.means: dict[str, float] = {}
         fixed = mode if mode != "auto" else ("serial" if nnz < min_nnz else None)
         self.choice = fixed or "serial"
         self._auto = fixed is None
@@ -88,16 +89,16 @@ class KernelChoice:
         self._recent.append(seconds)
         if len(self._recent) < self.probe:
             return
-        slowed = float(np.median(self._recent)) > self.slow * self._ref
+        slowed = float(np.mean(self._recent)) > self.slow * self._ref
         self._recent = []
         if slowed or self._since >= self._interval:
             self._start_probe()
 
     def summary(self) -> dict:
         """The kernel in use, the probes made, the switches between kernels
-        and the last probe's median step times (s) per kernel."""
+        and the last probe's mean step times (s) per kernel."""
         return {"mode": self.mode, "kernel": self.choice, "probes": self.probes,
-                "switches": self.switches, "medians": dict(self.medians)}
+                "switches": self.switches, "means": dict(self.means)}
 
     # ------------------------------------------------------------------
     def _start_probe(self) -> None:
@@ -107,21 +108,28 @@ class KernelChoice:
 
     def _clearly_slower(self, name: str) -> bool:
         """The kernel being probed against the one in use is past saving:
-        every counted step of it over ``slow`` × the other's median (under
-        load a parallel probe can cost several one-thread steps each)."""
+        every counted step of it over ``slow`` × the other's mean, or
+        the mean of three counted steps over it by ``margin`` (under load
+        a parallel step can cost several one-thread steps)."""
         own = self._samples[name][1:]
-        ref = self._samples[self.choice][1:]
-        return bool(own) and min(own) > self.slow * float(np.median(ref))
+        ref = float(np.mean(self._samples[self.choice][1:]))
+        if not own:
+            return False
+        if min(own) > self.slow * ref:
+            return True
+        return len(own) >= 3 and float(np.mean(own)) > (1 + self.margin) * ref
 
     def _decide(self) -> None:
-        med = {k: float(np.median(v[1:])) for k, v in self._samples.items()}
-        new = "parallel" if med["parallel"] < (1 - self.margin) * med["serial"] else "serial"
+        mean = {k: float(np.mean(v[1:])) if len(v) > 1 else np.inf
+               for k, v in self._samples.items()}
+        other = "parallel" if self.choice == "serial" else "serial"
+        new = other if mean[other] < (1 - self.margin) * mean[self.choice] else self.choice
         if self.probes and new != self.choice:
             self.switches += 1
             self._interval = self.interval0
         elif self.probes:
             self._interval = min(2 * self._interval, self.max_interval)
-        self.choice, self.medians, self._ref = new, med, med[new]
+        self.choice, self.means, self._ref = new, mean, mean[new]
         self.probes += 1
         self._since, self._recent = 0.0, []
 
