@@ -28,7 +28,7 @@ import sys
 import time
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -46,6 +46,7 @@ from .checkpoint import (
     state_fingerprint,
 )
 from .errors import BlowUpError, LumpedMassError, TimeStepError
+from .kernel_choice import KernelChoice, timed
 from .loads import Load, Motion, Support, check_load, check_motion
 from .protocols import Driver, Recorder, check_plugins
 from .state import State
@@ -58,9 +59,12 @@ __all__ = ["PARALLEL_NNZ", "BlowUpError", "Explicit", "Load", "LumpedMassError",
            "Result", "State", "Support", "TimeStepError", "courant_dt", "estimate_omega_max",
            "stable_limit"]
 
-#: stiffness entries from which a step runs on all threads (below it one thread
-#: is faster: see benchmarks/explicit_step.py)
-PARALLEL_NNZ = 1_000_000
+#: stiffness entries from which a run with ``threads="auto"`` times the
+#: parallel step kernel against the serial one and keeps the faster (below it
+#: one thread always: waking threads costs more than such a product; from
+#: 1.8e5 entries two threads already win idle, 0.35 against 0.53 ms; see
+#: benchmarks/explicit_step.py and :mod:`.kernel_choice`)
+PARALLEL_NNZ = 50_000
 
 
 def _checked_matrices(K, m, N: int | None = None) -> tuple[csr_matrix, ndarray]:
@@ -94,6 +98,10 @@ class Explicit:
     energy_every : steps between energy evaluations and balance checks.
     energy_tol : a run stops when kinetic + strain energy exceeds
         ``energy_tol`` × (|external work| + initial energy) (a blow-up).
+    threads : "auto" (time the one-thread and the all-thread step kernels on
+        the run's own steps and keep the faster, again when the machine's
+        load changes; :mod:`.kernel_choice`), "serial" or "parallel". The
+        kernels give bit-identical results.
 
     Examples
     --------
@@ -108,13 +116,15 @@ class Explicit:
     def __init__(self, K: spmatrix | ndarray, m: ndarray, dt: float | None = None,
                  beta1: float = 0.5, loads: Sequence[Load] = (), motions: Sequence[Motion] = (),
                  omega_max: float | None = None, safety: float = 0.9, force: bool = False,
-                 check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0):
+                 check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0,
+                 threads: str = "auto"):
         # the numba boundary: the step kernels load with the first integrator,
         # so importing this module (or a static, pure-FE run) never imports numba
         from . import kernels
 
-        self._kernels = kernels
         K, m = _checked_matrices(K, m)
+        self.kernel_choice = KernelChoice(kernels.step_serial, kernels.step_parallel, K.nnz,
+                                          threads, min_nnz=PARALLEL_NNZ)
         N = K.shape[0]
         if not (0.5 <= beta1 < 1.0):
             raise ValueError(f"beta1 must lie in [0.5, 1), got {beta1}")
@@ -253,10 +263,8 @@ class Explicit:
         f1 = self._load_values(t1)
         F = self._F
         F[ls] = f1
-        kernels = self._kernels
-        kernel = kernels.step_parallel if self.K.nnz >= PARALLEL_NNZ else kernels.step_serial
-        kernel(self._indptr, self._indices, self.K.data, st.u, st.v, st.a, F, self.minv,
-               dt, self.beta1, P, uP1)
+        timed(self.kernel_choice, self._indptr, self._indices, self.K.data, st.u, st.v, st.a,
+              F, self.minv, dt, self.beta1, P, uP1)
         resid = st.a[P]
         o = 0
         for mo in self.motions:
@@ -338,7 +346,8 @@ class Explicit:
         progress : tqdm bar (simulated time, ETA); default: when stderr is a
             terminal.
 
-        Returns the final state and the histories by name (the driver's too).
+        Returns the final state, the histories by name (the driver's too)
+        and where the time went (``Result.timing``; printed after the bar).
         """
         steps = self._steps(t_end, steps)
         if checkpoint_every < 1:
@@ -349,29 +358,41 @@ class Explicit:
         st, start = self._begin(state, path if resume else None, recorders, driver, steps)
         watch = _Watch(self, st, steps)
         bar = _Progress(steps, st.step, sys.stderr.isatty() if progress is None else progress)
+        clock, first = time.perf_counter, st.step
+        spent = np.zeros(5)  # steps, checks, driver, recorders, checkpoints (s)
         try:
             while st.step < steps:
+                t0 = clock()
                 self.step(st)
+                t1 = clock()
                 n = st.step
                 saving = path is not None and (n % checkpoint_every == 0 or n == steps)
                 watch.check(st, saving)
+                t2 = clock()
                 if driver is not None and n % driver.every == 0:
                     driver.after_step(self, st)
+                t3 = clock()
                 for rec in recorders:
                     if n % rec.every == 0:
                         rec.record(self, st)
+                t4 = clock()
                 if saving:
                     save_checkpoint(path, self, st, recorders, driver, start)
+                spent += (t1 - t0, t2 - t1, t3 - t2, t4 - t3, clock() - t4)
                 bar.show(st)
         finally:
             bar.close()
+        timing = {"steps_run": st.step - first, **dict(zip(TIMING, spent.tolist())),
+                  "kernel": self.kernel_choice.summary()}
+        if bar.on:
+            print(timing_line(timing), file=sys.stderr)
         if st.step == steps:  # the last step, off a recorder's cadence: recorded after the
             for rec in recorders:  # checkpoint, so a longer resumed run does not keep it
                 if steps % rec.every:
                     rec.record(self, st)
         histories = {} if driver is None else {driver.name: driver.data()}
         histories.update((rec.name, rec.data()) for rec in recorders)
-        return Result(st, histories, self)
+        return Result(st, histories, self, timing)
 
     def _steps(self, t_end: float | None, steps: int | None) -> int:
         """The number of steps of a run to ``t_end`` or of ``steps``."""
@@ -461,8 +482,27 @@ class _Progress:
 
 @dataclass
 class Result:
-    """Final state, histories (by recorder or driver name) and the solver."""
+    """Final state, histories (by recorder or driver name), the solver and
+    the run's time split: ``timing`` (s per part of :data:`TIMING`, the
+    steps run and the step kernel's choice; :func:`timing_line`)."""
 
     state: State
     histories: dict
     solver: Explicit
+    timing: dict = field(default_factory=dict)
+
+
+#: the parts of a run's time split (s): the step itself (kernel and
+#: prescribed motions), the blow-up checks, the driver (crack growth:
+#: SIFs and updates), the recorders, the checkpoints
+TIMING = ("steps", "checks", "driver", "recorders", "checkpoints")
+
+
+def timing_line(timing: dict) -> str:
+    """One line: the run's time split and the step kernel kept."""
+    n = max(timing["steps_run"], 1)
+    k = timing["kernel"]
+    total = sum(timing[p] for p in TIMING)
+    parts = ", ".join(f"{p} {timing[p]:.2f} s" for p in TIMING if timing[p] >= 0.005)
+    return (f"{timing['steps_run']} steps in {total:.2f} s ({1e3 * timing['steps'] / n:.3f} ms "
+            f"a step, {k['kernel']} kernel, {k['probes']} probes): {parts}")
