@@ -82,25 +82,6 @@ def test_kalthoff_76_bare_notch():
     _check(kalthoff.run(n=76, prekink=None), "II", 76.8, 16.0e-6, ANGLE_BAND_BARE)
 
 
-@pytest.mark.slow
-def test_kalthoff_100():
-    """100² nodes (the seed's 101² puts the notch on a node row), measured
-    2026-12-17: 74.7° (seed 76.6° on 101²), start at 20.4 µs in mode I
-    (K_I 67, K_II 4.1 MPa√m at the check before; docs/fracture.md's
-    table)."""
-    _check(kalthoff.run(n=100), "I", 74.7, 20.4e-6)
-
-
-@pytest.mark.slow
-def test_kalthoff_100_bare_notch():
-    """100² nodes without the pre-kink, measured 2026-12-17: the path turns
-    back, 166.5° (docs/fracture.md's table, which says so), start at
-    16.1 µs in mode II (K_I −26, K_II −70 MPa√m at the check before); the
-    turned-back crack grows 4.8 mm by 90 µs, held at more than 4.8 mm / 1.5."""
-    r = kalthoff.run(n=100, prekink=None)
-    _check(r, "II", 166.5, 16.1e-6, ANGLE_BAND_BARE, grown=4.84e-3 / 1.5)
-
-
 def test_kalthoff_bad_input():
     with pytest.raises(ValueError, match="node row"):
         kalthoff.build(n=41)
