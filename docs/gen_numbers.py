@@ -104,6 +104,16 @@ def committed(table: Table) -> str:
     return m.group(1)
 
 
+def page_rows(page: str, name: str) -> list[list[str]]:
+    """The body rows (lists of cell texts) of table ``name`` as committed in
+    ``page`` (a path from the repository root): what the tests hold."""
+    m = _markers(name)[0].search((ROOT / page).read_text(encoding="utf-8"))
+    if m is None:
+        raise ValueError(f"{page}: no block for table {name!r}")
+    lines = [ln for ln in m.group(1).splitlines() if ln.startswith("|")]
+    return [_cells(ln) for ln in lines[2:]]
+
+
 def write(table: Table, text: str) -> None:
     page = ROOT / table.page
     committed(table)  # the markers must be there

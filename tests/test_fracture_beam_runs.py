@@ -13,6 +13,7 @@ import pytest
 from skfem_efg.problems import beam
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
+import gen_numbers as gen  # noqa: E402
 from tables import fracture as ft  # noqa: E402
 
 #: seed Table 5.11 (S5.3): which crack grows, and the seed's initial angles
@@ -84,18 +85,13 @@ def test_regression_guard_beam_seed_visibility_three_quarter_inch_notch():
     assert abs(r["peak"] / 4000.0 - 1) < 0.01, r["peak"]
 
 
-PAGE = Path(__file__).resolve().parents[1] / "docs" / "fracture.md"
 NUMBER = re.compile(r"\d+(?:\.\d+)?")
 
 
 def page_rows(name: str) -> list:
-    """The body rows (lists of cell texts) of table ``name`` on
-    docs/fracture.md, as docs/gen_numbers.py wrote them from the runs."""
-    text = PAGE.read_text()
-    body = text[text.index(f"<!-- table:{name} "):text.index(f"<!-- /table:{name} -->")]
-    rows = [[c.strip() for c in ln.strip().strip("|").split(" | ")]
-            for ln in body.splitlines() if ln.startswith("| ")]
-    return rows[2:]
+    """The body rows of table ``name`` on docs/fracture.md, as
+    docs/gen_numbers.py wrote them from the runs."""
+    return gen.page_rows("docs/fracture.md", name)
 
 
 def _tolerance(value: float, unit: str, advance: float) -> float | None:

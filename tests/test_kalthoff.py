@@ -22,13 +22,13 @@ ANGLE_BAND = 1.5
 ANGLE_BAND_BARE = 5.0
 
 
-def _check(r, mode, angle, start, band=ANGLE_BAND, grown=0.03):
+def _check(r, mode, angle, start, band=ANGLE_BAND):
     """The average angle within ±``band`` of its measured value, the
     first running time within 0.5 µs of its measured value (the criterion
     checks every 20 steps: 1.2 µs apart on 31², 0.47 µs on 76²), the crack
-    grown over ``grown`` (m; 3 cm), and the mode just before initiation."""
+    grown over 3 cm, and the mode just before initiation."""
     assert abs(r["angle"] - angle) <= band, r["angle"]
-    assert r["length"] > grown, r["length"]
+    assert r["length"] > 0.03, r["length"]
     s = r["sif"]
     grew = s["running"][:, 0] > 0
     assert grew.any()
@@ -109,13 +109,10 @@ def test_regression_guard_kalthoff_roundoff_band():
     notch; ten runs): each angle within its case's band of the page's; and
     each case's band holds the round-off deviations measured here."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
+    import gen_numbers as gen
     from tables import fracture as ft
 
-    page = (Path(__file__).resolve().parents[1] / "docs" / "fracture.md").read_text()
-    body = page[page.index("<!-- table:fracture-kalthoff-roundoff "):
-                page.index("<!-- /table:fracture-kalthoff-roundoff -->")]
-    old = [[c.strip() for c in ln.strip().strip("|").split(" | ")]
-           for ln in body.splitlines() if ln.startswith("| 31")]
+    old = gen.page_rows("docs/fracture.md", "fracture-kalthoff-roundoff")
 
     def angles(cells):
         return np.array([float(a.strip().rstrip("°")) for c in cells[1:3]

@@ -12,21 +12,15 @@ import skfem
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
 
+import gen_numbers as gen  # noqa: E402
 from tables import theory  # noqa: E402
-
-PAGE = Path(__file__).resolve().parents[1] / "docs" / "theory.md"
 
 
 def page_rows(name: str) -> list:
-    """The body rows (lists of cell texts) of table ``name`` on docs/theory.md,
-    as docs/gen_numbers.py wrote them from a run (the values these tests
-    hold at 1.5×)."""
-    text = PAGE.read_text()
-    start = text.index(f"<!-- table:{name} ")
-    body = text[start:text.index(f"<!-- /table:{name} -->")].splitlines()[1:]
-    rows = [[c.strip() for c in ln.strip().strip("|").split(" | ")] for ln in body
-            if ln.startswith("| ")]
-    return rows[2:] if rows and set(rows[1][0]) <= set("- ") else rows[1:]
+    """The body rows of table ``name`` on docs/theory.md, as
+    docs/gen_numbers.py wrote them from a run (the values these tests hold
+    at 1.5×)."""
+    return gen.page_rows("docs/theory.md", name)
 
 
 def _num(text: str) -> float:
