@@ -4,6 +4,7 @@ own steps (solvers/kernel_choice.py)."""
 import numpy as np
 import pytest
 import skfem
+from scipy.sparse import diags
 
 from skfem_efg import Elastic, Explicit, Load, Model, Step, Support
 from skfem_efg.solvers import explicit
@@ -119,7 +120,9 @@ def test_a_run_reports_its_time_split(capsys):
 
     from skfem_efg.solvers.explicit import TIMING
 
-    s = Explicit([[4.0]], [1.0], dt=0.01, omega_max=2.0)
+    n = 20_000  # a chain of springs: steps long enough to dominate the checks
+    K = diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr")
+    s = Explicit(K, np.ones(n), dt=0.5, omega_max=2.0, threads="serial")
     s.run(steps=5)  # load the kernel
     t0 = time.perf_counter()
     r = s.run(steps=2000, progress=True)

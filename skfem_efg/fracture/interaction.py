@@ -21,13 +21,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
+from weakref import WeakKeyDictionary
 
 import numpy as np
 from numpy import ndarray
 
 from ..bases.nodes import nodal_spacing
 from ..partition import find_cells
-from .fields import moving_crack_fields, speed_factors, williams_gradient, williams_stress
+from .fields import speed_factors
+from .jdomain import SLOW, DomainPoints, IntegralGeometry, Samples
 
 if TYPE_CHECKING:
     from ..geometry import Crack
@@ -106,34 +108,6 @@ def domain_for(crack: Crack, which: str, d: float) -> Domain:
     return Domain(np.array(tip, dtype=float), float(np.arctan2(e[1], e[0])), float(d), c1)
 
 
-@dataclass
-class Samples:
-    """Quadrature samples of the actual fields, global axes: points x (2, n),
-    weights w (n,) (per unit thickness), ∇u (2, 2, n) [i, j] = ∂u_i/∂x_j,
-    Voigt σ (3, n), material index per point (n,); for dynamics also u̇
-    (2, n), ∇u̇ (2, 2, n), ü (2, n) (None: a static state)."""
-
-    x: ndarray
-    w: ndarray
-    grad: ndarray
-    sigma: ndarray
-    material: ndarray
-    vel: ndarray | None = None
-    vel_grad: ndarray | None = None
-    acc: ndarray | None = None
-
-    def take(self, sel: ndarray) -> Samples:
-        def pick(a, axis):
-            return None if a is None else np.take(a, sel, axis=axis)
-
-        return Samples(self.x[:, sel], self.w[sel], self.grad[:, :, sel], self.sigma[:, sel],
-                       self.material[sel], pick(self.vel, 1), pick(self.vel_grad, 2),
-                       pick(self.acc, 1))
-
-
-SLOW = 1e-3  # speeds below SLOW·c_s use the static auxiliary fields (error O(v²/c²) ≈ 1e-6)
-
-
 def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
                           speed: float = 0.0) -> ndarray:
     """(I⁽¹⁾, I⁽²⁾) for unit auxiliary K_I and K_II (REFERENCES §6, S3.56–S3.57):
@@ -146,65 +120,8 @@ def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
     tip, the steady moving-crack fields with u̇^a = −v u^a_,1 and
     ü^a = v² u^a_,11 for a tip running at ``speed`` v. Without u̇, ü in
     the samples only the static terms remain. ``material`` is the tip's:
-    the domain must be homogeneous."""
-    Q = dom.rotation
-    xl = dom.local(smp.x)
-    qv, dq = dom.q(xl)
-    # zero-weight (padding) points and a point exactly at the tip (the
-    # integrand's singularity is integrable; no rule used here puts weight there)
-    sel = np.nonzero((qv != 0) & (smp.w != 0) & (np.hypot(xl[0], xl[1]) > 1e-12 * dom.d))[0]
-    if not sel.size:
-        raise ValueError(f"the J-domain at tip ({dom.tip[0]:.6g}, {dom.tip[1]:.6g}) (d = "
-                         f"{dom.d:.4g}) holds no integration point: use a larger d")
-    smp = smp.take(sel)
-    xl, qv, dq, w = xl[:, sel], qv[sel], dq[:, sel], smp.w
-    G = np.einsum("ia,abn,jb->ijn", Q, smp.grad, Q)  # ∇u in the tip frame
-    sg = smp.sigma
-    S = np.einsum("ia,abn,jb->ijn", Q, np.array([[sg[0], sg[2]], [sg[2], sg[1]]]), Q)
-    dynamic = smp.acc is not None
-    moving = speed > SLOW * material.c_s
-    if moving:
-        _, Ga_all, H_all = moving_crack_fields(xl[0], xl[1], speed, material)
-        U11_all = H_all[:, :, 0]
-    else:
-        r = np.hypot(xl[0], xl[1])
-        th = np.arctan2(xl[1], xl[0])
-    if dynamic:
-        V = Q @ smp.vel
-        A = Q @ smp.acc
-        GV = np.einsum("ia,abn,jb->ijn", Q, smp.vel_grad, Q)
-    rho = material.rho
-    out = []
-    for mode, (KI, KII) in enumerate(((1.0, 0.0), (0.0, 1.0))):
-        if moving:
-            Ga = Ga_all[mode]
-            Ea = 0.5 * (Ga + Ga.transpose(1, 0, 2))
-            sa = material.D @ np.array([Ea[0, 0], Ea[1, 1], 2 * Ea[0, 1]])
-        else:
-            Ga = williams_gradient(r, th, KI, KII, material.mu, material.kappa)
-            Ea = 0.5 * (Ga + Ga.transpose(1, 0, 2))
-            sa = williams_stress(r, th, KI, KII)
-        Sa = np.array([[sa[0], sa[2]], [sa[2], sa[1]]])
-        W = np.einsum("kln,kln->n", S, Ea)  # σ : ε^a (= σ^a : ε)
-        if dynamic and moving:
-            va = -speed * Ga[:, 0]               # u̇^a
-            W = W + rho * np.einsum("kn,kn->n", V, va)
-        integrand = (np.einsum("ijn,in,jn->n", S, Ga[:, 0], dq)
-                     + np.einsum("ijn,in,jn->n", Sa, G[:, 0], dq) - W * dq[0])
-        if dynamic:
-            body = np.einsum("in,in->n", A, Ga[:, 0])  # ü_i u^a_i,1
-            if moving:
-                U11 = U11_all[mode]
-                body = body + (speed**2 * np.einsum("in,in->n", U11, G[:, 0])  # ü^a_i u_i,1
-                               + speed * np.einsum("in,in->n", V, U11)         # −u̇_i u̇^a_i,1
-                               + speed * np.einsum("in,in->n", Ga[:, 0], GV[:, 0]))  # −u̇^a u̇_,1
-            integrand = integrand + rho * body * qv
-        out.append(float(np.sum(integrand * w)))
-    out = np.array(out)
-    if not np.all(np.isfinite(out)):
-        raise ValueError(f"the interaction integral at tip ({dom.tip[0]:.6g}, {dom.tip[1]:.6g}) "
-                         f"is not finite: the state has non-finite values")
-    return out
+    the domain must be homogeneous (:class:`~.jdomain.IntegralGeometry`)."""
+    return IntegralGeometry(dom, smp.x, smp.w, material, speed).integrals(smp)
 
 
 def sif_from_integrals(I: ndarray, material: Elastic, speed: float = 0.0) -> tuple[float, float]:
@@ -217,73 +134,11 @@ def sif_from_integrals(I: ndarray, material: Elastic, speed: float = 0.0) -> tup
     return 0.5 * material.E_prime * float(I[0]), 0.5 * material.E_prime * float(I[1])
 
 
-def _local_interpolation(basis, cells: ndarray, fields: list):
-    """Values and gradients of DOF vectors ``fields`` at the quadrature points
-    of ``cells`` (positions in basis.tind) of an EFG/interface basis."""
-    nbr = basis.nbr[cells]
-    valid = nbr >= 0
-    idx = 2 * np.maximum(nbr, 0)
-    phi, dphi = basis.phi[cells], basis.dphi[:, cells]
-    out = []
-    for w in fields:
-        ui = np.where(valid[None], w[idx[None] + np.arange(2)[:, None, None]], 0.0)
-        out.append((np.einsum("cgk,gkq->cgq", ui, phi), np.einsum("cgk,dgkq->cdgq", ui, dphi)))
-    return out
-
-
 def _samples(model, u: ndarray, vel: ndarray | None = None, acc: ndarray | None = None,
              box: ndarray | None = None) -> Samples:
     """Quadrature samples over all parts of a model (only cells meeting the
     bounding box (xmin, ymin, xmax, ymax) when given)."""
-    parts = [b for b in (model.efg, getattr(model, "efg_cut", None), model.interface)
-             if b is not None]
-    if model.fe is not None:
-        parts.append(model.fe)
-    dynamic = acc is not None
-    fields = [u] + ([vel, acc] if dynamic else [])
-    chunks = []
-    mesh = model.mesh
-    for basis in parts:
-        tind = basis.tind if basis.tind is not None else np.arange(mesh.nelements)
-        pos = np.arange(tind.size)
-        if box is not None:
-            pc = mesh.p[:, mesh.t[:, tind]]  # (2, 4, ncells)
-            lo, hi = pc.min(axis=1), pc.max(axis=1)
-            pos = np.nonzero((hi[0] >= box[0]) & (lo[0] <= box[2])
-                             & (hi[1] >= box[1]) & (lo[1] <= box[3]))[0]
-            if not pos.size:
-                continue
-        if hasattr(basis, "mls"):
-            vals = _local_interpolation(basis, pos, fields)
-            x = np.asarray(basis.xq[pos]).transpose(2, 0, 1).reshape(2, -1)
-        else:  # scikit-fem FE basis
-            vals = []
-            for f in fields:
-                fld = basis.interpolate(f)
-                vals.append((np.asarray(fld.value)[:, pos], np.asarray(fld.grad)[:, :, pos]))
-            x = np.asarray(basis.global_coordinates())[:, pos].reshape(2, -1)
-        cells = tind[pos]
-        nq = vals[0][0].shape[-1]
-        grad = vals[0][1].reshape(2, 2, -1)
-        eps = np.array([grad[0, 0], grad[1, 1], grad[0, 1] + grad[1, 0]])
-        D = np.array([m.D for m in model.materials])[model.cell_material[cells]]
-        sig = np.einsum("nij,jn->in", np.repeat(D, nq, axis=0), eps)
-        ch = Samples(x, np.asarray(basis.dx)[pos].reshape(-1), grad, sig,
-                     np.repeat(model.cell_material[cells], nq))
-        if dynamic:
-            ch.vel = vals[1][0].reshape(2, -1)
-            ch.vel_grad = vals[1][1].reshape(2, 2, -1)
-            ch.acc = vals[2][0].reshape(2, -1)
-        chunks.append(ch)
-    if not chunks:
-        raise ValueError("no quadrature points near the J-domain")
-
-    def cat(name, axis):
-        vals = [getattr(c, name) for c in chunks]
-        return None if vals[0] is None else np.concatenate(vals, axis=axis)
-
-    return Samples(cat("x", 1), cat("w", 0), cat("grad", 2), cat("sigma", 1),
-                   cat("material", 0), cat("vel", 1), cat("vel_grad", 2), cat("acc", 1))
+    return DomainPoints(model, box).samples(u, vel, acc)
 
 
 def _same_crack(a: Crack, b: Crack) -> bool:
@@ -423,29 +278,73 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
             which == "start" and crack.tips not in ("start", "both"):
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
     own = model_crack(model, crack)
-    if d is None:
-        d = default_domain(model, crack, which, others)
-    if not (np.isfinite(d) and d > 0):
-        raise ValueError(f"domain half side d must be positive, got {d}")
-    dom = domain_for(crack, which, d)
-    where = f"the J-domain of crack {crack.name!r} ({which} tip, d = {d:.4g})"
-    why = _room_problem(model, crack, own, which, d, others)
-    if why is not None:
-        raise ValueError(f"{where} {why}; use a smaller d")
-    corners = dom.corners()
-    box = np.array([corners[0].min(), corners[1].min(), corners[0].max(), corners[1].max()])
-    smp = _samples(model, u, velocity, acceleration, box)
-    mats = model.materials
-    tip_material = model.cell_material[find_cells(model.mesh, dom.tip[:, None])[0]]
-    qv, _ = dom.q(dom.local(smp.x))
-    if not np.any((qv != 0) & (smp.w != 0)):
-        raise ValueError(f"{where} holds no integration point: use a larger d (the default "
-                         f"is {D_SPACINGS:g} times the nodal spacing at the tip)")
-    others_in = np.unique(smp.material[qv != 0])
-    if others_in.size > 1:
-        raise ValueError(f"{where} spans materials "
-                         f"{others_in.tolist()}: the interaction integral needs one material; "
-                         f"use a smaller d")
-    mat = mats[tip_material]
-    I = interaction_integrals(dom, smp, mat, speed)
-    return sif_from_integrals(I, mat, speed)
+    tip = _tip_domain(model, crack, own, which, d, others)
+    smp = tip.points.samples(u, velocity, acceleration)
+    return sif_from_integrals(tip.geometry(speed).integrals(smp), tip.material, speed)
+
+
+class _TipDomain:
+    """A tip's J-domain on one state of the model: its square, the points
+    and fields' reach (:class:`~.jdomain.DomainPoints`) and the tip's
+    material; the integral's geometry for the last speed asked."""
+
+    def __init__(self, model: Model, crack: Crack, own: Crack, which: str, d: float | None,
+                 others: Sequence[Crack]):
+        if d is None:
+            d = default_domain(model, crack, which, others)
+        if not (np.isfinite(d) and d > 0):
+            raise ValueError(f"domain half side d must be positive, got {d}")
+        self.dom = dom = domain_for(crack, which, d)
+        where = f"the J-domain of crack {crack.name!r} ({which} tip, d = {d:.4g})"
+        why = _room_problem(model, crack, own, which, d, others)
+        if why is not None:
+            raise ValueError(f"{where} {why}; use a smaller d")
+        corners = dom.corners()
+        box = np.array([corners[0].min(), corners[1].min(), corners[0].max(),
+                        corners[1].max()])
+        self.points = pts = DomainPoints(model, box)
+        tip_material = model.cell_material[find_cells(model.mesh, dom.tip[:, None])[0]]
+        qv, _ = dom.q(dom.local(pts.x))
+        if not np.any((qv != 0) & (pts.w != 0)):
+            raise ValueError(f"{where} holds no integration point: use a larger d (the "
+                             f"default is {D_SPACINGS:g} times the nodal spacing at the tip)")
+        others_in = np.unique(pts.material[qv != 0])
+        if others_in.size > 1:
+            raise ValueError(f"{where} spans materials {others_in.tolist()}: the interaction "
+                             f"integral needs one material; use a smaller d")
+        self.material = model.materials[tip_material]
+        self._geometry: tuple[float, IntegralGeometry] | None = None
+
+    def geometry(self, speed: float) -> IntegralGeometry:
+        if self._geometry is None or self._geometry[0] != speed:
+            self._geometry = (speed, IntegralGeometry(self.dom, self.points.x, self.points.w,
+                                                      self.material, speed))
+        return self._geometry[1]
+
+
+#: per model: its discontinuities when the tip domains were made, and the
+#: tip domains by (crack, tip, d, other cracks); a crack update replaces the
+#: model's discontinuities and so empties its entry
+_TIP_DOMAINS: WeakKeyDictionary = WeakKeyDictionary()
+#: tip domains kept per model (the most recent)
+TIP_DOMAINS_KEPT = 16
+
+
+def _tip_domain(model: Model, crack: Crack, own: Crack, which: str, d: float | None,
+                others: Sequence[Crack]) -> _TipDomain:
+    """The tip's :class:`_TipDomain`, made again only when the model's
+    cracks changed or another tip, d or set of other cracks is asked."""
+    disc = getattr(model, "discontinuities", None)
+    held = _TIP_DOMAINS.get(model)
+    if held is None or held[0] is not disc:
+        held = (disc, {})
+        _TIP_DOMAINS[model] = held
+    key = (crack.name, which, crack.points.tobytes(), crack.points.shape,
+           None if d is None else float(d),
+           tuple((o.name, o.points.tobytes(), o.points.shape) for o in others))
+    tips = held[1]
+    if key not in tips:
+        if len(tips) >= TIP_DOMAINS_KEPT:
+            tips.pop(next(iter(tips)))
+        tips[key] = _TipDomain(model, crack, own, which, d, others)
+    return tips[key]

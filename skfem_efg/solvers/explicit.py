@@ -46,10 +46,11 @@ from .checkpoint import (
     state_fingerprint,
 )
 from .errors import BlowUpError, LumpedMassError, TimeStepError
-from .kernel_choice import KernelChoice, timed
+from .kernel_choice import KernelChoice
 from .loads import Load, Motion, Support, check_load, check_motion
 from .protocols import Driver, Recorder, check_plugins
 from .state import State
+from .stepping import Stepper
 from .stepsize import courant_dt, estimate_omega_max, stable_limit
 
 if TYPE_CHECKING:
@@ -65,6 +66,8 @@ __all__ = ["PARALLEL_NNZ", "BlowUpError", "Explicit", "Load", "LumpedMassError",
 #: 1.8e5 entries two threads already win idle, 0.35 against 0.53 ms; see
 #: benchmarks/explicit_step.py and :mod:`.kernel_choice`)
 PARALLEL_NNZ = 50_000
+#: about the longest kernel call of a run (s): the progress bar's refresh
+BLOCK_SECONDS = 0.2
 
 
 def _checked_matrices(K, m, N: int | None = None) -> tuple[csr_matrix, ndarray]:
@@ -94,7 +97,8 @@ class Explicit:
     loads, motions : :class:`Load` and :class:`Motion` lists.
     omega_max : largest frequency (rad/s), if known (else estimated by
         Lanczos).
-    check_every : steps between non-finite checks (and last-good copies).
+    check_every : steps between non-finite checks (in the step kernel; a run
+        also checks, and keeps a last-good copy, after every kernel call).
     energy_every : steps between energy evaluations and balance checks.
     energy_tol : a run stops when kinetic + strain energy exceeds
         ``energy_tol`` × (|external work| + initial energy) (a blow-up).
@@ -123,7 +127,7 @@ class Explicit:
         from . import kernels
 
         K, m = _checked_matrices(K, m)
-        self.kernel_choice = KernelChoice(kernels.step_serial, kernels.step_parallel, K.nnz,
+        self.kernel_choice = KernelChoice(kernels.steps_serial, kernels.steps_parallel, K.nnz,
                                           threads, min_nnz=PARALLEL_NNZ)
         N = K.shape[0]
         if not (0.5 <= beta1 < 1.0):
@@ -157,12 +161,13 @@ class Explicit:
                           else float(omega_max))
         self.dt_limit = stable_limit(self.omega_max, self.beta1)
         self.dt = self._time_step(safety * self.dt_limit if dt is None else dt, force)
-        self._load_support = (np.unique(np.concatenate([np.nonzero(ld.vector)[0]
+        self.load_support = (np.unique(np.concatenate([np.nonzero(ld.vector)[0]
                                                         for ld in self.loads]))
                               if self.loads else np.zeros(0, dtype=np.int64))
-        self._load_matrix = (np.array([ld.vector[self._load_support] for ld in self.loads])
+        self.load_matrix = (np.array([ld.vector[self.load_support] for ld in self.loads])
                              if self.loads else np.zeros((0, 0)))
-        self._F = np.zeros(N)  # load buffer: nonzero on the load support only
+        self.load_buffer = np.zeros(N)  # F: nonzero on the load support only
+        self.stepper = Stepper(self, self.kernel_choice)
 
     # ------------------------------------------------------------------
     def _set_matrices(self, K: csr_matrix, m: ndarray) -> None:
@@ -170,8 +175,8 @@ class Explicit:
         # unsigned views: numba then skips negative-index wraparound in the
         # inner loop (2.3× faster rows; CSR indices are never negative)
         udt = np.uint32 if K.indices.dtype == np.int32 else np.uint64
-        self._indptr = K.indptr.astype(K.indices.dtype, copy=False).view(udt)
-        self._indices = K.indices.view(udt)
+        self.indptr_u = K.indptr.astype(K.indices.dtype, copy=False).view(udt)
+        self.indices_u = K.indices.view(udt)
         self.m = m
         self.minv[self.free] = 1.0 / m[self.free]
         self.mP = m[self.prescribed]
@@ -217,7 +222,7 @@ class Explicit:
     def force_at(self, t: float) -> ndarray:
         """The external force vector F(t), (N,)."""
         f = np.zeros(self.N)
-        f[self._load_support] = self._load_values(t)
+        f[self.load_support] = self._load_values(t)
         return f
 
     def _reactions(self, a: ndarray, resid: ndarray) -> ndarray:
@@ -236,62 +241,11 @@ class Explicit:
         if not self.loads:
             return np.zeros(0)
         factors = np.array([ld.f(t) for ld in self.loads])
-        return factors @ self._load_matrix
+        return factors @ self.load_matrix
 
     def step(self, st: State) -> None:
         """Advance ``st`` by one step in place."""
-        dt = self.dt
-        t0, t1 = st.t, st.t + dt
-        P = self.prescribed
-        ls = self._load_support
-        u_ls = st.u[ls]
-        uP0 = st.u[P]
-        vP0 = st.v[P]
-        aP0 = st.a[P]
-        # new displacements of the prescribed DOFs (acceleration motions: the
-        # predictor's value)
-        uP1 = uP0 + dt * vP0 + 0.5 * dt * dt * aP0
-        o = 0
-        for mo in self.motions:
-            n = mo.dofs.size
-            if mo.kind != "acceleration":
-                inc = (mo.f(t1) - mo.f(t0) if mo.kind == "displacement"
-                       else mo.f.integral(t0, t1))
-                uP1[o:o + n] = uP0[o:o + n] + mo.amplitude * inc
-            o += n
-        f0 = self._load_values(t0)
-        f1 = self._load_values(t1)
-        F = self._F
-        F[ls] = f1
-        timed(self.kernel_choice, self._indptr, self._indices, self.K.data, st.u, st.v, st.a,
-              F, self.minv, dt, self.beta1, P, uP1)
-        resid = st.a[P]
-        o = 0
-        for mo in self.motions:
-            n = mo.dofs.size
-            sl = slice(o, o + n)
-            d = mo.dofs
-            if mo.kind == "displacement":
-                vn = (st.u[d] - uP0[sl]) / dt
-                st.a[d] = (vn - vP0[sl]) / dt
-                st.v[d] = vn
-            elif mo.kind == "velocity":
-                vn = mo.amplitude * mo.f(t1)
-                st.a[d] = (vn - vP0[sl]) / dt
-                st.v[d] = vn
-            else:
-                an = mo.amplitude * mo.f(t1)
-                st.v[d] = vP0[sl] + dt * ((1 - self.beta1) * aP0[sl] + self.beta1 * an)
-                st.a[d] = an
-            o += n
-        R1 = self.mP * st.a[P] - resid
-        work = 0.5 * np.dot(f0 + f1, st.u[ls] - u_ls) if ls.size else 0.0
-        if P.size:
-            work += 0.5 * np.dot(st.reactions + R1, st.u[P] - uP0)
-        st.work += float(work)
-        st.reactions = R1
-        st.t = t1
-        st.step += 1
+        self.stepper.advance(st, 1)
 
     # ------------------------------------------------------------------
     def update_matrices(self, K: spmatrix | ndarray, m: ndarray) -> None:
@@ -363,11 +317,13 @@ class Explicit:
         try:
             while st.step < steps:
                 t0 = clock()
-                self.step(st)
+                want = self._block(st.step, steps, checkpoint_every if path else 0, driver,
+                                   recorders, spent[0] / max(st.step - first, 1))
+                done = self.stepper.advance(st, want)
                 t1 = clock()
                 n = st.step
+                watch.check(st, stopped=done < want)
                 saving = path is not None and (n % checkpoint_every == 0 or n == steps)
-                watch.check(st, saving)
                 t2 = clock()
                 if driver is not None and n % driver.every == 0:
                     driver.after_step(self, st)
@@ -393,6 +349,23 @@ class Explicit:
         histories = {} if driver is None else {driver.name: driver.data()}
         histories.update((rec.name, rec.data()) for rec in recorders)
         return Result(st, histories, self, timing)
+
+    def _block(self, step: int, steps: int, checkpoint_every: int, driver: Driver | None,
+               recorders: Sequence[Recorder], step_time: float) -> int:
+        """Steps of the next kernel call: up to the next step at which the
+        driver, a recorder, a checkpoint or the energy check acts, the
+        run's end, or about ``BLOCK_SECONDS`` of steps (``step_time`` s
+        each, for the progress bar); one while the kernel choice probes."""
+        if self.kernel_choice.probing:
+            return 1
+        every = [self.energy_every, *(r.every for r in recorders)]
+        if driver is not None:
+            every.append(driver.every)
+        if checkpoint_every:
+            every.append(checkpoint_every)
+        n = min(steps, *(step - step % e + e for e in every)) - step
+        cap = BLOCK_SECONDS / step_time if step_time > 0 else 1
+        return int(max(1, min(n, cap)))
 
     def _steps(self, t_end: float | None, steps: int | None) -> int:
         """The number of steps of a run to ``t_end`` or of ``steps``."""
@@ -427,9 +400,10 @@ class Explicit:
 
 class _Watch:
     """The blow-up checks of a run: non-finite u or v every ``check_every``
-    steps, at the end and before each checkpoint (never save NaN); the
-    energy bound every ``energy_every`` steps and at the end. Keeps the
-    last good state for :class:`BlowUpError`."""
+    steps (in the kernel) and after every block of steps (so before each
+    checkpoint: never save NaN); the energy bound every ``energy_every``
+    steps and at the end. Keeps the state after the last block that passed
+    as the last good state for :class:`BlowUpError`."""
 
     def __init__(self, solver: Explicit, st: State, steps: int):
         e0 = solver.energies(st)
@@ -438,14 +412,16 @@ class _Watch:
         self.solver = solver
         self.steps = steps
 
-    def check(self, st: State, saving: bool) -> None:
+    def check(self, st: State, stopped: bool) -> None:
+        """After a block of steps: u and v finite (``stopped``: the kernel
+        found them not at a check), the energy bound at its steps and at
+        the end; the state is then the last good one."""
         s, n = self.solver, st.step
         last = n == self.steps
-        if n % s.check_every == 0 or last or saving:
-            if not (np.all(np.isfinite(st.u)) and np.all(np.isfinite(st.v))):
-                raise BlowUpError(
-                    f"non-finite displacement or velocity at step {n} (t = {st.t:.6g} s)"
-                    f"; the last good state is step {self.good.step}", n, st.t, self.good)
+        if stopped or not (np.all(np.isfinite(st.u)) and np.all(np.isfinite(st.v))):
+            raise BlowUpError(
+                f"non-finite displacement or velocity at step {n} (t = {st.t:.6g} s)"
+                f"; the last good state is step {self.good.step}", n, st.t, self.good)
         if n % s.energy_every == 0 or last:
             en = s.energies(st)
             bound = s.energy_tol * (abs(st.work) + self.scale) + 1e-300
@@ -455,8 +431,7 @@ class _Watch:
                     f"({s.energy_tol:g} × (|external work| + initial energy)) at step "
                     f"{n} (t = {st.t:.6g} s); the last good state is step {self.good.step}",
                     n, st.t, self.good)
-        if n % s.check_every == 0:
-            self.good = st.copy()
+        self.good = st.copy()
 
 
 class _Progress:

@@ -12,12 +12,11 @@ measures again from time to time and whenever its steps slow down.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["MODES", "KernelChoice", "timed"]
+__all__ = ["MODES", "KernelChoice"]
 
 MODES = ("auto", "serial", "parallel")
 
@@ -62,7 +61,7 @@ class KernelChoice:
         self._auto = fixed is None
         self._queue: list[str] = []
         self._samples: dict[str, list[float]] = {"serial": [], "parallel": []}
-        self._recent: list[float] = []
+        self._recent = [0.0, 0]  # seconds, steps since the last look
         self._ref = np.inf
         self._interval = self.interval0
         self._since = 0.0
@@ -74,23 +73,30 @@ class KernelChoice:
         """The kernel for the next step."""
         return self._kernels[self._queue[0] if self._queue else self.choice]
 
-    def took(self, seconds: float) -> None:
-        """Record the time of the step just run on :meth:`kernel`'s kernel."""
-        if not self._auto:
+    @property
+    def probing(self) -> bool:
+        """Whether a probe is on (then a run times single steps)."""
+        return bool(self._queue)
+
+    def took(self, seconds: float, steps: int = 1) -> None:
+        """Record the time of the ``steps`` steps just run on :meth:`kernel`'s
+        kernel (one step while :attr:`probing`)."""
+        if not self._auto or steps < 1:
             return
         if self._queue:
             name = self._queue.pop(0)
-            self._samples[name].append(seconds)
+            self._samples[name].append(seconds / steps)
             if not self._queue or (name != self.choice and self._clearly_slower(name)):
                 self._queue = []
                 self._decide()
             return
         self._since += seconds
-        self._recent.append(seconds)
-        if len(self._recent) < self.probe:
+        self._recent[0] += seconds
+        self._recent[1] += steps
+        if self._recent[1] < self.probe:
             return
-        slowed = float(np.mean(self._recent)) > self.slow * self._ref
-        self._recent = []
+        slowed = self._recent[0] / self._recent[1] > self.slow * self._ref
+        self._recent = [0.0, 0]
         if slowed or self._since >= self._interval:
             self._start_probe()
 
@@ -131,12 +137,4 @@ class KernelChoice:
             self._interval = min(2 * self._interval, self.max_interval)
         self.choice, self.means, self._ref = new, mean, mean[new]
         self.probes += 1
-        self._since, self._recent = 0.0, []
-
-
-def timed(choice: KernelChoice, *args) -> None:
-    """Run one step on ``choice``'s kernel and tell it the time."""
-    kernel = choice.kernel()
-    t0 = time.perf_counter()
-    kernel(*args)
-    choice.took(time.perf_counter() - t0)
+        self._since, self._recent = 0.0, [0.0, 0]

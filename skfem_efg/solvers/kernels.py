@@ -1,42 +1,106 @@
 """The explicit step kernel (numba): written once, compiled twice.
 
-:func:`step_kernel` is the Python body; :data:`step_parallel` runs its
-``prange`` loops on all threads, :data:`step_serial` on one (``prange`` is
-``range`` there): for small systems, where waking threads every step costs
-more than the product (and a loaded machine makes every parallel region
-wait for a time slice). Both are the same operations in the same order.
+:func:`steps_kernel` is the Python body of a block of explicit steps;
+:data:`steps_parallel` runs its ``prange`` loops on all threads,
+:data:`steps_serial` on one (``prange`` is ``range`` there): for small
+systems, where waking threads every step costs more than the product (and
+a loaded machine makes every parallel region wait for a time slice). Both
+are the same operations in the same order, so they give bit-identical
+results.
 """
 
 from __future__ import annotations
 
 import types
 
+import numpy as np
 from numba import njit, prange
 from numpy import ndarray
 
 FASTMATH = {"reassoc", "contract"}
+#: codes of the prescribed-motion kinds in the kernel
+DISPLACEMENT, VELOCITY, ACCELERATION = 0, 1, 2
 
 
-def step_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v: ndarray,
-                a: ndarray, f: ndarray, minv: ndarray, dt: float, beta1: float, P: ndarray,
-                uP: ndarray) -> None:
-    """One explicit Newmark step in place: the predictor, the prescribed
-    displacements u[P] = uP, then the corrector a = M⁻¹(f − K u) fused with
-    the CSR product (K as ``indptr, indices, data``; minv (N,) = 1/m)."""
+def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v: ndarray,
+                 a: ndarray, f: ndarray, minv: ndarray, dt: float, beta1: float, P: ndarray,
+                 kind: ndarray, amp: ndarray, motion: ndarray, inc: ndarray, val: ndarray,
+                 mP: ndarray, reactions: ndarray, ls: ndarray, fls: ndarray,
+                 check_every: int, step0: int, out: ndarray) -> int:
+    """``inc.shape[0]`` explicit Newmark steps in place; returns the steps
+    done (fewer when u or v turned non-finite at a check).
+
+    Each step: the predictor, the prescribed displacements u[P], then the
+    corrector a = M⁻¹(f − K u) fused with the CSR product (K as ``indptr,
+    indices, data``; minv (N,) = 1/m, 1 on P, where a then holds the
+    residual f − K u), then the prescribed DOFs' v, a and reactions
+    R = m a − (f − K u), and the external work of the step (loads and
+    reactions, trapezoidal). Per prescribed DOF k: ``kind`` (DISPLACEMENT,
+    VELOCITY, ACCELERATION), ``amp`` and ``motion`` (column of ``inc``,
+    ``val``); per step j (rows): ``inc`` the motion's displacement
+    increment (f(t₁) − f(t₀), or ∫f for a velocity), ``val`` its value at
+    t₁ (velocity, acceleration). Loads: F on the DOFs ``ls`` is
+    ``fls[j]`` at the step's start, ``fls[j + 1]`` at its end (``f`` holds
+    it). u, v are checked finite whenever ``step0`` + steps done is a
+    multiple of ``check_every``. ``out[0]`` accumulates the work (J)."""
+    n = inc.shape[0]
     h = 0.5 * dt * dt
-    for i in prange(u.size):
-        u[i] += dt * v[i] + h * a[i]
-    for k in range(P.size):
-        u[P[k]] = uP[k]
     c0 = dt * (1.0 - beta1)
     c1 = dt * beta1
-    for i in prange(u.size):
-        s = f[i]
-        for k in range(indptr[i], indptr[i + 1]):
-            s -= data[k] * u[indices[k]]
-        an = s * minv[i]
-        v[i] += c0 * a[i] + c1 * an
-        a[i] = an
+    nP = P.size
+    uP0 = np.empty(nP)
+    vP0 = np.empty(nP)
+    aP0 = np.empty(nP)
+    uls = np.empty(ls.size)
+    for j in range(n):
+        for k in range(nP):
+            p = P[k]
+            uP0[k] = u[p]
+            vP0[k] = v[p]
+            aP0[k] = a[p]
+        for k in range(ls.size):
+            uls[k] = u[ls[k]]
+            f[ls[k]] = fls[j + 1, k]
+        for i in prange(u.size):
+            u[i] += dt * v[i] + h * a[i]
+        for k in range(nP):
+            if kind[k] == ACCELERATION:
+                continue
+            u[P[k]] = uP0[k] + amp[k] * inc[j, motion[k]]
+        for i in prange(u.size):
+            s = f[i]
+            for q in range(indptr[i], indptr[i + 1]):
+                s -= data[q] * u[indices[q]]
+            an = s * minv[i]
+            v[i] += c0 * a[i] + c1 * an
+            a[i] = an
+        work = 0.0
+        for k in range(ls.size):
+            work += 0.5 * (fls[j, k] + fls[j + 1, k]) * (u[ls[k]] - uls[k])
+        for k in range(nP):
+            p = P[k]
+            resid = a[p]
+            if kind[k] == DISPLACEMENT:
+                vn = (u[p] - uP0[k]) / dt
+                a[p] = (vn - vP0[k]) / dt
+                v[p] = vn
+            elif kind[k] == VELOCITY:
+                vn = amp[k] * val[j, motion[k]]
+                a[p] = (vn - vP0[k]) / dt
+                v[p] = vn
+            else:
+                an = amp[k] * val[j, motion[k]]
+                v[p] = vP0[k] + dt * ((1 - beta1) * aP0[k] + beta1 * an)
+                a[p] = an
+            R1 = mP[k] * a[p] - resid
+            work += 0.5 * (reactions[k] + R1) * (u[p] - uP0[k])
+            reactions[k] = R1
+        out[0] += work
+        if (step0 + j + 1) % check_every == 0:
+            for i in range(u.size):
+                if not (np.isfinite(u[i]) and np.isfinite(v[i])):
+                    return j + 1
+    return n
 
 
 def _compile(py_func, name: str, parallel: bool):
@@ -50,7 +114,7 @@ def _compile(py_func, name: str, parallel: bool):
     return njit(cache=True, parallel=parallel, fastmath=FASTMATH)(f)
 
 
-#: :func:`step_kernel` on all threads
-step_parallel = _compile(step_kernel, "step_parallel", parallel=True)
-#: :func:`step_kernel` on one thread
-step_serial = _compile(step_kernel, "step_serial", parallel=False)
+#: :func:`steps_kernel` on all threads
+steps_parallel = _compile(steps_kernel, "steps_parallel", parallel=True)
+#: :func:`steps_kernel` on one thread
+steps_serial = _compile(steps_kernel, "steps_serial", parallel=False)
