@@ -29,7 +29,7 @@ from numpy import ndarray
 from ..bases.nodes import nodal_spacing
 from ..partition import find_cells
 from .fields import speed_factors
-from .jdomain import SLOW, DomainPoints, IntegralGeometry, Samples
+from .jdomain import SLOW, DomainPoints, IntegralGeometry, Samples, SelectedPoints
 
 if TYPE_CHECKING:
     from ..geometry import Crack
@@ -132,13 +132,6 @@ def sif_from_integrals(I: ndarray, material: Elastic, speed: float = 0.0) -> tup
         f = material.mu * material.c_s**2 * D / speed**2
         return float(I[0] * f / ad), float(I[1] * f / as_)
     return 0.5 * material.E_prime * float(I[0]), 0.5 * material.E_prime * float(I[1])
-
-
-def _samples(model, u: ndarray, vel: ndarray | None = None, acc: ndarray | None = None,
-             box: ndarray | None = None) -> Samples:
-    """Quadrature samples over all parts of a model (only cells meeting the
-    bounding box (xmin, ymin, xmax, ymax) when given)."""
-    return DomainPoints(model, box).samples(u, vel, acc)
 
 
 def _same_crack(a: Crack, b: Crack) -> bool:
@@ -279,8 +272,9 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
     own = model_crack(model, crack)
     tip = _tip_domain(model, crack, own, which, d, others)
-    smp = tip.points.samples(u, velocity, acceleration)
-    return sif_from_integrals(tip.geometry(speed).integrals(smp), tip.material, speed)
+    smp = tip.selected.samples(u, velocity, acceleration)
+    return sif_from_integrals(tip.geometry(speed).integrals(smp, selected=True), tip.material,
+                              speed)
 
 
 class _TipDomain:
@@ -314,8 +308,10 @@ class _TipDomain:
                              f"integral needs one material; use a smaller d")
         self.material = model.materials[tip_material]
         self._geometry: tuple[float, IntegralGeometry] | None = None
+        self.selected = SelectedPoints(pts, self.geometry(0.0).sel)
 
     def geometry(self, speed: float) -> IntegralGeometry:
+        """The integral's geometry at ``speed`` (m/s; kept for the last one)."""
         if self._geometry is None or self._geometry[0] != speed:
             self._geometry = (speed, IntegralGeometry(self.dom, self.points.x, self.points.w,
                                                       self.material, speed))

@@ -6,10 +6,10 @@ acceleration) at the Gauss points of the cells under its square. What
 depends only on the model and the square (which cells, their points and
 weights, the shape functions gathered there, the stiffness tensor at each
 point, the auxiliary fields and q) is computed once by
-:class:`DomainPoints` and :class:`IntegralGeometry`; each evaluation then
-only combines DOF vectors with them, with the same operations in the same
-order as a fresh evaluation (bit-identical). A crack run reads K every few
-steps at tips that move only at its updates.
+:class:`DomainPoints`, :class:`SelectedPoints` and :class:`IntegralGeometry`;
+each evaluation is then one sparse product per field (values and gradients
+at the points the integral counts) and the integral's sums. A crack run
+reads K every few steps at tips that move only at its updates.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
+from scipy.sparse import csr_matrix
 
 from .fields import moving_crack_fields, williams_gradient, williams_stress
 
@@ -66,18 +67,28 @@ class _EFGCells:
         self.phi, self.dphi = basis.phi[pos], basis.dphi[:, pos]
         self.x = np.asarray(basis.xq[pos]).transpose(2, 0, 1).reshape(2, -1)
 
-    def fields(self, fields: list) -> list:
-        out = []
-        for w in fields:
-            ui = np.where(self.valid[None], w[self.idx[None] + np.arange(2)[:, None, None]], 0.0)
-            out.append((np.einsum("cgk,gkq->cgq", ui, self.phi),
-                        np.einsum("cgk,dgkq->cdgq", ui, self.dphi)))
-        return out
+    def entries(self) -> tuple[ndarray, ndarray, ndarray, ndarray]:
+        """(field, point, DOF, value) of the map DOFs → (u_x, u_y, ∂u_x/∂x,
+        ∂u_x/∂y, ∂u_y/∂x, ∂u_y/∂y) at the points (cell-major): fields 0…5."""
+        c, K, q = self.phi.shape
+        point = np.broadcast_to((np.arange(c)[:, None] * q + np.arange(q))[:, None, :], (c, K, q))
+        node = np.broadcast_to(self.idx[:, :, None], (c, K, q))
+        keep = np.broadcast_to(self.valid[:, :, None], (c, K, q))
+        pt, nd = point[keep], node[keep]
+        f, pts, dofs, vals = [], [], [], []
+        for comp in range(2):
+            for field, arr in ((comp, self.phi), (2 + 2 * comp, self.dphi[0]),
+                               (3 + 2 * comp, self.dphi[1])):
+                f.append(np.full(pt.size, field))
+                pts.append(pt)
+                dofs.append(nd + comp)
+                vals.append(arr[keep])
+        return (np.concatenate(f), np.concatenate(pts), np.concatenate(dofs),
+                np.concatenate(vals))
 
 
 class _FECells:
-    """A scikit-fem vector basis's functions on some cells (the sums of
-    ``basis.interpolate``, in its order, on those cells only)."""
+    """A scikit-fem vector basis's functions on some cells."""
 
     def __init__(self, basis, pos: ndarray):
         self.dofs = basis.element_dofs[:, pos]
@@ -85,17 +96,24 @@ class _FECells:
         self.grads = [np.asarray(basis.basis[i][0].grad)[:, :, pos] for i in range(basis.Nbfun)]
         self.x = np.asarray(basis.global_coordinates())[:, pos].reshape(2, -1)
 
-    def fields(self, fields: list) -> list:
-        out = []
-        for w in fields:
-            val = 0.0 * np.einsum("...,...j->...j", w[self.dofs[0]], self.values[0])
-            grad = 0.0 * np.einsum("...,...j->...j", w[self.dofs[0]], self.grads[0])
-            for i in range(len(self.values)):
-                wi = w[self.dofs[i]]
-                val += np.einsum("...,...j->...j", wi, self.values[i])
-                grad += np.einsum("...,...j->...j", wi, self.grads[i])
-            out.append((val, grad))
-        return out
+    def entries(self) -> tuple[ndarray, ndarray, ndarray, ndarray]:
+        """As :meth:`_EFGCells.entries`."""
+        f, pts, dofs, vals = [], [], [], []
+        c, q = self.values[0].shape[1:]
+        point = np.arange(c * q).reshape(c, q)
+        for i in range(len(self.values)):
+            dof = np.broadcast_to(self.dofs[i][:, None], (c, q)).ravel()
+            for comp in range(2):
+                for field, arr in ((comp, self.values[i][comp]),
+                                   (2 + 2 * comp, self.grads[i][comp, 0]),
+                                   (3 + 2 * comp, self.grads[i][comp, 1])):
+                    nz = arr.ravel() != 0
+                    f.append(np.full(nz.sum(), field))
+                    pts.append(point.ravel()[nz])
+                    dofs.append(dof[nz])
+                    vals.append(arr.ravel()[nz])
+        return (np.concatenate(f), np.concatenate(pts), np.concatenate(dofs),
+                np.concatenate(vals))
 
 
 class DomainPoints:
@@ -128,31 +146,56 @@ class DomainPoints:
                                np.asarray(basis.dx)[pos].reshape(-1), np.repeat(mat, nq)))
         if not self.parts:
             raise ValueError("no quadrature points near the J-domain")
+        self.N = model.N
+        self.D = np.concatenate([D for _, D, *_ in self.parts])
         self.x = np.concatenate([c.x for c, *_ in self.parts], axis=1)
         self.w = np.concatenate([w for *_, w, _ in self.parts])
         self.material = np.concatenate([m for *_, m in self.parts])
 
+    def operator(self, sel: ndarray) -> csr_matrix:
+        """The map DOFs → (u_x, u_y, ∂u_x/∂x, ∂u_x/∂y, ∂u_y/∂x, ∂u_y/∂y) at
+        the points ``sel`` (indices into the points), (6·len(sel), N), rows
+        field-major."""
+        n = self.x.shape[1]
+        where = np.full(n, -1)
+        where[sel] = np.arange(sel.size)
+        rows, cols, vals = [], [], []
+        offset = 0
+        for cells, *_ in self.parts:
+            f, p, dof, val = cells.entries()
+            p = where[p + offset]
+            keep = p >= 0
+            rows.append(f[keep] * sel.size + p[keep])
+            cols.append(dof[keep])
+            vals.append(val[keep])
+            offset += cells.x.shape[1]
+        return csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(6 * sel.size, self.N))
+
+
+class SelectedPoints:
+    """Some of a :class:`DomainPoints`' points and the fields there through
+    one sparse map of the DOFs (values and gradients: a product per
+    field)."""
+
+    def __init__(self, points: DomainPoints, sel: ndarray):
+        self.op = points.operator(sel)
+        self.x, self.w = points.x[:, sel], points.w[sel]
+        self.material, self.D = points.material[sel], points.D[sel]
+
     def samples(self, u: ndarray, vel: ndarray | None = None,
                 acc: ndarray | None = None) -> Samples:
         """The fields at the points (``vel``, ``acc``: a dynamic state)."""
-        dynamic = acc is not None
-        fields = [u] + ([vel, acc] if dynamic else [])
-        grads, sigmas, vels, vgrads, accs = [], [], [], [], []
-        for cells, D, _, _ in self.parts:
-            vals = cells.fields(fields)
-            grad = vals[0][1].reshape(2, 2, -1)
-            eps = np.array([grad[0, 0], grad[1, 1], grad[0, 1] + grad[1, 0]])
-            grads.append(grad)
-            sigmas.append(np.einsum("nij,jn->in", D, eps))
-            if dynamic:
-                vels.append(vals[1][0].reshape(2, -1))
-                vgrads.append(vals[1][1].reshape(2, 2, -1))
-                accs.append(vals[2][0].reshape(2, -1))
-        cat = np.concatenate
-        return Samples(self.x, self.w, cat(grads, axis=2), cat(sigmas, axis=1), self.material,
-                       cat(vels, axis=1) if dynamic else None,
-                       cat(vgrads, axis=2) if dynamic else None,
-                       cat(accs, axis=1) if dynamic else None)
+        n = self.w.size
+        g = (self.op @ u).reshape(6, n)
+        grad = g[2:].reshape(2, 2, n)
+        eps = np.array([g[2], g[5], g[3] + g[4]])
+        smp = Samples(self.x, self.w, grad, np.einsum("nij,jn->in", self.D, eps), self.material)
+        if acc is not None:
+            gv = (self.op @ vel).reshape(6, n)
+            smp.vel, smp.vel_grad = gv[:2], gv[2:].reshape(2, 2, n)
+            smp.acc = (self.op[:2 * n] @ acc).reshape(2, n)
+        return smp
 
 
 class IntegralGeometry:
@@ -196,11 +239,13 @@ class IntegralGeometry:
             self.aux.append((Ga, Ea, np.array([[sa[0], sa[2]], [sa[2], sa[1]]]), U11))
         self.tip = dom.tip
 
-    def integrals(self, smp: Samples) -> ndarray:
-        """(I⁽¹⁾, I⁽²⁾) of the fields ``smp`` (at the points the geometry
-        was made for; :func:`~.interaction.interaction_integrals`)."""
+    def integrals(self, smp: Samples, selected: bool = False) -> ndarray:
+        """(I⁽¹⁾, I⁽²⁾) of the fields ``smp`` at the points the geometry was
+        made for, or (``selected``) at those it counts
+        (:func:`~.interaction.interaction_integrals`)."""
         Q, speed, rho = self.rotation, self.speed, self.material.rho
-        smp = smp.take(self.sel)
+        if not selected:
+            smp = smp.take(self.sel)
         qv, dq, w = self.qv, self.dq, self.w
         G = np.einsum("ia,abn,jb->ijn", Q, smp.grad, Q)  # ∇u in the tip frame
         sg = smp.sigma

@@ -329,7 +329,9 @@ class Explicit:
                     driver.after_step(self, st)
                 t3 = clock()
                 for rec in recorders:
-                    if n % rec.every == 0:
+                    if getattr(rec, "from_reactions", False):
+                        _record_reactions(rec, self.stepper.block)
+                    elif n % rec.every == 0:
                         rec.record(self, st)
                 t4 = clock()
                 if saving:
@@ -358,7 +360,8 @@ class Explicit:
         each, for the progress bar); one while the kernel choice probes."""
         if self.kernel_choice.probing:
             return 1
-        every = [self.energy_every, *(r.every for r in recorders)]
+        every = [self.energy_every,
+                 *(r.every for r in recorders if not getattr(r, "from_reactions", False))]
         if driver is not None:
             every.append(driver.every)
         if checkpoint_every:
@@ -396,6 +399,15 @@ class Explicit:
                 rec.start(self)
                 rec.record(self, st)
         return st, start
+
+
+def _record_reactions(rec: Recorder, block: tuple) -> None:
+    """Give a recorder that reads only the reactions the steps of the last
+    block at which it records (``from_reactions``)."""
+    first, times, rows = block
+    j = np.nonzero((first + 1 + np.arange(len(times))) % rec.every == 0)[0]
+    if j.size:
+        rec.record_reactions(np.asarray(times)[j], rows[j])
 
 
 class _Watch:

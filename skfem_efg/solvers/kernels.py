@@ -26,7 +26,7 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
                  a: ndarray, f: ndarray, minv: ndarray, dt: float, beta1: float, P: ndarray,
                  kind: ndarray, amp: ndarray, motion: ndarray, inc: ndarray, val: ndarray,
                  mP: ndarray, reactions: ndarray, ls: ndarray, fls: ndarray,
-                 check_every: int, step0: int, out: ndarray) -> int:
+                 check_every: int, step0: int, out: ndarray, rows: ndarray) -> int:
     """``inc.shape[0]`` explicit Newmark steps in place; returns the steps
     done (fewer when u or v turned non-finite at a check).
 
@@ -42,7 +42,8 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
     t₁ (velocity, acceleration). Loads: F on the DOFs ``ls`` is
     ``fls[j]`` at the step's start, ``fls[j + 1]`` at its end (``f`` holds
     it). u, v are checked finite whenever ``step0`` + steps done is a
-    multiple of ``check_every``. ``out[0]`` accumulates the work (J)."""
+    multiple of ``check_every``. ``out[0]`` accumulates the work (J);
+    ``rows[j]`` gets step j's reactions."""
     n = inc.shape[0]
     h = 0.5 * dt * dt
     c0 = dt * (1.0 - beta1)
@@ -95,6 +96,7 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             R1 = mP[k] * a[p] - resid
             work += 0.5 * (reactions[k] + R1) * (u[p] - uP0[k])
             reactions[k] = R1
+            rows[j, k] = R1
         out[0] += work
         if (step0 + j + 1) % check_every == 0:
             for i in range(u.size):

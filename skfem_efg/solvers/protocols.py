@@ -33,7 +33,11 @@ class Recorder(Protocol):
 
     Attributes: ``name`` (its key in ``Result.histories``), ``every``
     (steps). ``data()`` returns its history (dict of arrays, first axis =
-    time).
+    time). A recorder that reads only the reactions may set
+    ``from_reactions = True`` and define ``record_reactions(times (n,),
+    reactions (n, n_prescribed))``: a run then gives it the rows of its
+    steps after each block of steps instead of stopping the step kernel at
+    them (:class:`~.recorders.ReactionHistory` does).
     """
 
     name: str

@@ -124,6 +124,8 @@ class ReactionHistory(HistoryRecorder):
     another)."""
 
     name = "reactions"
+    #: records from the step kernel's reactions (a run need not stop at its steps)
+    from_reactions = True
 
     def __init__(self, motion: str, every: int = 1, name: str | None = None,
                  each: bool = False):
@@ -150,12 +152,21 @@ class ReactionHistory(HistoryRecorder):
 
     def record(self, solver: Explicit, st: State) -> None:
         """Append the summed reaction (x, y)."""
-        r = st.reactions[self._slice]
+        self._add(st.t, st.reactions)
+
+    def record_reactions(self, times: ndarray, reactions: ndarray) -> None:
+        """Append the records of steps ending at ``times`` (n,) from the
+        reactions of all prescribed DOFs at them (n, n_prescribed)."""
+        for t, r in zip(times.tolist(), reactions):
+            self._add(t, r)
+
+    def _add(self, t: float, reactions: ndarray) -> None:
+        r = reactions[self._slice]
         force = np.array([r[self._comp == 0].sum(), r[self._comp == 1].sum()])
         if self.each:
-            self._append(st.t, force=force, each=r.copy())
+            self._append(t, force=force, each=r.copy())
         else:
-            self._append(st.t, force=force)
+            self._append(t, force=force)
 
 
 class EnergyHistory(HistoryRecorder):

@@ -48,6 +48,9 @@ class Stepper:
         self.motion = (np.repeat(np.arange(len(motions), dtype=np.int64), sizes)
                        if motions else np.zeros(0, dtype=np.int64))
         self.out = np.zeros(1)
+        #: the last block: its first step's number − 1, the step end times
+        #: and the reactions (steps, n_prescribed)
+        self.block: tuple[int, list, ndarray] = (0, [], np.zeros((0, self.kind.size)))
 
     def tables(self, t0: float, n: int) -> tuple[list, ndarray, ndarray, ndarray]:
         """Step times [t₀ … t_n] and, per step j, the motions' displacement
@@ -86,14 +89,17 @@ class Stepper:
         times, inc, val, fls = self.tables(st.t, n)
         reactions = np.array(st.reactions, dtype=float)
         self.out[0] = st.work
+        rows = np.empty((n, reactions.size))
         kernel = self.choice.kernel()
         t0 = time.perf_counter()
         done = kernel(s.indptr_u, s.indices_u, s.K.data, st.u, st.v, st.a, s.load_buffer, s.minv,
                       s.dt, s.beta1, s.prescribed, self.kind, self.amp, self.motion, inc, val,
-                      s.mP, reactions, s.load_support, fls, s.check_every, st.step, self.out)
+                      s.mP, reactions, s.load_support, fls, s.check_every, st.step, self.out,
+                      rows)
         self.choice.took(time.perf_counter() - t0, done)
         st.work = float(self.out[0])
         st.reactions = reactions
         st.t = times[done]
+        self.block = (st.step, times[1:done + 1], rows[:done])
         st.step += done
         return done
