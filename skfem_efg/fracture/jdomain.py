@@ -61,30 +61,25 @@ class _EFGCells:
     """Shape functions of an EFG or interface basis gathered on some cells."""
 
     def __init__(self, basis, pos: ndarray):
-        nbr = basis.nbr[pos]
-        self.valid = nbr >= 0
-        self.idx = 2 * np.maximum(nbr, 0)
-        self.phi, self.dphi = basis.phi[pos], basis.dphi[:, pos]
+        self.basis, self.pos = basis, pos
         self.x = np.asarray(basis.xq[pos]).transpose(2, 0, 1).reshape(2, -1)
 
-    def entries(self) -> tuple[ndarray, ndarray, ndarray, ndarray]:
-        """(field, point, DOF, value) of the map DOFs → (u_x, u_y, ∂u_x/∂x,
-        ∂u_x/∂y, ∂u_y/∂x, ∂u_y/∂y) at the points (cell-major): fields 0…5."""
-        c, K, q = self.phi.shape
-        point = np.broadcast_to((np.arange(c)[:, None] * q + np.arange(q))[:, None, :], (c, K, q))
-        node = np.broadcast_to(self.idx[:, :, None], (c, K, q))
-        keep = np.broadcast_to(self.valid[:, :, None], (c, K, q))
-        pt, nd = point[keep], node[keep]
-        f, pts, dofs, vals = [], [], [], []
-        for comp in range(2):
-            for field, arr in ((comp, self.phi), (2 + 2 * comp, self.dphi[0]),
-                               (3 + 2 * comp, self.dphi[1])):
-                f.append(np.full(pt.size, field))
-                pts.append(pt)
-                dofs.append(nd + comp)
-                vals.append(arr[keep])
-        return (np.concatenate(f), np.concatenate(pts), np.concatenate(dofs),
-                np.concatenate(vals))
+    def entries(self, pts: ndarray) -> list:
+        """The map DOFs → (u_x, u_y, ∂u_x/∂x, ∂u_x/∂y, ∂u_y/∂x, ∂u_y/∂y) at
+        the points ``pts`` (cell-major indices): per field 0…5 the (point
+        (position in pts), DOF, value) triples."""
+        b = self.basis
+        q = b.phi.shape[2]
+        c, g = self.pos[pts // q], pts % q
+        nbr = b.nbr[c]
+        keep = nbr >= 0
+        row = np.broadcast_to(np.arange(pts.size)[:, None], keep.shape)[keep]
+        node = 2 * nbr[keep]
+        grads = (b.dphi[0][c, :, g][keep], b.dphi[1][c, :, g][keep])
+        value = b.phi[c, :, g][keep]
+        return [(row, node, value), (row, node + 1, value),
+                (row, node, grads[0]), (row, node, grads[1]),
+                (row, node + 1, grads[0]), (row, node + 1, grads[1])]
 
 
 class _FECells:
@@ -96,24 +91,23 @@ class _FECells:
         self.grads = [np.asarray(basis.basis[i][0].grad)[:, :, pos] for i in range(basis.Nbfun)]
         self.x = np.asarray(basis.global_coordinates())[:, pos].reshape(2, -1)
 
-    def entries(self) -> tuple[ndarray, ndarray, ndarray, ndarray]:
+    def entries(self, pts: ndarray) -> list:
         """As :meth:`_EFGCells.entries`."""
-        f, pts, dofs, vals = [], [], [], []
-        c, q = self.values[0].shape[1:]
-        point = np.arange(c * q).reshape(c, q)
+        q = self.values[0].shape[2]
+        c, g = pts // q, pts % q
+        out = [([], [], []) for _ in range(6)]
         for i in range(len(self.values)):
-            dof = np.broadcast_to(self.dofs[i][:, None], (c, q)).ravel()
+            dof = self.dofs[i][c]
             for comp in range(2):
-                for field, arr in ((comp, self.values[i][comp]),
-                                   (2 + 2 * comp, self.grads[i][comp, 0]),
-                                   (3 + 2 * comp, self.grads[i][comp, 1])):
-                    nz = arr.ravel() != 0
-                    f.append(np.full(nz.sum(), field))
-                    pts.append(point.ravel()[nz])
-                    dofs.append(dof[nz])
-                    vals.append(arr.ravel()[nz])
-        return (np.concatenate(f), np.concatenate(pts), np.concatenate(dofs),
-                np.concatenate(vals))
+                for k, arr in enumerate((self.values[i][comp], self.grads[i][comp, 0],
+                                         self.grads[i][comp, 1])):
+                    v = arr[c, g]
+                    nz = np.nonzero(v)[0]
+                    field = comp if k == 0 else 2 + 2 * comp + (k - 1)
+                    out[field][0].append(nz)
+                    out[field][1].append(dof[nz])
+                    out[field][2].append(v[nz])
+        return [tuple(np.concatenate(x) for x in part) for part in out]
 
 
 class DomainPoints:
@@ -154,21 +148,19 @@ class DomainPoints:
 
     def operator(self, sel: ndarray) -> csr_matrix:
         """The map DOFs → (u_x, u_y, ∂u_x/∂x, ∂u_x/∂y, ∂u_y/∂x, ∂u_y/∂y) at
-        the points ``sel`` (indices into the points), (6·len(sel), N), rows
-        field-major."""
-        n = self.x.shape[1]
-        where = np.full(n, -1)
-        where[sel] = np.arange(sel.size)
+        the points ``sel`` (increasing indices into the points),
+        (6·len(sel), N), rows field-major."""
         rows, cols, vals = [], [], []
-        offset = 0
+        start = done = 0
         for cells, *_ in self.parts:
-            f, p, dof, val = cells.entries()
-            p = where[p + offset]
-            keep = p >= 0
-            rows.append(f[keep] * sel.size + p[keep])
-            cols.append(dof[keep])
-            vals.append(val[keep])
-            offset += cells.x.shape[1]
+            n = cells.x.shape[1]
+            mine = sel[(sel >= start) & (sel < start + n)] - start
+            if mine.size:
+                for field, (r, dof, val) in enumerate(cells.entries(mine)):
+                    rows.append(field * sel.size + done + r)
+                    cols.append(dof)
+                    vals.append(val)
+            start, done = start + n, done + mine.size
         return csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(6 * sel.size, self.N))
 
@@ -180,6 +172,7 @@ class SelectedPoints:
 
     def __init__(self, points: DomainPoints, sel: ndarray):
         self.op = points.operator(sel)
+        self.op_values = self.op[:2 * sel.size]
         self.x, self.w = points.x[:, sel], points.w[sel]
         self.material, self.D = points.material[sel], points.D[sel]
 
@@ -194,7 +187,7 @@ class SelectedPoints:
         if acc is not None:
             gv = (self.op @ vel).reshape(6, n)
             smp.vel, smp.vel_grad = gv[:2], gv[2:].reshape(2, 2, n)
-            smp.acc = (self.op[:2 * n] @ acc).reshape(2, n)
+            smp.acc = (self.op_values @ acc).reshape(2, n)
         return smp
 
 
