@@ -35,6 +35,7 @@ from ..bases.efg import EFGBasis
 from ..bases.subsets import concatenate, overwrite, subset, with_functions
 from ..partition import EFG
 from ..threads import threads_for
+from .allocator import release_free_memory
 from .cracks import affected_cells, check_discontinuities
 from .journal import UndoJournal
 from .sieve import changed_cells, changed_functions, sieve, unchanged_cut_cells
@@ -77,7 +78,9 @@ class CrackUpdate:
         model = self.model
         cells = affected_cells(model.mesh, model.partition.kind, model.cloud, self.old, self.new)
         with threads_for(cells.size):
-            return self._apply(cells, K, m, inplace)
+            out = self._apply(cells, K, m, inplace)
+        release_free_memory()  # the update's freed parts: back to the system, not kept
+        return out
 
     def _apply(self, cells: ndarray, K, m, inplace: bool):
         model = self.model
