@@ -19,7 +19,10 @@ peak fits in ``--budget`` GB, extrapolated from the largest N measured
 (peak − the interpreter's share scales with the DOFs) with its run time
 to 90 µs (≈ N³, from ``--t151`` s at 151²).
 
-    python benchmarks/memory_per_dof.py [--n 51 101 151] [--steps 200] [--updates 2]
+(101² puts the notch on a node row: 103² instead.) Run with the
+repository on PYTHONPATH to measure its working tree.
+
+    python benchmarks/memory_per_dof.py [--n 51 103 151] [--steps 200] [--updates 2]
 """
 
 from __future__ import annotations
@@ -138,7 +141,7 @@ def largest_fitting(r: dict, budget: float) -> int:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, nargs="+", default=[51, 101, 151])
+    ap.add_argument("--n", type=int, nargs="+", default=[51, 103, 151])
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--updates", type=int, default=2)
     ap.add_argument("--budget", type=float, default=24.0, help="GB (2^30 bytes)")

@@ -39,7 +39,7 @@ MANIFEST, CHECKSUM = "manifest", "checksum"
 _RESTART = "delete it or pass resume=False to start over"
 
 
-def _sha(*chunks: bytes) -> str:
+def _sha(*chunks: bytes | memoryview) -> str:
     h = hashlib.sha256()
     for c in chunks:
         h.update(c)
@@ -64,9 +64,10 @@ def problem_fingerprint(solver: Explicit) -> dict[str, Any]:
     loads = [ld.vector.tobytes() + _function_key(ld.f) for ld in solver.loads]
     motions = [mo.dofs.tobytes() + np.asarray(mo.amplitude).tobytes()
                + mo.kind.encode() + _function_key(mo.f) for mo in solver.motions]
-    return {"stiffness K": _sha(*(np.ascontiguousarray(a).tobytes()
+    # the arrays' own buffers (same bytes as tobytes(), without a copy of K)
+    return {"stiffness K": _sha(*(memoryview(np.ascontiguousarray(a)).cast("B")
                                   for a in (K.indptr, K.indices, K.data))),
-            "lumped mass m": _sha(np.ascontiguousarray(solver.m).tobytes()),
+            "lumped mass m": _sha(memoryview(np.ascontiguousarray(solver.m)).cast("B")),
             "time step dt": float(solver.dt), "beta1": float(solver.beta1),
             "loads": _sha(*loads), "motions": _sha(*motions)}
 
