@@ -11,8 +11,8 @@ exactly zero, so they add no sparsity.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from collections.abc import Sequence
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -44,7 +44,9 @@ class _LazyBasis(Sequence):
         self._data = data
         self._nc = ncomp
         self._n = ncomp * data.nbr.shape[1]
-        self._get = lru_cache(maxsize=4)(self._build)
+        # the last few items (a dict, not lru_cache on a bound method: that
+        # would be a reference cycle keeping ``data`` until the cyclic GC ran)
+        self._cache: OrderedDict = OrderedDict()
 
     def __len__(self) -> int:
         return self._n
@@ -56,7 +58,14 @@ class _LazyBasis(Sequence):
             j += self._n
         if not 0 <= j < self._n:
             raise IndexError(j)
-        return self._get(j)
+        hit = self._cache.get(j)
+        if hit is None:
+            hit = self._cache[j] = self._build(j)
+            if len(self._cache) > 4:
+                self._cache.popitem(last=False)
+        else:
+            self._cache.move_to_end(j)
+        return hit
 
     def _build(self, j: int):
         k, c = divmod(j, self._nc)
