@@ -15,9 +15,9 @@ per DOF (KB = 1024 bytes):
 - after: VmRSS after the updates;
 
 beside the target (12 KB per DOF at peak), and the largest N whose
-peak fits in ``--budget`` GB, extrapolated from the largest N measured
-(peak − the interpreter's share scales with the DOFs) with its run time
-to 90 µs (≈ N³, from ``--t151`` s at 151²).
+peak fits in ``--budget`` GB, the peak taken as a + b·DOFs through the
+two largest N measured, with its run time to 90 µs (≈ N³, from
+``--t151`` s at 151²).
 
 (101² puts the notch on a node row: 103² instead.) Run with the
 repository on PYTHONPATH to measure its working tree.
@@ -132,11 +132,19 @@ def _row_text(r: dict) -> str:
             f"{'yes' if kb(r['peak']) <= TARGET_KB else 'no':>5}")
 
 
-def largest_fitting(r: dict, budget: float) -> int:
-    """Largest n (n² nodes) whose peak fits ``budget`` bytes, scaling the
-    measured peak's per-DOF part (peak − base) with the DOFs."""
-    per_dof = (r["peak"] - r["base"]) / r["dofs"]
-    return int(np.floor(np.sqrt((budget - r["base"]) / per_dof / 2.0)))
+def largest_fitting(rows: list, budget: float) -> tuple[int, float]:
+    """(largest n with n² nodes whose peak fits ``budget`` bytes, bytes per
+    DOF): the peak as a + b·DOFs through the two largest plates measured
+    (one plate: a = the interpreter's RSS before the build)."""
+    rows = sorted(rows, key=lambda r: r["dofs"])
+    hi = rows[-1]
+    if len(rows) > 1:
+        lo = rows[-2]
+        b = (hi["peak"] - lo["peak"]) / (hi["dofs"] - lo["dofs"])
+    else:
+        b = (hi["peak"] - hi["base"]) / hi["dofs"]
+    a = hi["peak"] - b * hi["dofs"]
+    return int(np.floor(np.sqrt((budget - a) / b / 2.0))), b
 
 
 def main(argv=None) -> None:
@@ -162,12 +170,11 @@ def main(argv=None) -> None:
     print("    N    DOFs |  build  shape     K   patt  other |   peak  after | peak GB  ≤12?")
     for r in rows:
         print(_row_text(r))
-    big = max(rows, key=lambda r: r["dofs"])
-    nmax = largest_fitting(big, a.budget * 2**30)
+    nmax, slope = largest_fitting(rows, a.budget * 2**30)
     t = a.t151 * (nmax / 151.0) ** 3
-    print(f"largest plate within {a.budget:g} GB at peak (from {big['n']}²): {nmax}² nodes, "
-          f"{2 * nmax * nmax} DOFs; run to 90 µs ≈ {t:.0f} s ({t / 3600:.1f} h, "
-          f"≈ N³ from {a.t151:g} s at 151²)")
+    print(f"peak grows by {slope / KB:.1f} KB per DOF (the two largest plates); largest plate "
+          f"within {a.budget:g} GB at peak: {nmax}² nodes, {2 * nmax * nmax} DOFs; run to "
+          f"90 µs ≈ {t:.0f} s ({t / 3600:.1f} h, ≈ N³ from {a.t151:g} s at 151²)")
 
 
 if __name__ == "__main__":
