@@ -29,7 +29,14 @@ from numpy import ndarray
 from ..bases.nodes import nodal_spacing
 from ..partition import find_cells
 from .fields import speed_factors
-from .jdomain import SLOW, DomainPoints, IntegralGeometry, Samples, SelectedPoints
+from .jdomain import (
+    SLOW,
+    DomainPoints,
+    IntegralGeometry,
+    Samples,
+    SelectedPoints,
+    TipFunctional,
+)
 
 if TYPE_CHECKING:
     from ..geometry import Crack
@@ -272,8 +279,7 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
     own = model_crack(model, crack)
     tip = _tip_domain(model, crack, own, which, d, others)
-    smp = tip.selected.samples(u, velocity, acceleration)
-    return sif_from_integrals(tip.geometry(speed).integrals(smp, selected=True), tip.material,
+    return sif_from_integrals(tip.integrals(u, velocity, acceleration, speed), tip.material,
                               speed)
 
 
@@ -308,6 +314,8 @@ class _TipDomain:
                              f"integral needs one material; use a smaller d")
         self.material = model.materials[tip_material]
         self._geometry: tuple[float, IntegralGeometry] | None = None
+        self._functional: tuple[float, TipFunctional] | None = None
+        self._uses: dict[float, int] = {}
         self.selected = SelectedPoints(pts, self.geometry(0.0).sel)
 
     def geometry(self, speed: float) -> IntegralGeometry:
@@ -316,6 +324,24 @@ class _TipDomain:
             self._geometry = (speed, IntegralGeometry(self.dom, self.points.x, self.points.w,
                                                       self.material, speed))
         return self._geometry[1]
+
+    def integrals(self, u: ndarray, vel: ndarray | None, acc: ndarray | None,
+                  speed: float) -> ndarray:
+        """(I⁽¹⁾, I⁽²⁾) of a state: from the fields at the points the first
+        time at a speed (a running tip's domain is used once), through
+        :meth:`functional` from the second (a few dot products)."""
+        if self._functional is None and self._uses.get(speed, 0) == 0:
+            self._uses[speed] = 1
+            return self.geometry(speed).integrals(self.selected.samples(u, vel, acc),
+                                                  selected=True)
+        return self.functional(speed).integrals(u, vel, acc)
+
+    def functional(self, speed: float) -> TipFunctional:
+        """The integrals as functionals of u, u̇, ü at ``speed`` (kept for the
+        last one)."""
+        if self._functional is None or self._functional[0] != speed:
+            self._functional = (speed, TipFunctional(self.selected, self.geometry(speed)))
+        return self._functional[1]
 
 
 #: per model: its discontinuities when the tip domains were made, and the

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
-from scipy.sparse import csr_matrix
+from scipy.sparse import coo_matrix
 
 from .fields import moving_crack_fields, williams_gradient, williams_stress
 
@@ -146,7 +146,7 @@ class DomainPoints:
         self.w = np.concatenate([w for *_, w, _ in self.parts])
         self.material = np.concatenate([m for *_, m in self.parts])
 
-    def operator(self, sel: ndarray) -> csr_matrix:
+    def operator(self, sel: ndarray) -> coo_matrix:
         """The map DOFs → (u_x, u_y, ∂u_x/∂x, ∂u_x/∂y, ∂u_y/∂x, ∂u_y/∂y) at
         the points ``sel`` (increasing indices into the points),
         (6·len(sel), N), rows field-major."""
@@ -161,7 +161,7 @@ class DomainPoints:
                     cols.append(dof)
                     vals.append(val)
             start, done = start + n, done + mine.size
-        return csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+        return coo_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                           shape=(6 * sel.size, self.N))
 
 
@@ -172,7 +172,6 @@ class SelectedPoints:
 
     def __init__(self, points: DomainPoints, sel: ndarray):
         self.op = points.operator(sel)
-        self.op_values = self.op[:2 * sel.size]
         self.x, self.w = points.x[:, sel], points.w[sel]
         self.material, self.D = points.material[sel], points.D[sel]
 
@@ -180,15 +179,43 @@ class SelectedPoints:
                 acc: ndarray | None = None) -> Samples:
         """The fields at the points (``vel``, ``acc``: a dynamic state)."""
         n = self.w.size
-        g = (self.op @ u).reshape(6, n)
+        op = self.op.tocsr()
+        g = (op @ u).reshape(6, n)
         grad = g[2:].reshape(2, 2, n)
         eps = np.array([g[2], g[5], g[3] + g[4]])
         smp = Samples(self.x, self.w, grad, np.einsum("nij,jn->in", self.D, eps), self.material)
         if acc is not None:
-            gv = (self.op @ vel).reshape(6, n)
+            gv = (op @ vel).reshape(6, n)
             smp.vel, smp.vel_grad = gv[:2], gv[2:].reshape(2, 2, n)
-            smp.acc = (self.op_values @ acc).reshape(2, n)
+            smp.acc = (op @ acc).reshape(6, n)[:2]
         return smp
+
+
+class TipFunctional:
+    """(I⁽¹⁾, I⁽²⁾) of a tip as linear functionals of the DOF vectors u, u̇, ü:
+    the coefficients on the DOFs that reach the points it counts, so that an
+    evaluation is a few dot products (equal to :meth:`IntegralGeometry.integrals`
+    of :meth:`SelectedPoints.samples` to round-off)."""
+
+    def __init__(self, points: SelectedPoints, geometry: IntegralGeometry):
+        g = np.asarray(points.op.T @ geometry.coefficients(points.D))  # (N, 8)
+        self.dofs = np.nonzero(np.any(g != 0, axis=1))[0]
+        self.C = np.ascontiguousarray(g[self.dofs])
+        self.tip = geometry.tip
+
+    def integrals(self, u: ndarray, vel: ndarray | None = None,
+                  acc: ndarray | None = None) -> ndarray:
+        """(I⁽¹⁾, I⁽²⁾) of a state (static without ``vel``, ``acc``)."""
+        d, C = self.dofs, self.C
+        if acc is None:
+            out = u[d] @ C[:, 0:2]
+        else:
+            out = u[d] @ C[:, 2:4] + vel[d] @ C[:, 4:6] + acc[d] @ C[:, 6:8]
+        if not np.all(np.isfinite(out)):
+            raise ValueError(f"the interaction integral at tip ({self.tip[0]:.6g}, "
+                             f"{self.tip[1]:.6g}) is not finite: the state has non-finite "
+                             f"values")
+        return out
 
 
 class IntegralGeometry:
@@ -236,10 +263,48 @@ class IntegralGeometry:
         """(I⁽¹⁾, I⁽²⁾) of the fields ``smp`` at the points the geometry was
         made for, or (``selected``) at those it counts
         (:func:`~.interaction.interaction_integrals`)."""
+        out = self.integrands(smp, selected) @ self.w
+        if not np.all(np.isfinite(out)):
+            raise ValueError(f"the interaction integral at tip ({self.tip[0]:.6g}, "
+                             f"{self.tip[1]:.6g}) is not finite: the state has non-finite "
+                             f"values")
+        return out
+
+    def coefficients(self, D: ndarray) -> ndarray:
+        """∂(I⁽¹⁾, I⁽²⁾)/∂(the fields at the points it counts), (6n, 8):
+        rows field-major as :meth:`DomainPoints.operator` (u_x, u_y and ∇u
+        of a DOF vector at each point), column pairs: through u in a static
+        state, through u, u̇ and ü in a dynamic one (the integrand is linear
+        in each; a running tip's ρ ü^a·u_,1 makes the two u pairs differ).
+        D (n, 3, 3): the stiffness at each point (σ of a unit ∇u)."""
+        n = self.w.size
+        z2, z22, z3 = np.zeros((2, n)), np.zeros((2, 2, n)), np.zeros((3, n))
+        out = np.zeros((6, n, 8))
+        for f in range(6):
+            unit2, unit22 = z2.copy(), z22.copy()
+            probes = []
+            if f < 2:
+                unit2[f] = 1.0
+                probes += [(4, Samples(None, None, z22, z3, None, unit2, z22, z2)),
+                           (6, Samples(None, None, z22, z3, None, z2, z22, unit2))]
+            else:
+                unit22[(f - 2) // 2, (f - 2) % 2] = 1.0
+                eps = np.array([unit22[0, 0], unit22[1, 1], unit22[0, 1] + unit22[1, 0]])
+                sig = np.einsum("nij,jn->in", D, eps)
+                probes += [(0, Samples(None, None, unit22, sig, None)),
+                           (2, Samples(None, None, unit22, sig, None, z2, z22, z2)),
+                           (4, Samples(None, None, z22, z3, None, z2, unit22, z2))]
+            for col, smp in probes:
+                out[f, :, col:col + 2] = (self.integrands(smp, selected=True) * self.w).T
+        return out.reshape(6 * n, 8)
+
+    def integrands(self, smp: Samples, selected: bool = False) -> ndarray:
+        """The integrands of (I⁽¹⁾, I⁽²⁾) at the points, (2, n)
+        (:meth:`integrals` without the weights)."""
         Q, speed, rho = self.rotation, self.speed, self.material.rho
         if not selected:
             smp = smp.take(self.sel)
-        qv, dq, w = self.qv, self.dq, self.w
+        qv, dq = self.qv, self.dq
         G = np.einsum("ia,abn,jb->ijn", Q, smp.grad, Q)  # ∇u in the tip frame
         sg = smp.sigma
         S = np.einsum("ia,abn,jb->ijn", Q, np.array([[sg[0], sg[2]], [sg[2], sg[1]]]), Q)
@@ -263,10 +328,5 @@ class IntegralGeometry:
                                    + speed * np.einsum("in,in->n", V, U11)      # −u̇_i u̇^a_i,1
                                    + speed * np.einsum("in,in->n", Ga[:, 0], GV[:, 0]))
                 integrand = integrand + rho * body * qv
-            out.append(float(np.sum(integrand * w)))
-        out = np.array(out)
-        if not np.all(np.isfinite(out)):
-            raise ValueError(f"the interaction integral at tip ({self.tip[0]:.6g}, "
-                             f"{self.tip[1]:.6g}) is not finite: the state has non-finite "
-                             f"values")
-        return out
+            out.append(integrand)
+        return np.array(out)
