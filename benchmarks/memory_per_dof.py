@@ -147,6 +147,17 @@ def largest_fitting(rows: list, budget: float) -> tuple[int, float]:
     return int(np.floor(np.sqrt((budget - a) / b / 2.0))), b
 
 
+def measure_all(ns, steps: int, updates: int) -> list:
+    """:func:`measure` of each N, each in a fresh process."""
+    rows = []
+    for n in ns:
+        out = subprocess.run([sys.executable, __file__, "--one", str(n), "--steps",
+                              str(steps), "--updates", str(updates)],
+                             check=True, capture_output=True, text=True).stdout
+        rows.append(json.loads(out.strip().splitlines()[-1]))
+    return rows
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, nargs="+", default=[51, 103, 151])
@@ -159,12 +170,7 @@ def main(argv=None) -> None:
     if a.one:
         print(json.dumps(measure(a.one, a.steps, a.updates)))
         return
-    rows = []
-    for n in a.n:
-        out = subprocess.run([sys.executable, __file__, "--one", str(n), "--steps",
-                              str(a.steps), "--updates", str(a.updates)],
-                             check=True, capture_output=True, text=True).stdout
-        rows.append(json.loads(out.strip().splitlines()[-1]))
+    rows = measure_all(a.n, a.steps, a.updates)
     print(f"KB per DOF (target ≤ {TARGET_KB:g} at peak); {a.steps} steps, "
           f"{a.updates} crack updates")
     print("    N    DOFs |  build  shape     K   patt  other |   peak  after | peak GB  ≤12?")

@@ -28,6 +28,7 @@ SIF_FAST, SIF_SLOW = (20, 40), (80,)
 STUDY_RUNS, STUDY_SLEEP = 40, 0.25
 CRACK_REPEAT, CRACK_ADVANCES = 3, 10
 TIP_REPEAT = 5
+MEMORY_N, MEMORY_STEPS, MEMORY_UPDATES = (51, 103, 151), 200, 2
 
 
 def _load() -> float:
@@ -385,6 +386,47 @@ def generic_forms() -> Block:
         f"{_met(worst_loop >= 50)} (least {worst_loop:.0f}×).", _loads(l0, l1, l2)])
 
 
+def run_floor() -> Block:
+    from benchmarks.run_floor import TARGET, measure
+
+    idle, busy, loads = idle_and_busy(measure, False)
+    rows, ratios = [], []
+    for label, m in (("idle", idle), ("one core busy", busy)):
+        fl = m["steps"] * m["floor"]
+        ratios.append(m["run"] / fl)
+        rest = m["run"] - m["stepping"] - m["sifs"] - m["updates"]
+        rows.append((label, f"{m['steps']:,}", _ms(m["serial"]), _ms(m["parallel"]), _s(fl),
+                     _s(m["run"]), _s(m["stepping"]), _s(m["sifs"]), _s(m["updates"]),
+                     _s(rest), m["kernel"], _x(ratios[-1])))
+    return Block(rows, timed_notes=[
+        f"Target run ≤ {TARGET} × floor: {_met(max(ratios) <= TARGET)} (idle "
+        f"{_x(ratios[0])}, one core busy {_x(ratios[1])}).", loads])
+
+
+def memory() -> Block:
+    from benchmarks.memory_per_dof import KB, TARGET_KB, largest_fitting, measure_all
+
+    got = measure_all(MEMORY_N, MEMORY_STEPS, MEMORY_UPDATES)
+    rows = []
+    for r in got:
+        kb = lambda b, r=r: f"{b / r['dofs'] / KB:.1f}"  # noqa: E731
+        other = r["build"] - r["shape"] - r["K"] - r["pattern"]
+        rows.append((f"{r['n']}²", f"{r['dofs']:,}", kb(r["build"]), kb(r["shape"]), kb(r["K"]),
+                     kb(r["pattern"]), kb(other), kb(r["peak"]), kb(r["after"]),
+                     f"{r['peak'] / 2**30:.2f}"))
+    nmax, slope = largest_fitting(got, 24 * 2**30)
+    worst = got[-1]["peak"] / got[-1]["dofs"] / KB
+    return Block(rows, notes=[
+        f"{MEMORY_STEPS} steps of the growth run, then {MEMORY_UPDATES} crack updates (the "
+        "notch's tip advanced by half its J-domain each, K and m patched in place); KB = "
+        "1024 bytes per DOF. *other*: the interpreter, the libraries, the compiled kernels "
+        "and every other array.",
+        f"Target ≤ {TARGET_KB:g} KB per DOF at peak on {got[-1]['n']}²: "
+        f"{_met(worst <= TARGET_KB)} ({worst:.1f}). The peak grows by {slope / KB:.1f} KB "
+        f"per added DOF (the two largest plates): the largest plate within 24 GB at peak "
+        f"has {nmax}² nodes ({2 * nmax * nmax:,} DOFs)."])
+
+
 TABLES = [
     Table("bench-mls-throughput", PAGE,
           ("what is timed", "time", "points/s", "vs naive NumPy", "points/s, one core busy"),
@@ -425,6 +467,15 @@ TABLES = [
            "largest difference"),
           generic_forms, fast=False, timing_columns=(2, 3, 4, 5, 6, 7),
           what="any form on an EFG basis: scikit-fem's loop, the generic path, the kernels"),
+    Table("bench-run-floor", PAGE,
+          ("machine", "steps", "kernel, 1 thread", "all threads", "floor", "run", "steps",
+           "SIFs", "updates", "rest", "kernel kept", "run / floor"),
+          run_floor, fast=False, timing_columns=tuple(range(2, 12)),
+          what="the beam's whole run against steps × its bare kernel, idle and busy"),
+    Table("bench-memory", PAGE,
+          ("plate", "DOFs", "after build", "shape functions", "K", "pattern", "other",
+           "peak", "after updates", "peak GB"),
+          memory, fast=False, what="Kalthoff memory per DOF: after build, parts, peak"),
     Table("bench-tip-rule", PAGE,
           ("quadrature round the tips", "build + K + m", "EFG points", "own-rule cells"),
           tip_rule, fast=False, timing_columns=(1,),
