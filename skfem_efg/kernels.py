@@ -8,45 +8,48 @@ of any first-order form (:mod:`skfem_efg.forms`).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
+from numpy import ndarray
+
+from .mls.search import sort_inplace
+from .threads import run_parts
 
 
-@njit(cache=True, parallel=True)
-def node_graph(nbr, cptr, cells, nvert, nthreads):
-    """Rows of the node graph from node → cell lists (cptr, cells)."""
-    counts = np.zeros(nvert, dtype=np.int64)
+@njit(cache=True, nogil=True)
+def _graph_part(th, nthreads, nbr, cptr, cells, nvert, counts, ptr, idx, fill):
+    """Rows th·chunk … of the node graph: their lengths into ``counts``
+    (``fill`` False), or their sorted columns into idx[ptr[i]:ptr[i + 1]]."""
     chunk = (nvert + nthreads - 1) // nthreads
-    for th in prange(nthreads):
-        mark = np.full(nvert, -1, dtype=np.int64)
-        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
-            c = 0
-            for t in range(cptr[i], cptr[i + 1]):
-                row = nbr[cells[t]]
-                for j in row:
-                    if j < 0:
-                        break
-                    if mark[j] != i:
-                        mark[j] = i
-                        c += 1
-            counts[i] = c
-    ptr = np.zeros(nvert + 1, dtype=np.int64)
-    for i in range(nvert):
-        ptr[i + 1] = ptr[i] + counts[i]
-    idx = np.empty(ptr[nvert], dtype=np.int64)
-    for th in prange(nthreads):
-        mark = np.full(nvert, -1, dtype=np.int64)
-        for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
-            o = ptr[i]
-            for t in range(cptr[i], cptr[i + 1]):
-                row = nbr[cells[t]]
-                for j in row:
-                    if j < 0:
-                        break
-                    if mark[j] != i:
-                        mark[j] = i
+    mark = np.full(nvert, -1, dtype=np.int64)
+    for i in range(th * chunk, min(nvert, (th + 1) * chunk)):
+        o = ptr[i]
+        for t in range(cptr[i], cptr[i + 1]):
+            row = nbr[cells[t]]
+            for j in row:
+                if j < 0:
+                    break
+                if mark[j] != i:
+                    mark[j] = i
+                    if fill:
                         idx[o] = j
-                        o += 1
-            idx[ptr[i]:ptr[i + 1]] = np.sort(idx[ptr[i]:ptr[i + 1]])
+                    o += 1
+        if fill:
+            sort_inplace(idx[ptr[i]:ptr[i + 1]])
+        else:
+            counts[i] = o - ptr[i]
+
+
+def node_graph(nbr: ndarray, cptr: ndarray, cells: ndarray, nvert: int,
+               nthreads: int) -> tuple[ndarray, ndarray]:
+    """Rows of the node graph (indptr (nvert + 1,), indices) from the cells'
+    nodes nbr (ng, nmax, −1 padded) and node → cell lists (cptr, cells),
+    cut into ``nthreads`` parts."""
+    counts = np.zeros(nvert, dtype=np.int64)
+    ptr = np.zeros(nvert + 1, dtype=np.int64)
+    run_parts(nthreads, _graph_part, nbr, cptr, cells, nvert, counts, ptr, ptr, False)
+    np.cumsum(counts, out=ptr[1:])
+    idx = np.empty(ptr[nvert], dtype=np.int64)
+    run_parts(nthreads, _graph_part, nbr, cptr, cells, nvert, counts, ptr, idx, True)
     return ptr, idx
 
 
@@ -81,7 +84,7 @@ def pairs_in_graph(nbr, nptr, nidx, nvert):
     return True
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def owns_a_row(nbr, c, n, th, nthreads):
     """True if thread th owns one of cell c's node rows (I % nthreads)."""
     for i in range(n):
@@ -90,7 +93,7 @@ def owns_a_row(nbr, c, n, th, nthreads):
     return False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def mark_row(mypos, nptr, nidx, I):
     """mypos[J] = position of J in node row I; returns (row start, length)."""
     r0 = nptr[I]
@@ -100,8 +103,8 @@ def mark_row(mypos, nptr, nidx, I):
     return r0, L
 
 
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _stiffness_part(th, nthreads, dphi, dx, nbr, nnb, D, nptr, nidx, nvert, data):
     """Add ∫ B_Iᵀ D B_J dΩ of every cell into CSR ``data``.
 
     Thread th owns the node rows I with I % nthreads == th and computes, for
@@ -112,61 +115,60 @@ def stiffness_kernel(dphi, dx, nbr, nnb, D, nptr, nidx, nvert, nthreads, data):
     ng = nbr.shape[0]
     nmax = nbr.shape[1]
     nq = dx.shape[1]
-    for th in prange(nthreads):
-        mypos = np.zeros(nvert, dtype=np.int64)
-        BX = np.empty((nq, nmax))
-        BY = np.empty((nq, nmax))
-        WX = np.empty((nq, nmax))
-        WY = np.empty((nq, nmax))
-        gxx = np.empty(nmax)
-        gxy = np.empty(nmax)
-        gyx = np.empty(nmax)
-        gyy = np.empty(nmax)
-        for c in range(ng):
-            n = nnb[c]
-            if not owns_a_row(nbr, c, n, th, nthreads):
+    mypos = np.zeros(nvert, dtype=np.int64)
+    BX = np.empty((nq, nmax))
+    BY = np.empty((nq, nmax))
+    WX = np.empty((nq, nmax))
+    WY = np.empty((nq, nmax))
+    gxx = np.empty(nmax)
+    gxy = np.empty(nmax)
+    gyx = np.empty(nmax)
+    gyy = np.empty(nmax)
+    for c in range(ng):
+        n = nnb[c]
+        if not owns_a_row(nbr, c, n, th, nthreads):
+            continue
+        for q in range(nq):
+            w = dx[c, q]
+            for j in range(n):
+                bx = dphi[0, c, j, q]
+                by = dphi[1, c, j, q]
+                BX[q, j] = bx
+                BY[q, j] = by
+                WX[q, j] = bx * w
+                WY[q, j] = by * w
+        d = D[c]
+        for i in range(n):
+            I = nbr[c, i]
+            if I % nthreads != th:
                 continue
+            for j in range(n):
+                gxx[j] = 0.0
+                gxy[j] = 0.0
+                gyx[j] = 0.0
+                gyy[j] = 0.0
             for q in range(nq):
-                w = dx[c, q]
+                ax = WX[q, i]
+                ay = WY[q, i]
                 for j in range(n):
-                    bx = dphi[0, c, j, q]
-                    by = dphi[1, c, j, q]
-                    BX[q, j] = bx
-                    BY[q, j] = by
-                    WX[q, j] = bx * w
-                    WY[q, j] = by * w
-            d = D[c]
-            for i in range(n):
-                I = nbr[c, i]
-                if I % nthreads != th:
-                    continue
-                for j in range(n):
-                    gxx[j] = 0.0
-                    gxy[j] = 0.0
-                    gyx[j] = 0.0
-                    gyy[j] = 0.0
-                for q in range(nq):
-                    ax = WX[q, i]
-                    ay = WY[q, i]
-                    for j in range(n):
-                        gxx[j] += ax * BX[q, j]
-                        gxy[j] += ax * BY[q, j]
-                        gyx[j] += ay * BX[q, j]
-                        gyy[j] += ay * BY[q, j]
-                r0, L = mark_row(mypos, nptr, nidx, I)
-                base = 4 * r0
-                for j in range(n):
-                    k = mypos[nbr[c, j]]
-                    o0 = base + 2 * k
-                    o1 = base + 2 * L + 2 * k
-                    data[o0] += (d[0, 0] * gxx[j] + d[0, 2] * gxy[j] + d[2, 0] * gyx[j]
-                                 + d[2, 2] * gyy[j])
-                    data[o0 + 1] += (d[0, 1] * gxy[j] + d[0, 2] * gxx[j] + d[2, 1] * gyy[j]
-                                     + d[2, 2] * gyx[j])
-                    data[o1] += (d[1, 0] * gyx[j] + d[1, 2] * gyy[j] + d[2, 0] * gxx[j]
-                                 + d[2, 2] * gxy[j])
-                    data[o1 + 1] += (d[1, 1] * gyy[j] + d[1, 2] * gyx[j] + d[2, 1] * gxy[j]
-                                     + d[2, 2] * gxx[j])
+                    gxx[j] += ax * BX[q, j]
+                    gxy[j] += ax * BY[q, j]
+                    gyx[j] += ay * BX[q, j]
+                    gyy[j] += ay * BY[q, j]
+            r0, L = mark_row(mypos, nptr, nidx, I)
+            base = 4 * r0
+            for j in range(n):
+                k = mypos[nbr[c, j]]
+                o0 = base + 2 * k
+                o1 = base + 2 * L + 2 * k
+                data[o0] += (d[0, 0] * gxx[j] + d[0, 2] * gxy[j] + d[2, 0] * gyx[j]
+                             + d[2, 2] * gyy[j])
+                data[o0 + 1] += (d[0, 1] * gxy[j] + d[0, 2] * gxx[j] + d[2, 1] * gyy[j]
+                                 + d[2, 2] * gyx[j])
+                data[o1] += (d[1, 0] * gyx[j] + d[1, 2] * gyy[j] + d[2, 0] * gxx[j]
+                             + d[2, 2] * gxy[j])
+                data[o1 + 1] += (d[1, 1] * gyy[j] + d[1, 2] * gyx[j] + d[2, 1] * gxy[j]
+                                 + d[2, 2] * gxx[j])
 
 
 @njit(cache=True)
@@ -231,43 +233,42 @@ def scatter_pairs(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos):
             data[o1 + 1] += kyy[j]
 
 
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def mass_kernel(phi, dxr, nbr, nnb, nptr, nidx, nvert, nthreads, data):
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _mass_part(th, nthreads, phi, dxr, nbr, nnb, nptr, nidx, nvert, data):
     """Add ∫ρ φ_I φ_J dΩ into both diagonal component blocks of CSR ``data``
     (``dxr`` = ρ·dx per point); rows owned per thread as in the stiffness."""
     ng = nbr.shape[0]
     nmax = nbr.shape[1]
     nq = dxr.shape[1]
-    for th in prange(nthreads):
-        mypos = np.zeros(nvert, dtype=np.int64)
-        B = np.empty((nq, nmax))
-        g = np.empty(nmax)
-        for c in range(ng):
-            n = nnb[c]
-            if not owns_a_row(nbr, c, n, th, nthreads):
+    mypos = np.zeros(nvert, dtype=np.int64)
+    B = np.empty((nq, nmax))
+    g = np.empty(nmax)
+    for c in range(ng):
+        n = nnb[c]
+        if not owns_a_row(nbr, c, n, th, nthreads):
+            continue
+        for q in range(nq):
+            for j in range(n):
+                B[q, j] = phi[c, j, q]
+        for i in range(n):
+            I = nbr[c, i]
+            if I % nthreads != th:
                 continue
+            for j in range(n):
+                g[j] = 0.0
             for q in range(nq):
+                a = B[q, i] * dxr[c, q]
                 for j in range(n):
-                    B[q, j] = phi[c, j, q]
-            for i in range(n):
-                I = nbr[c, i]
-                if I % nthreads != th:
-                    continue
-                for j in range(n):
-                    g[j] = 0.0
-                for q in range(nq):
-                    a = B[q, i] * dxr[c, q]
-                    for j in range(n):
-                        g[j] += a * B[q, j]
-                r0, L = mark_row(mypos, nptr, nidx, I)
-                base = 4 * r0
-                for j in range(n):
-                    k = mypos[nbr[c, j]]
-                    data[base + 2 * k] += g[j]
-                    data[base + 2 * L + 2 * k + 1] += g[j]
+                    g[j] += a * B[q, j]
+            r0, L = mark_row(mypos, nptr, nidx, I)
+            base = 4 * r0
+            for j in range(n):
+                k = mypos[nbr[c, j]]
+                data[base + 2 * k] += g[j]
+                data[base + 2 * L + 2 * k + 1] += g[j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _load_parts(B, W, phi, dphi, dx, c, n, used, weighted):
     """B[p, q, j] = part p (0 φ, 1 ∂φ/∂x, 2 ∂φ/∂y) of node j of cell c at
     point q, for the parts marked ``used``; W = B·dx where ``weighted``."""
@@ -283,7 +284,7 @@ def _load_parts(B, W, phi, dphi, dx, c, n, used, weighted):
                     W[p, q, j] = b * w
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos):
     """data += rb[f, e, j] at (row nc·I + f, column nc·nbr[c, j] + e) of
     node row I (start r0, length L, positions marked in mypos), for the
@@ -296,9 +297,9 @@ def _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos):
                     data[base + nc * mypos[nbr[c, j]] + e] += rb[f, e, j]
 
 
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
-                         nthreads, data):
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _constant_form_part(th, nthreads, phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nidx,
+                        nvert, data):
     """Add a form with coefficients constant in each group into CSR ``data``
     (entry (nc·I + a, nc·J + b) at nc²·nptr[I] + a·nc·L + nc·k + b, L the
     length of node row I and k the position of J in it: the DOF pattern of
@@ -316,59 +317,58 @@ def constant_form_kernel(phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr, nid
     used = np.zeros(3, dtype=np.bool_)
     used[s_act] = True
     used[t_act] = True
-    for th in prange(nthreads):
-        mypos = np.zeros(nvert, dtype=np.int64)
-        B = np.zeros((3, nq, nmax))
-        W = np.zeros((3, nq, nmax))
-        g = np.empty((nt * ns, nmax))
-        cc = np.empty((nc, nc, nt * ns))
-        rb = np.empty((nc, nc, nmax))
-        live = np.zeros((nc, nc), dtype=np.bool_)
-        for c in range(ng):
-            n = nnb[c]
-            if not owns_a_row(nbr, c, n, th, nthreads):
+    mypos = np.zeros(nvert, dtype=np.int64)
+    B = np.zeros((3, nq, nmax))
+    W = np.zeros((3, nq, nmax))
+    g = np.empty((nt * ns, nmax))
+    cc = np.empty((nc, nc, nt * ns))
+    rb = np.empty((nc, nc, nmax))
+    live = np.zeros((nc, nc), dtype=np.bool_)
+    for c in range(ng):
+        n = nnb[c]
+        if not owns_a_row(nbr, c, n, th, nthreads):
+            continue
+        _load_parts(B, W, phi, dphi, dx, c, n, used, True)
+        for f in range(nc):
+            for e in range(nc):
+                live[f, e] = False
+                for tb in range(nt):
+                    for sa in range(ns):
+                        cf = C[c, e, s_act[sa], f, t_act[tb]]
+                        cc[f, e, tb * ns + sa] = cf
+                        if cf != 0.0:
+                            live[f, e] = True
+        for i in range(n):
+            I = nbr[c, i]
+            if I % nthreads != th:
                 continue
-            _load_parts(B, W, phi, dphi, dx, c, n, used, True)
+            for k in range(nt * ns):
+                for j in range(n):
+                    g[k, j] = 0.0
+            for q in range(nq):
+                for tb in range(nt):
+                    a = W[t_act[tb], q, i]
+                    for sa in range(ns):
+                        k = tb * ns + sa
+                        s = s_act[sa]
+                        for j in range(n):
+                            g[k, j] += a * B[s, q, j]
             for f in range(nc):
                 for e in range(nc):
-                    live[f, e] = False
-                    for tb in range(nt):
-                        for sa in range(ns):
-                            cf = C[c, e, s_act[sa], f, t_act[tb]]
-                            cc[f, e, tb * ns + sa] = cf
-                            if cf != 0.0:
-                                live[f, e] = True
-            for i in range(n):
-                I = nbr[c, i]
-                if I % nthreads != th:
-                    continue
-                for k in range(nt * ns):
                     for j in range(n):
-                        g[k, j] = 0.0
-                for q in range(nq):
-                    for tb in range(nt):
-                        a = W[t_act[tb], q, i]
-                        for sa in range(ns):
-                            k = tb * ns + sa
-                            s = s_act[sa]
+                        rb[f, e, j] = 0.0
+                    for k in range(nt * ns):
+                        cf = cc[f, e, k]
+                        if cf != 0.0:
                             for j in range(n):
-                                g[k, j] += a * B[s, q, j]
-                for f in range(nc):
-                    for e in range(nc):
-                        for j in range(n):
-                            rb[f, e, j] = 0.0
-                        for k in range(nt * ns):
-                            cf = cc[f, e, k]
-                            if cf != 0.0:
-                                for j in range(n):
-                                    rb[f, e, j] += cf * g[k, j]
-                r0, L = mark_row(mypos, nptr, nidx, I)
-                _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos)
+                                rb[f, e, j] += cf * g[k, j]
+            r0, L = mark_row(mypos, nptr, nidx, I)
+            _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos)
 
 
-@njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def variable_form_kernel(phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx, nvert,
-                         nthreads, data):
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+def _variable_form_part(th, nthreads, phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx,
+                        nvert, data):
     """As :func:`constant_form_kernel` for coefficients that vary from
     point to point: Cdx (ng, nq, nc, 3, nc, 3) holds C[e, s, f, t]·dx at
     each point; entry (i, f; j, e) is Σ_q Σ_st Cdx[g, q, e, s, f, t]
@@ -383,50 +383,84 @@ def variable_form_kernel(phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr, nidx,
     used = np.zeros(3, dtype=np.bool_)
     used[s_act] = True
     used[t_act] = True
-    for th in prange(nthreads):
-        mypos = np.zeros(nvert, dtype=np.int64)
-        B = np.zeros((3, nq, nmax))
-        a = np.empty((nq, nc, nc, ns))
-        rb = np.empty((nc, nc, nmax))
-        live = np.zeros((nc, nc), dtype=np.bool_)
-        for c in range(ng):
-            n = nnb[c]
-            if not owns_a_row(nbr, c, n, th, nthreads):
-                continue
-            _load_parts(B, B, phi, dphi, dxq, c, n, used, False)
-            for f in range(nc):
-                for e in range(nc):
-                    live[f, e] = False
-                    for q in range(nq):
-                        for sa in range(ns):
-                            for tb in range(nt):
-                                if Cdx[c, q, e, s_act[sa], f, t_act[tb]] != 0.0:
-                                    live[f, e] = True
-            for i in range(n):
-                I = nbr[c, i]
-                if I % nthreads != th:
-                    continue
+    mypos = np.zeros(nvert, dtype=np.int64)
+    B = np.zeros((3, nq, nmax))
+    a = np.empty((nq, nc, nc, ns))
+    rb = np.empty((nc, nc, nmax))
+    live = np.zeros((nc, nc), dtype=np.bool_)
+    for c in range(ng):
+        n = nnb[c]
+        if not owns_a_row(nbr, c, n, th, nthreads):
+            continue
+        _load_parts(B, B, phi, dphi, dxq, c, n, used, False)
+        for f in range(nc):
+            for e in range(nc):
+                live[f, e] = False
                 for q in range(nq):
-                    for f in range(nc):
-                        for e in range(nc):
-                            for sa in range(ns):
-                                acc = 0.0
-                                for tb in range(nt):
-                                    t = t_act[tb]
-                                    acc += Cdx[c, q, e, s_act[sa], f, t] * B[t, q, i]
-                                a[q, f, e, sa] = acc
+                    for sa in range(ns):
+                        for tb in range(nt):
+                            if Cdx[c, q, e, s_act[sa], f, t_act[tb]] != 0.0:
+                                live[f, e] = True
+        for i in range(n):
+            I = nbr[c, i]
+            if I % nthreads != th:
+                continue
+            for q in range(nq):
                 for f in range(nc):
                     for e in range(nc):
-                        for j in range(n):
-                            rb[f, e, j] = 0.0
-                        if not live[f, e]:
-                            continue
-                        for q in range(nq):
-                            for sa in range(ns):
-                                cf = a[q, f, e, sa]
-                                if cf != 0.0:
-                                    s = s_act[sa]
-                                    for j in range(n):
-                                        rb[f, e, j] += cf * B[s, q, j]
-                r0, L = mark_row(mypos, nptr, nidx, I)
-                _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos)
+                        for sa in range(ns):
+                            acc = 0.0
+                            for tb in range(nt):
+                                t = t_act[tb]
+                                acc += Cdx[c, q, e, s_act[sa], f, t] * B[t, q, i]
+                            a[q, f, e, sa] = acc
+            for f in range(nc):
+                for e in range(nc):
+                    for j in range(n):
+                        rb[f, e, j] = 0.0
+                    if not live[f, e]:
+                        continue
+                    for q in range(nq):
+                        for sa in range(ns):
+                            cf = a[q, f, e, sa]
+                            if cf != 0.0:
+                                s = s_act[sa]
+                                for j in range(n):
+                                    rb[f, e, j] += cf * B[s, q, j]
+            r0, L = mark_row(mypos, nptr, nidx, I)
+            _add_row_blocks(data, rb, live, nbr, c, n, nc, r0, L, mypos)
+
+
+def stiffness_kernel(dphi: ndarray, dx: ndarray, nbr: ndarray, nnb: ndarray, D: ndarray,
+                     nptr: ndarray, nidx: ndarray, nvert: int, nthreads: int,
+                     data: ndarray) -> None:
+    """Add ∫ B_Iᵀ D B_J dΩ into CSR ``data``: dphi (2, ng, nmax, nq), dx
+    (ng, nq), D (ng, 3, 3), node pattern (nptr, nidx); :func:`_stiffness_part`
+    on ``nthreads`` threads."""
+    run_parts(nthreads, _stiffness_part, dphi, dx, nbr, nnb, D, nptr, nidx, nvert, data)
+
+
+def mass_kernel(phi: ndarray, dxr: ndarray, nbr: ndarray, nnb: ndarray, nptr: ndarray,
+                nidx: ndarray, nvert: int, nthreads: int, data: ndarray) -> None:
+    """Add ∫ρ φ_I φ_J dΩ into CSR ``data``: phi (ng, nmax, nq), dxr = ρ·dx
+    (ng, nq); :func:`_mass_part` on ``nthreads`` threads."""
+    run_parts(nthreads, _mass_part, phi, dxr, nbr, nnb, nptr, nidx, nvert, data)
+
+
+def constant_form_kernel(phi: ndarray, dphi: ndarray, dx: ndarray, C: ndarray, s_act: ndarray,
+                         t_act: ndarray, nbr: ndarray, nnb: ndarray, nc: int, nptr: ndarray,
+                         nidx: ndarray, nvert: int, nthreads: int, data: ndarray) -> None:
+    """Add a form with coefficients C (ng, nc, 3, nc, 3) constant per group
+    into CSR ``data``; :func:`_constant_form_part` on ``nthreads`` threads."""
+    run_parts(nthreads, _constant_form_part, phi, dphi, dx, C, s_act, t_act, nbr, nnb, nc, nptr,
+              nidx, nvert, data)
+
+
+def variable_form_kernel(phi: ndarray, dphi: ndarray, Cdx: ndarray, s_act: ndarray,
+                         t_act: ndarray, nbr: ndarray, nnb: ndarray, nc: int, nptr: ndarray,
+                         nidx: ndarray, nvert: int, nthreads: int, data: ndarray) -> None:
+    """Add a form with coefficients Cdx (ng, nq, nc, 3, nc, 3) varying per
+    point into CSR ``data``; :func:`_variable_form_part` on ``nthreads``
+    threads."""
+    run_parts(nthreads, _variable_form_part, phi, dphi, Cdx, s_act, t_act, nbr, nnb, nc, nptr,
+              nidx, nvert, data)
