@@ -21,15 +21,16 @@ also depend on the tip positions directly); cavities stay as they were.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy import ndarray
 
+from ..threads import nparts, run_parts
 from .discontinuity import Discontinuities
 from .nodes import NodeCloud
 from .visibility import listed_segments, pair_factor, segment_meets, segment_sides
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _inside(dx, dy, isx, isy, wkind):
     """The point lies in the node's support (a hair wider): outside it the
     weight and its gradient are 0 for every factor f ≥ 1 (and f = 0)."""
@@ -38,7 +39,7 @@ def _inside(dx, dy, isx, isy, wkind):
     return (dx * dx + dy * dy) * isx * isx < 1.0 + 1e-12
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _no_weight(f, dx, dy, isx, isy, wkind):
     """The weight with factor f is 0 with its gradient: f = 0 (blocked), or
     the stretched offset f·(x − x_I) clearly outside the support (the spline
@@ -51,7 +52,7 @@ def _no_weight(f, dx, dy, isx, isy, wkind):
     return (f * f) * (dx * dx + dy * dy) * isx * isx > 1.0 + 1e-12
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _watched_cross(ix, iy, x, y, table, ids, ns, sn, sp, k, q, watch):
     """Segment node k → point q crosses a listed segment flagged in
     ``watch`` (sn, sp: the nodes' and the points' sides of the listed
@@ -63,13 +64,14 @@ def _watched_cross(ix, iy, x, y, table, ids, ns, sn, sp, k, q, watch):
     return False
 
 
-@njit(cache=True, parallel=True)
-def _weights_change(nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new, over_new,
-                    watch_new, diffraction, lam, wkind):
+@njit(cache=True, nogil=True)
+def _weights_change(p, parts, nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new,
+                    over_new, watch_new, diffraction, lam, wkind, out):
+    """Groups p·chunk … (part p of parts) of :func:`weights_change` into out."""
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    out = np.zeros(ng, dtype=np.bool_)
-    for g in prange(ng):
+    chunk = (ng + parts - 1) // parts
+    for g in range(p * chunk, min(ng, (p + 1) * chunk)):
         io = np.empty(t_old.shape[0], dtype=np.int64)
         jn = np.empty(t_new.shape[0], dtype=np.int64)
         no = listed_segments(over_old, g, io)
@@ -106,7 +108,6 @@ def _weights_change(nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new, 
                                           wkind)):
                     out[g] = True
                     break
-    return out
 
 
 def _rows(table: ndarray) -> set:
@@ -140,8 +141,9 @@ def weights_change(cloud: NodeCloud, coords: ndarray, xq: ndarray, nbr: ndarray,
         # rows only this table has, and rows with a tip (their paths may cross new rows)
         watches.append(np.array([r.tobytes() not in other or bool(r[6] or r[7]) for r in t],
                                 dtype=bool))
-    return _weights_change(np.ascontiguousarray(coords, dtype=float), isupp,
-                           np.ascontiguousarray(xq, dtype=float),
-                           np.ascontiguousarray(nbr, dtype=np.int64), tables[0], overs[0],
-                           watches[0], tables[1], overs[1], watches[1],
-                           old.criterion == "diffraction", float(old.power), cloud.wkind)
+    out = np.zeros(xq.shape[0], dtype=np.bool_)
+    run_parts(nparts(), _weights_change, np.ascontiguousarray(coords, dtype=float), isupp,
+              np.ascontiguousarray(xq, dtype=float), np.ascontiguousarray(nbr, dtype=np.int64),
+              tables[0], overs[0], watches[0], tables[1], overs[1], watches[1],
+              old.criterion == "diffraction", float(old.power), cloud.wkind, out)
+    return out

@@ -18,20 +18,21 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy import ndarray
 
 from ..geometry import Cavity, Crack, crack_segment_table
+from ..threads import nparts, run_parts
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _side(ax, ay, bx, by, px, py):
     """+1 left of a→b or on the line, −1 right."""
     o = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
     return 1 if o >= 0.0 else -1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _crosses(px, py, qx, qy, s):
     """Segment p→q crosses crack segment s (row of the table)."""
     if _side(s[0], s[1], s[2], s[3], px, py) == _side(s[0], s[1], s[2], s[3], qx, qy):
@@ -39,7 +40,7 @@ def _crosses(px, py, qx, qy, s):
     return segment_meets(px, py, qx, qy, s)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def segment_sides(nodes_x: ndarray, xq: ndarray, nbr: ndarray, table: ndarray, ids: ndarray,
                   ns: int, g: int, sn: ndarray, sp: ndarray) -> int:
     """Sides (:func:`_side`) of group g's nodes, sn (nmax, ns), and points, sp
@@ -60,7 +61,7 @@ def segment_sides(nodes_x: ndarray, xq: ndarray, nbr: ndarray, table: ndarray, i
     return nk
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def segment_meets(px: float, py: float, qx: float, qy: float, s: ndarray) -> bool:
     """With p and q on opposite sides of the line of crack segment s: the
     line p→q meets the segment (within its open/closed ends)."""
@@ -79,7 +80,7 @@ def segment_meets(px: float, py: float, qx: float, qy: float, s: ndarray) -> boo
     return lo_ok and hi_ok
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def listed_segments(over: ndarray, g: int, ids: ndarray) -> int:
     """The segments flagged for group g in ``over`` into ``ids``; their count."""
     k = 0
@@ -90,7 +91,7 @@ def listed_segments(over: ndarray, g: int, ids: ndarray) -> int:
     return k
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _blocked_by_any(px, py, qx, qy, table, ids, ns, skip):
     """Segment p→q crosses a listed crack segment other than ``skip``."""
     for t in range(ns):
@@ -100,7 +101,7 @@ def _blocked_by_any(px, py, qx, qy, table, ids, ns, skip):
     return False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam):
     """(f, ∂f/∂x, ∂f/∂y) of node (ix, iy) at point (x, y) whose segment
     crosses ``nblock`` ≥ 1 of the listed crack segments, the last being sb
@@ -145,7 +146,7 @@ def _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam):
             c * ((y - cy) / s2 * s0 - (s1 + s2) * (y - iy) / s0))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def pair_factor(ix: float, iy: float, x: float, y: float, table: ndarray, ids: ndarray, ns: int,
                 sn: ndarray, sp: ndarray, k: int, q: int, diffraction: bool,
                 lam: float) -> tuple[float, float, float]:
@@ -168,28 +169,14 @@ def pair_factor(ix: float, iy: float, x: float, y: float, table: ndarray, ids: n
     return _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam)
 
 
-@njit(cache=True, parallel=True)
-def crack_factors(nodes_x: ndarray, xq: ndarray, nbr: ndarray, table: ndarray, over: ndarray,
-                  lam: float, diffraction: bool) -> ndarray:
-    """Weight factors (f, ∂f/∂x, ∂f/∂y), one (3, ng, nmax, nq) array, of
-    node nbr[g, k] at point xq[g, q] for the crack segments of ``table``.
-
-    Visibility (``diffraction`` False): f = 0 where the segment node → point
-    crosses a crack segment, else 1. Diffraction (Organ, Fleming, Terry &
-    Belytschko 1996): where it crosses only the segment of a crack tip x_c
-    and the path node → x_c → point is clear, the weight is taken at the
-    distance s₀ f with f = ((s₁ + s₂)/s₀)^λ, s₀ = |x − x_I|, s₁ = |x_I − x_c|,
-    s₂ = |x − x_c|: continuous around the tip, unlike visibility; other
-    blocked pairs get f = 0. ``over`` (ng, nsegments) flags the segments
-    that can lie between group g's points and their nodes: the box of the
-    points padded by the support reach meets the segment's box (a tip
-    outside that box is farther than the reach, and its pairs get no weight
-    either way, since λ ≥ 1); the others are not tested."""
+@njit(cache=True, nogil=True)
+def _factors_part(p, parts, nodes_x, xq, nbr, table, over, lam, diffraction, out):
+    """Groups p·chunk … (part p of parts) of :func:`crack_factors` into out
+    (set to f = 1, ∂f = 0 before)."""
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    out = np.zeros((3, ng, nmax, nq))
-    out[0] = 1.0
-    for g in prange(ng):
+    chunk = (ng + parts - 1) // parts
+    for g in range(p * chunk, min(ng, (p + 1) * chunk)):
         ids = np.empty(table.shape[0], dtype=np.int64)
         ns = listed_segments(over, g, ids)
         if ns == 0:
@@ -208,6 +195,27 @@ def crack_factors(nodes_x: ndarray, xq: ndarray, nbr: ndarray, table: ndarray, o
                     out[0, g, k, q] = f
                     out[1, g, k, q] = fx
                     out[2, g, k, q] = fy
+
+
+def crack_factors(nodes_x: ndarray, xq: ndarray, nbr: ndarray, table: ndarray, over: ndarray,
+                  lam: float, diffraction: bool) -> ndarray:
+    """Weight factors (f, ∂f/∂x, ∂f/∂y), one (3, ng, nmax, nq) array, of
+    node nbr[g, k] at point xq[g, q] for the crack segments of ``table``.
+
+    Visibility (``diffraction`` False): f = 0 where the segment node → point
+    crosses a crack segment, else 1. Diffraction (Organ, Fleming, Terry &
+    Belytschko 1996): where it crosses only the segment of a crack tip x_c
+    and the path node → x_c → point is clear, the weight is taken at the
+    distance s₀ f with f = ((s₁ + s₂)/s₀)^λ, s₀ = |x − x_I|, s₁ = |x_I − x_c|,
+    s₂ = |x − x_c|: continuous around the tip, unlike visibility; other
+    blocked pairs get f = 0. ``over`` (ng, nsegments) flags the segments
+    that can lie between group g's points and their nodes: the box of the
+    points padded by the support reach meets the segment's box (a tip
+    outside that box is farther than the reach, and its pairs get no weight
+    either way, since λ ≥ 1); the others are not tested."""
+    out = np.zeros((3, xq.shape[0], nbr.shape[1], xq.shape[1]))
+    out[0] = 1.0
+    run_parts(nparts(), _factors_part, nodes_x, xq, nbr, table, over, lam, diffraction, out)
     return out
 
 
