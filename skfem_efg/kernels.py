@@ -172,26 +172,10 @@ def _stiffness_part(th, nthreads, dphi, dx, nbr, nnb, D, nptr, nidx, nvert, data
 
 
 @njit(cache=True)
-def scatter_pairs(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos):
-    """data += the D-weighted blocks of G − H (H only if ``use_h``) of cells
-    c0 … c0 + len(G) − 1 (rows of nbr, nnb, D) into CSR ``data``. The
-    cells' node rows are visited in node order, so a row shared by several
-    cells is located once."""
+def _scatter_sorted(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos, node, cell, place):
+    """The loop of :func:`scatter_pairs` over the (node, cell r, slot i)
+    triples in node order."""
     nmax = nbr.shape[1]
-    ng = G.shape[0]
-    cnt = 0
-    for r in range(ng):
-        cnt += nnb[c0 + r]
-    node = np.empty(cnt, dtype=np.int64)
-    cell = np.empty(cnt, dtype=np.int64)
-    place = np.empty(cnt, dtype=np.int64)
-    t = 0
-    for r in range(ng):
-        for i in range(nnb[c0 + r]):
-            node[t] = nbr[c0 + r, i]
-            cell[t] = r
-            place[t] = i
-            t += 1
     kxx = np.empty(nmax)
     kxy = np.empty(nmax)
     kyx = np.empty(nmax)
@@ -199,7 +183,7 @@ def scatter_pairs(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos):
     prev = -1
     base = 0
     L = 0
-    for t in np.argsort(node, kind="mergesort"):
+    for t in range(node.size):
         if node[t] != prev:
             prev = node[t]
             r0, L = mark_row(mypos, nptr, nidx, prev)
@@ -231,6 +215,23 @@ def scatter_pairs(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos):
             data[o0 + 1] += kxy[j]
             data[o1] += kyx[j]
             data[o1 + 1] += kyy[j]
+
+
+def scatter_pairs(G: ndarray, H: ndarray, use_h: bool, D: ndarray, nbr: ndarray,
+                  nnb: ndarray, c0: int, nptr: ndarray, nidx: ndarray, data: ndarray,
+                  mypos: ndarray) -> None:
+    """data += the D-weighted blocks of G − H (H only if ``use_h``; G, H
+    (ng, 2·nmax, 2·nmax)) of cells c0 … c0 + ng − 1 (rows of nbr, nnb, D
+    (…, 3, 3)) into CSR ``data``; mypos (nvert,) int64 scratch. The cells'
+    node rows are visited in node order (a stable NumPy sort), so a row
+    shared by several cells is located once."""
+    ng = G.shape[0]
+    counts = nnb[c0:c0 + ng]
+    cell, place = np.nonzero(np.arange(nbr.shape[1])[None, :] < counts[:, None])
+    node = nbr[c0:c0 + ng][cell, place]
+    order = np.argsort(node, kind="stable")
+    _scatter_sorted(G, H, use_h, D, nbr, nnb, c0, nptr, nidx, data, mypos, node[order],
+                    cell[order], place[order])
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
