@@ -3,6 +3,11 @@ Python side): the node graph of a CSR pattern, the row-owned stiffness and
 mass kernels (each thread adds only the rows it owns, so there are no
 races), the scatter of BLAS pair integrals into CSR data, and the kernels
 of any first-order form (:mod:`skfem_efg.forms`).
+
+The thread-owned kernels are compiled serial with ``nogil=True`` as parts
+``(th, nthreads, ...)``; their public names run the parts at once through
+:func:`skfem_efg.threads.run_parts` (``parallel=True`` would compile each
+for seconds on a cold start).
 """
 
 from __future__ import annotations
