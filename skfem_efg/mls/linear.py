@@ -24,23 +24,6 @@ _INLINE = {"cache": True, "fastmath": FASTMATH}
 
 
 @njit(**_INLINE)
-def _gather(nodes, supp, nbr, c, n, CX, CY, ISX, ISY, phi, dphx, dphy):
-    """Coordinates and inverse supports of group c's n candidates; zero
-    functions in its padding slots n … nmax − 1 at every point."""
-    for k in range(n):
-        i = nbr[c, k]
-        CX[k] = nodes[i, 0]
-        CY[k] = nodes[i, 1]
-        ISX[k] = 1.0 / supp[i, 0]
-        ISY[k] = 1.0 / supp[i, 1]
-    for k in range(n, nbr.shape[1]):
-        for q in range(phi.shape[2]):
-            phi[c, k, q] = 0.0
-            dphx[c, k, q] = 0.0
-            dphy[c, k, q] = 0.0
-
-
-@njit(**_INLINE)
 def _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, n, W, WX, WY, AA, BB, mask, r, q):
     """Weights (W, WX, WY) of the candidates at point q, (px, py), and their
     scaled basis offsets (AA, BB) = −(x − x_I)/rho; then, for a group with
@@ -117,38 +100,6 @@ def _moments(W, WX, WY, AA, BB, n, M):
 
 
 @njit(**_INLINE)
-def _write(phi, dphx, dphy, c, q, n, W, WX, WY, AA, BB, i00, i01, i02, i11, i12, i22, M, ir):
-    """γ = A⁻¹ e₀, γ_,k = A⁻¹ (p̂_,k − A_,k γ) from the inverse's entries
-    and the moments M; φ_I = γᵀp̂_I w_I and its gradient into the slots of
-    group c at point q."""
-    x0, xa, xb, xaa, xab, xbb = M[6], M[7], M[8], M[9], M[10], M[11]
-    y0, ya, yb, yaa, yab, ybb = M[12], M[13], M[14], M[15], M[16], M[17]
-    g0 = i00
-    g1 = i01
-    g2 = i02
-    rx0 = -(x0 * g0 + xa * g1 + xb * g2)
-    rx1 = ir - (xa * g0 + xaa * g1 + xab * g2)
-    rx2 = -(xb * g0 + xab * g1 + xbb * g2)
-    ry0 = -(y0 * g0 + ya * g1 + yb * g2)
-    ry1 = -(ya * g0 + yaa * g1 + yab * g2)
-    ry2 = ir - (yb * g0 + yab * g1 + ybb * g2)
-    gx0 = i00 * rx0 + i01 * rx1 + i02 * rx2
-    gx1 = i01 * rx0 + i11 * rx1 + i12 * rx2
-    gx2 = i02 * rx0 + i12 * rx1 + i22 * rx2
-    gy0 = i00 * ry0 + i01 * ry1 + i02 * ry2
-    gy1 = i01 * ry0 + i11 * ry1 + i12 * ry2
-    gy2 = i02 * ry0 + i12 * ry1 + i22 * ry2
-    for k in range(n):
-        w = W[k]
-        a = AA[k]
-        b = BB[k]
-        gp = g0 + g1 * a + g2 * b
-        phi[c, k, q] = gp * w
-        dphx[c, k, q] = (gx0 + gx1 * a + gx2 * b) * w + gp * WX[k]
-        dphy[c, k, q] = (gy0 + gy1 * a + gy2 * b) * w + gp * WY[k]
-
-
-@njit(**_INLINE)
 def _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB):
     """Invert A by cofactors and write the functions at point q of group c;
     returns the condition estimate (zero functions where A is singular)."""
@@ -187,7 +138,32 @@ def _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB):
     i22 = c22 * idet
     inorm = max(abs(i00) + abs(i01) + abs(i02), abs(i01) + abs(i11) + abs(i12),
                 abs(i02) + abs(i12) + abs(i22))
-    _write(phi, dphx, dphy, c, q, n, W, WX, WY, AA, BB, i00, i01, i02, i11, i12, i22, M, ir)
+    # γ = A⁻¹ e₀, γ_,k = A⁻¹ (p̂_,k − A_,k γ); φ_I = γᵀp̂_I w_I and its gradient
+    x0, xa, xb, xaa, xab, xbb = M[6], M[7], M[8], M[9], M[10], M[11]
+    y0, ya, yb, yaa, yab, ybb = M[12], M[13], M[14], M[15], M[16], M[17]
+    g0 = i00
+    g1 = i01
+    g2 = i02
+    rx0 = -(x0 * g0 + xa * g1 + xb * g2)
+    rx1 = ir - (xa * g0 + xaa * g1 + xab * g2)
+    rx2 = -(xb * g0 + xab * g1 + xbb * g2)
+    ry0 = -(y0 * g0 + ya * g1 + yb * g2)
+    ry1 = -(ya * g0 + yaa * g1 + yab * g2)
+    ry2 = ir - (yb * g0 + yab * g1 + ybb * g2)
+    gx0 = i00 * rx0 + i01 * rx1 + i02 * rx2
+    gx1 = i01 * rx0 + i11 * rx1 + i12 * rx2
+    gx2 = i02 * rx0 + i12 * rx1 + i22 * rx2
+    gy0 = i00 * ry0 + i01 * ry1 + i02 * ry2
+    gy1 = i01 * ry0 + i11 * ry1 + i12 * ry2
+    gy2 = i02 * ry0 + i12 * ry1 + i22 * ry2
+    for k in range(n):
+        w = W[k]
+        a = AA[k]
+        b = BB[k]
+        gp = g0 + g1 * a + g2 * b
+        phi[c, k, q] = gp * w
+        dphx[c, k, q] = (gx0 + gx1 * a + gx2 * b) * w + gp * WX[k]
+        dphy[c, k, q] = (gy0 + gy1 * a + gy2 * b) * w + gp * WY[k]
     return anorm * inorm
 
 
@@ -209,7 +185,17 @@ def _linear_part(p, parts, xq, nodes, supp, nbr, nnb, rho, wkind, mask, mask_row
         AA = np.empty(n)
         BB = np.empty(n)
         M = np.empty(18)
-        _gather(nodes, supp, nbr, c, n, CX, CY, ISX, ISY, phi, dphx, dphy)
+        for k in range(n):  # the candidates' coordinates and inverse supports
+            i = nbr[c, k]
+            CX[k] = nodes[i, 0]
+            CY[k] = nodes[i, 1]
+            ISX[k] = 1.0 / supp[i, 0]
+            ISY[k] = 1.0 / supp[i, 1]
+        for k in range(n, nbr.shape[1]):  # zero functions in the padding slots
+            for q in range(nq):
+                phi[c, k, q] = 0.0
+                dphx[c, k, q] = 0.0
+                dphy[c, k, q] = 0.0
         ir = 1.0 / rho[c]
         r = mask_row[c]
         for q in range(nq):
