@@ -11,8 +11,8 @@ warm (the same directory, now filled by the cold run):
   nodes, stiffness, Lagrange-multiplier solve); target: cold at most 5 s
   more than warm;
 - *quick beam*: ``python examples/beam_crack_growth.py --quick --out TMP``
-  (crack growth, explicit dynamics, crack updates); target: cold at most
-  15 s more than warm.
+  (crack growth, explicit dynamics, crack updates): no target (the issue
+  sets one for the small script only); shown for what a scene compiles.
 
 The machine may be shared: the table gives wall time and CPU time (user +
 sys of the child) of every run, and the load average (``os.getloadavg``)
@@ -54,7 +54,7 @@ print(efg.displacement(u, np.array([[48.0], [0.0]])))
 '''
 
 #: case name → (label, extra seconds allowed cold over warm)
-TARGETS = {"small": ("small static", 5.0), "beam": ("quick beam", 15.0)}
+TARGETS = {"small": ("small static", 5.0), "beam": ("quick beam", None)}
 
 
 def _command(case: str, out: str) -> list[str]:
@@ -98,20 +98,28 @@ def measure(cases: list[str]) -> list[dict]:
         rows.append({"case": label, "cold_wall": cold[0], "cold_cpu": cold[1],
                      "warm_wall": warm[0], "warm_cpu": warm[1], "load_cold": load_cold,
                      "load_warm": load_warm, "extra_wall": cold[0] - warm[0],
-                     "extra_cpu": extra, "target": target, "ok": extra <= target})
+                     "extra_cpu": extra, "target": target,
+                     "ok": None if target is None else extra <= target})
     return rows
+
+
+def _target(r: dict) -> str:
+    """The target and whether it is met ("—" without one)."""
+    if r["target"] is None:
+        return "—"
+    return f"≤ {r['target']:.0f}: {'met' if r['ok'] else 'not met'}"
 
 
 def table(rows: list[dict]) -> str:
     """The rows as a Markdown table."""
     lines = ["| case | cold wall / CPU (s) | warm wall / CPU (s) | extra wall / CPU (s) | "
-             "target extra CPU (s) | met | load cold / warm |",
-             "|---|---|---|---|---|---|---|"]
+             "target extra CPU (s) | load cold / warm |",
+             "|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['case']} | {r['cold_wall']:.1f} / {r['cold_cpu']:.1f} | "
                      f"{r['warm_wall']:.1f} / {r['warm_cpu']:.1f} | "
-                     f"{r['extra_wall']:.1f} / {r['extra_cpu']:.1f} | ≤ {r['target']:.0f} | "
-                     f"{'yes' if r['ok'] else 'no'} | {r['load_cold']:.2f} / "
+                     f"{r['extra_wall']:.1f} / {r['extra_cpu']:.1f} | {_target(r)} | "
+                     f"{r['load_cold']:.2f} / "
                      f"{r['load_warm']:.2f} |")
     return "\n".join(lines)
 

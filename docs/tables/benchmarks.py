@@ -427,6 +427,20 @@ def memory() -> Block:
         f"has {nmax}² nodes ({2 * nmax * nmax:,} DOFs)."])
 
 
+def cold_start() -> Block:
+    from benchmarks.cold_start import _target, measure
+
+    got = measure(["small", "beam"])
+    rows = [(r["case"], f"{r['cold_wall']:.1f} / {r['cold_cpu']:.1f}",
+             f"{r['warm_wall']:.1f} / {r['warm_cpu']:.1f}",
+             f"{r['extra_wall']:.1f} / {r['extra_cpu']:.1f}", _target(r),
+             f"{r['load_cold']:.1f} / {r['load_warm']:.1f}") for r in got]
+    return Block(rows, timed_notes=[
+        "Seconds, wall / CPU (user + sys of the child process); each case cold (an empty "
+        "`NUMBA_CACHE_DIR`, a new temporary directory) then warm (the same directory). "
+        "Targets are judged on the extra CPU time."])
+
+
 TABLES = [
     Table("bench-mls-throughput", PAGE,
           ("what is timed", "time", "points/s", "vs naive NumPy", "points/s, one core busy"),
@@ -476,6 +490,10 @@ TABLES = [
           ("plate", "DOFs", "after build", "shape functions", "K", "pattern", "other",
            "peak", "after updates", "peak GB"),
           memory, fast=False, what="Kalthoff memory per DOF: after build, parts, peak"),
+    Table("bench-cold-start", PAGE,
+          ("case", "cold", "warm", "extra", "target (extra CPU)", "load cold / warm"),
+          cold_start, fast=False, timing_columns=(1, 2, 3, 4, 5),
+          what="a script's run with an empty numba cache against a warm one"),
     Table("bench-tip-rule", PAGE,
           ("quadrature round the tips", "build + K + m", "EFG points", "own-rule cells"),
           tip_rule, fast=False, timing_columns=(1,),
