@@ -110,11 +110,10 @@ def mls() -> Block:
             f"The kernel-only rows are given the neighbour lists and the output arrays; the "
             f"neighbour search they leave out took {_s(idle['search_cell'])} for the "
             f"per-cell lists (`EFGBasis`'s) and {_s(idle['search_point'])} for per-point "
-            f"lists. Target ≥ 2 M points/s (set for the kernel): {_met(cell >= 2e6)} by the "
-            f"kernel on per-cell lists ({_rate(cell)} points/s), {_met(kern >= 2e6)} on "
-            f"per-point lists ({_rate(kern)}), {_met(whole >= 2e6)} by a whole build "
-            f"({_rate(whole)}: the "
-            f"search, the allocation and first-touch page faults are "
+            f"lists. Targets: the kernel ≥ 3 M points/s: {_met(cell >= 3e6)} on per-cell "
+            f"lists ({_rate(cell)} points/s; {_rate(kern)} on per-point lists); a whole "
+            f"build ≥ 1.5 M points/s: {_met(whole >= 1.5e6)} ({_rate(whole)}: the search, "
+            f"the allocation and first-touch page faults are "
             f"{100 * (1 - t['per_cell'] / t['build']):.0f} % of it).",
             loads])
 
