@@ -67,11 +67,11 @@ class Crack:
             raise ValueError(f"crack {self.name!r} folds back on itself at vertex {i + 1} "
                              f"{tuple(float(v) for v in p[i + 1])}: segments {i} and {i + 1} "
                              f"overlap")
-        for i in range(k):
-            for j in range(i + 2, k):
-                if segments_cross(p[i], p[i + 1], p[j], p[j + 1]):
-                    raise ValueError(f"crack {self.name!r} intersects itself (segments {i} "
-                                     f"and {j})")
+        for i in range(k - 2):  # each segment against the ones after its neighbour
+            hit = np.nonzero(segments_cross_many(p[i], p[i + 1], p[i + 2:k], p[i + 3:]))[0]
+            if hit.size:
+                raise ValueError(f"crack {self.name!r} intersects itself (segments {i} "
+                                 f"and {i + 2 + int(hit[0])})")
 
     @property
     def segments(self) -> ndarray:
@@ -102,33 +102,39 @@ def segments_cross(a: ndarray, b: ndarray, c: ndarray, d: ndarray) -> bool:
     proper crossing, an end on the other segment (a T or a shared end) or a
     collinear overlap; orientations within 1e-12 of the squared length
     scale count as zero."""
+    c, d = (np.asarray(v, dtype=float).reshape(1, 2) for v in (c, d))
+    return bool(segments_cross_many(a, b, c, d)[0])
+
+
+def segments_cross_many(a: ndarray, b: ndarray, c: ndarray, d: ndarray) -> ndarray:
+    """:func:`segments_cross` of the segment ab (2,) with each segment
+    c[j]d[j] (c, d: (n, 2)): (n,) bool."""
+    a, b = (np.asarray(v, dtype=float) for v in (a, b))
+    c, d = (np.asarray(v, dtype=float) for v in (c, d))
+
     def orient(p, q, r):
-        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+        return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - \
+            (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0])
 
-    a, b, c, d = (np.asarray(v, dtype=float) for v in (a, b, c, d))
-    tol = 1e-12 * max(np.sum((b - a) ** 2), np.sum((d - c) ** 2))
+    tol = 1e-12 * np.maximum(np.sum((b - a) ** 2), np.sum((d - c) ** 2, axis=1))
     o = [orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)]
-    o = [0.0 if abs(v) <= tol else v for v in o]
-    if o[0] * o[1] < 0 and o[2] * o[3] < 0:
-        return True
-
+    o = [np.where(np.abs(v) <= tol, 0.0, v) for v in o]
     eps = np.sqrt(tol)
 
     def within(p, q, r):  # r, collinear with pq, lies on the closed segment
-        return (min(p[0], q[0]) - eps <= r[0] <= max(p[0], q[0]) + eps
-                and min(p[1], q[1]) - eps <= r[1] <= max(p[1], q[1]) + eps)
+        p, q, r = (np.broadcast_to(v, c.shape) for v in (p, q, r))
+        lo, hi = np.minimum(p, q) - eps[:, None], np.maximum(p, q) + eps[:, None]
+        return np.all((lo <= r) & (r <= hi), axis=1)
 
-    return ((o[0] == 0 and within(a, b, c)) or (o[1] == 0 and within(a, b, d))
-            or (o[2] == 0 and within(c, d, a)) or (o[3] == 0 and within(c, d, b)))
+    return (((o[0] * o[1] < 0) & (o[2] * o[3] < 0))
+            | ((o[0] == 0) & within(a, b, c)) | ((o[1] == 0) & within(a, b, d))
+            | ((o[2] == 0) & within(c, d, a)) | ((o[3] == 0) & within(c, d, b)))
 
 
 def cracks_overlap(c1: Crack, c2: Crack) -> bool:
     """Whether two cracks share a point."""
-    for a, b in c1.segments:
-        for c, d in c2.segments:
-            if segments_cross(a, b, c, d):
-                return True
-    return False
+    q = c2.points
+    return any(segments_cross_many(a, b, q[:-1], q[1:]).any() for a, b in c1.segments)
 
 
 # --------------------------------------------------------------------------

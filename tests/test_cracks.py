@@ -6,7 +6,7 @@ import pytest
 import skfem
 from conftest import grid
 
-from skfem_efg import Dirichlet, EFGBasis, Elastic, Model
+from skfem_efg import Dirichlet, EFGBasis, Elastic, Model, geometry
 from skfem_efg.bases.visibility import blocked
 from skfem_efg.fracture import equivalent_k, kink_angle, stress_intensity
 from skfem_efg.fracture.fields import williams_displacement, williams_gradient, williams_stress
@@ -33,6 +33,25 @@ def test_crack_validation():
     assert np.allclose(p0, [0, 0]) and np.allclose(d0, [-1, 0])
     assert np.allclose(d1, np.array([1, 1]) / np.sqrt(2))
     assert c.length == pytest.approx(1 + np.sqrt(2))
+
+
+def test_segment_crossings_one_against_many():
+    """segments_cross_many: a proper crossing, a T, a shared end, a
+    collinear overlap count; parallel, collinear-apart and near misses do
+    not; a 200-segment zigzag that comes back across its own segment 3 is
+    refused naming segments 3 and 201."""
+    a, b = np.array([0.0, 0.0]), np.array([2.0, 0.0])
+    c = np.array([[1, -1], [1, 0], [2, 0], [1, 0], [0, 1], [3, 0], [1, 1e-6]], dtype=float)
+    d = np.array([[1, 1], [1, 1], [3, 1], [3, 0], [2, 1], [4, 0], [1, 1]], dtype=float)
+    hit = geometry.segments_cross_many(a, b, c, d)
+    assert hit.tolist() == [True, True, True, True, False, False, False]
+    assert hit.tolist() == [geometry.segments_cross(a, b, ci, di) for ci, di in zip(c, d)]
+    x = np.arange(200) * 0.1
+    zig = np.column_stack([x, 0.05 * (np.arange(200) % 2)])
+    back = np.vstack([zig, [[19.9, 1.0], [0.35, 1.0], [0.35, -1.0]]])  # 201 crosses 3
+    Crack(zig)
+    with pytest.raises(ValueError, match=r"segments 3 and 201"):
+        Crack(back)
 
 
 def test_visibility_rules():
