@@ -38,7 +38,7 @@ def test_crack_validation():
 def test_segment_crossings_one_against_many():
     """segments_cross_many: a proper crossing, a T, a shared end, a
     collinear overlap count; parallel, collinear-apart and near misses do
-    not; a 200-segment zigzag that comes back across its own segment 3 is
+    not; a 199-segment zigzag with a hook back across its segment 3 is
     refused naming segments 3 and 201."""
     a, b = np.array([0.0, 0.0]), np.array([2.0, 0.0])
     c = np.array([[1, -1], [1, 0], [2, 0], [1, 0], [0, 1], [3, 0], [1, 1e-6]], dtype=float)
