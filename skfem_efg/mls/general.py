@@ -11,10 +11,9 @@ Gauss–Jordan inverse with a 1-norm condition estimate, then
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numpy import ndarray
 
-from ..threads import nparts, run_parts
 from .codes import AT_TIP, OK, PIVOT_TOL, SINGULAR
 from .polynomials import basis_gradient, fill_basis
 from .weights import scaled_weight, weight
@@ -69,7 +68,7 @@ def invert(A: ndarray, Ainv: ndarray, m: int) -> float:
     return anorm * inorm
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _moments(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip, mask, r, phi, dphx,
              dphy, c, q, P, A, Ax, Ay, p0):
     """Weights of the candidates at (px, py) into phi, dphx, dphy (slot k,
@@ -115,7 +114,7 @@ def _moments(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip, mask, 
     return seen
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _gamma(m, Ainv, Ax, Ay, gx, gy, gam, gamx, gamy, p0, A):
     """γ = first column of A⁻¹ and γ_,k = A⁻¹(p̂_,k − A_,k γ) (p0 and the
     first row of A are scratch)."""
@@ -139,7 +138,7 @@ def _gamma(m, Ainv, Ax, Ay, gx, gy, gam, gamx, gamy, p0, A):
         gamy[a_] = sy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _functions(ng_row, m, P, gam, gamx, gamy, phi, dphx, dphy, c, q):
     """φ_I = γᵀp̂_I w_I and its gradient in place of the weights."""
     for k in range(ng_row):
@@ -187,14 +186,18 @@ def general_point(px: float, py: float, rho: float, nodes: ndarray, supp: ndarra
     return cond, seen, OK
 
 
-@njit(cache=True, nogil=True)
-def _general_part(p, parts, xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask, mask_row,
-                  phi, dphx, dphy, cond, seen, status):
-    """Groups p·chunk … of :func:`shape_general` (part p of parts)."""
+@njit(cache=True, parallel=True)
+def shape_general(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
+                  rho: ndarray, wkind: int, bkind: int, m: int, tips: ndarray, mask: ndarray,
+                  mask_row: ndarray, phi: ndarray, dphx: ndarray, dphy: ndarray,
+                  cond: ndarray, seen: ndarray, status: ndarray) -> None:
+    """MLS functions of groups of points for any basis kind, written into
+    phi, dphx, dphy (ng, nmax, nq), cond, seen and status (ng, nq)
+    (arguments as :func:`skfem_efg.mls.shape_functions`); points that fail
+    get zero functions."""
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    chunk = (ng + parts - 1) // parts
-    for c in range(p * chunk, min(ng, (p + 1) * chunk)):
+    for c in prange(ng):
         P = np.empty((nmax, m))
         A = np.empty((m, m))
         Ax = np.empty((m, m))
@@ -224,15 +227,3 @@ def _general_part(p, parts, xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tip
             cond[c, q] = cn
             seen[c, q] = sn
             status[c, q] = st
-
-
-def shape_general(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
-                  rho: ndarray, wkind: int, bkind: int, m: int, tips: ndarray, mask: ndarray,
-                  mask_row: ndarray, phi: ndarray, dphx: ndarray, dphy: ndarray,
-                  cond: ndarray, seen: ndarray, status: ndarray) -> None:
-    """MLS functions of groups of points for any basis kind, written into
-    phi, dphx, dphy (ng, nmax, nq), cond, seen and status (ng, nq)
-    (arguments as :func:`skfem_efg.mls.shape_functions`); points that fail
-    get zero functions."""
-    run_parts(nparts(), _general_part, xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask,
-              mask_row, phi, dphx, dphy, cond, seen, status)

@@ -5,30 +5,47 @@ derivatives A_,x, A_,y are 18 sums over the group's candidates, A is
 inverted by cofactors, and singularity is judged on its Cholesky pivots.
 Candidates are gathered per group so the neighbour loops are contiguous
 and vectorise (fast-math reassociation, see
-:data:`skfem_efg.mls.codes.FASTMATH`). numba compiles each helper on
-its own (LLVM may inline it into the kernel), so the helpers are few: each
-is one more compilation on a cold start.
+:data:`skfem_efg.mls.codes.FASTMATH`). The helpers are inlined into the
+kernel, so the compiled code is one loop nest.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numpy import ndarray
 
-from ..threads import nparts, run_parts
 from .codes import FASTMATH, PIVOT_TOL
 from .weights import scaled_weight, weight_fast
 
-_INLINE = {"cache": True, "fastmath": FASTMATH}
+_INLINE = {"cache": True, "inline": "always", "fastmath": FASTMATH}
 
 
 @njit(**_INLINE)
-def _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, n, W, WX, WY, AA, BB, mask, r, q):
-    """Weights (W, WX, WY) of the candidates at point q, (px, py), and their
-    scaled basis offsets (AA, BB) = −(x − x_I)/rho; then, for a group with
-    a row r ≥ 0 of ``mask``, its weight factors: hide (f = 0) or stretch
-    (f ≠ 1 or a gradient) the candidates' weights."""
+def _gather(nodes, supp, nbr, c, n, CX, CY, ISX, ISY):
+    """Coordinates and inverse supports of group c's n candidates."""
+    for k in range(n):
+        i = nbr[c, k]
+        CX[k] = nodes[i, 0]
+        CY[k] = nodes[i, 1]
+        ISX[k] = 1.0 / supp[i, 0]
+        ISY[k] = 1.0 / supp[i, 1]
+
+
+@njit(**_INLINE)
+def _zero(phi, dphx, dphy, c, k0, k1, q0, q1):
+    """Zero functions of slots k0..k1 at points q0..q1 of group c."""
+    for k in range(k0, k1):
+        for q in range(q0, q1):
+            phi[c, k, q] = 0.0
+            dphx[c, k, q] = 0.0
+            dphy[c, k, q] = 0.0
+
+
+@njit(**_INLINE)
+def _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, n, W, WX, WY, AA, BB):
+    """Weights (W, WX, WY) of the candidates at (px, py) and their scaled
+    basis offsets (AA, BB) = −(x − x_I)/rho."""
     for k in range(n):
         dx = px - CX[k]
         dy = py - CY[k]
@@ -38,8 +55,12 @@ def _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, n, W, WX, WY, AA, BB, ma
         WY[k] = wy
         AA[k] = -dx * ir
         BB[k] = -dy * ir
-    if r < 0:
-        return
+
+
+@njit(**_INLINE)
+def _apply_factors(mask, r, q, px, py, CX, CY, ISX, ISY, wkind, n, W, WX, WY):
+    """The weight factors of row r of ``mask`` at point q: hide (f = 0) or
+    stretch (f ≠ 1 or a gradient) the candidates' weights."""
     for k in range(n):
         f = mask[0, r, k, q]
         fx = mask[1, r, k, q]
@@ -100,22 +121,10 @@ def _moments(W, WX, WY, AA, BB, n, M):
 
 
 @njit(**_INLINE)
-def _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB):
-    """Invert A by cofactors and write the functions at point q of group c;
-    returns the condition estimate (zero functions where A is singular)."""
-    s0, sa, sb, saa, sab, sbb = M[0], M[1], M[2], M[3], M[4], M[5]
-    c00 = saa * sbb - sab * sab
-    c01 = sb * sab - sa * sbb
-    c02 = sa * sab - sb * saa
-    c11 = s0 * sbb - sb * sb
-    c12 = sa * sb - s0 * sab
-    c22 = s0 * saa - sa * sa
-    det = s0 * c00 + sa * c01 + sb * c02
-    anorm = max(abs(s0) + abs(sa) + abs(sb), abs(sa) + abs(saa) + abs(sab),
-                abs(sb) + abs(sab) + abs(sbb))
-    # smallest over largest Cholesky pivot of A (0 with fewer than 3
-    # positive weights): cofactors of a (nearly) rank-deficient matrix are
-    # round-off noise, so singularity is judged on the pivots
+def _pivot_ratio(cnt, s0, sa, sb, saa, sab, sbb):
+    """Smallest over largest Cholesky pivot of A (0 with fewer than 3
+    positive weights): cofactors of a (nearly) rank-deficient matrix are
+    round-off noise, so singularity is judged on the pivots."""
     ratio = 0.0
     if cnt >= 3 and s0 > 0.0:
         d1 = saa - sa * sa / s0
@@ -123,22 +132,14 @@ def _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB):
             e12 = sab - sa * sb / s0
             d2 = sbb - sb * sb / s0 - e12 * e12 / d1
             ratio = min(s0, d1, d2) / max(s0, saa, sbb)
-    if not (ratio > PIVOT_TOL) or not np.isfinite(det):
-        for k in range(n):
-            phi[c, k, q] = 0.0
-            dphx[c, k, q] = 0.0
-            dphy[c, k, q] = 0.0
-        return np.inf if ratio <= 0.0 or not np.isfinite(ratio) else 1.0 / ratio
-    idet = 1.0 / det
-    i00 = c00 * idet
-    i01 = c01 * idet
-    i02 = c02 * idet
-    i11 = c11 * idet
-    i12 = c12 * idet
-    i22 = c22 * idet
-    inorm = max(abs(i00) + abs(i01) + abs(i02), abs(i01) + abs(i11) + abs(i12),
-                abs(i02) + abs(i12) + abs(i22))
-    # γ = A⁻¹ e₀, γ_,k = A⁻¹ (p̂_,k − A_,k γ); φ_I = γᵀp̂_I w_I and its gradient
+    return ratio
+
+
+@njit(**_INLINE)
+def _write(phi, dphx, dphy, c, q, n, W, WX, WY, AA, BB, i00, i01, i02, i11, i12, i22, M, ir):
+    """γ = A⁻¹ e₀, γ_,k = A⁻¹ (p̂_,k − A_,k γ) from the inverse's entries
+    and the moments M; φ_I = γᵀp̂_I w_I and its gradient into the slots of
+    group c at point q."""
     x0, xa, xb, xaa, xab, xbb = M[6], M[7], M[8], M[9], M[10], M[11]
     y0, ya, yb, yaa, yab, ybb = M[12], M[13], M[14], M[15], M[16], M[17]
     g0 = i00
@@ -164,16 +165,49 @@ def _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB):
         phi[c, k, q] = gp * w
         dphx[c, k, q] = (gx0 + gx1 * a + gx2 * b) * w + gp * WX[k]
         dphy[c, k, q] = (gy0 + gy1 * a + gy2 * b) * w + gp * WY[k]
+
+
+@njit(**_INLINE)
+def _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB):
+    """Invert A by cofactors and write the functions at point q of group c;
+    returns the condition estimate (zero functions where A is singular)."""
+    s0, sa, sb, saa, sab, sbb = M[0], M[1], M[2], M[3], M[4], M[5]
+    c00 = saa * sbb - sab * sab
+    c01 = sb * sab - sa * sbb
+    c02 = sa * sab - sb * saa
+    c11 = s0 * sbb - sb * sb
+    c12 = sa * sb - s0 * sab
+    c22 = s0 * saa - sa * sa
+    det = s0 * c00 + sa * c01 + sb * c02
+    anorm = max(abs(s0) + abs(sa) + abs(sb), abs(sa) + abs(saa) + abs(sab),
+                abs(sb) + abs(sab) + abs(sbb))
+    ratio = _pivot_ratio(cnt, s0, sa, sb, saa, sab, sbb)
+    if not (ratio > PIVOT_TOL) or not np.isfinite(det):
+        _zero(phi, dphx, dphy, c, 0, n, q, q + 1)
+        return np.inf if ratio <= 0.0 or not np.isfinite(ratio) else 1.0 / ratio
+    idet = 1.0 / det
+    i00 = c00 * idet
+    i01 = c01 * idet
+    i02 = c02 * idet
+    i11 = c11 * idet
+    i12 = c12 * idet
+    i22 = c22 * idet
+    inorm = max(abs(i00) + abs(i01) + abs(i02), abs(i01) + abs(i11) + abs(i12),
+                abs(i02) + abs(i12) + abs(i22))
+    _write(phi, dphx, dphy, c, q, n, W, WX, WY, AA, BB, i00, i01, i02, i11, i12, i22, M, ir)
     return anorm * inorm
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def _linear_part(p, parts, xq, nodes, supp, nbr, nnb, rho, wkind, mask, mask_row, phi, dphx, dphy,
-                 cond, seen):
-    """Groups p·chunk … of :func:`shape_linear` (part p of parts)."""
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
+def shape_linear(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
+                 rho: ndarray, wkind: int, mask: ndarray, mask_row: ndarray, phi: ndarray,
+                 dphx: ndarray, dphy: ndarray, cond: ndarray, seen: ndarray) -> None:
+    """Linear-basis MLS functions of groups of points, written into phi,
+    dphx, dphy (ng, nmax, nq), cond and seen (ng, nq) (arguments as
+    :func:`skfem_efg.mls.shape_functions`, whose wrapper sets the status)."""
     ng, nq = xq.shape[0], xq.shape[1]
-    chunk = (ng + parts - 1) // parts
-    for c in range(p * chunk, min(ng, (p + 1) * chunk)):
+    nmax = nbr.shape[1]
+    for c in prange(ng):
         n = nnb[c]
         CX = np.empty(n)
         CY = np.empty(n)
@@ -185,34 +219,16 @@ def _linear_part(p, parts, xq, nodes, supp, nbr, nnb, rho, wkind, mask, mask_row
         AA = np.empty(n)
         BB = np.empty(n)
         M = np.empty(18)
-        for k in range(n):  # the candidates' coordinates and inverse supports
-            i = nbr[c, k]
-            CX[k] = nodes[i, 0]
-            CY[k] = nodes[i, 1]
-            ISX[k] = 1.0 / supp[i, 0]
-            ISY[k] = 1.0 / supp[i, 1]
-        for k in range(n, nbr.shape[1]):  # zero functions in the padding slots
-            for q in range(nq):
-                phi[c, k, q] = 0.0
-                dphx[c, k, q] = 0.0
-                dphy[c, k, q] = 0.0
+        _gather(nodes, supp, nbr, c, n, CX, CY, ISX, ISY)
+        _zero(phi, dphx, dphy, c, n, nmax, 0, nq)
         ir = 1.0 / rho[c]
         r = mask_row[c]
         for q in range(nq):
             px = xq[c, q, 0]
             py = xq[c, q, 1]
-            _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, n, W, WX, WY, AA, BB, mask, r,
-                           q)
+            _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, n, W, WX, WY, AA, BB)
+            if r >= 0:
+                _apply_factors(mask, r, q, px, py, CX, CY, ISX, ISY, wkind, n, W, WX, WY)
             cnt = _moments(W, WX, WY, AA, BB, n, M)
             seen[c, q] = cnt
             cond[c, q] = _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB)
-
-
-def shape_linear(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
-                 rho: ndarray, wkind: int, mask: ndarray, mask_row: ndarray, phi: ndarray,
-                 dphx: ndarray, dphy: ndarray, cond: ndarray, seen: ndarray) -> None:
-    """Linear-basis MLS functions of groups of points, written into phi,
-    dphx, dphy (ng, nmax, nq), cond and seen (ng, nq) (arguments as
-    :func:`skfem_efg.mls.shape_functions`, whose wrapper sets the status)."""
-    run_parts(nparts(), _linear_part, xq, nodes, supp, nbr, nnb, rho, wkind, mask, mask_row, phi,
-              dphx, dphy, cond, seen)

@@ -50,7 +50,7 @@ def _path_flip(r, th, tip):
     return shift % 2.0 != 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _fleming_terms(zx, zy, tx, ty, ca, sa, out, k0, tip):
     """The four √r terms at z in the crack frame (x₁ along the crack)."""
     ex = zx - tx

@@ -16,7 +16,7 @@ from numba import njit
 from .codes import FASTMATH
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def spline(r: float, quartic: bool) -> tuple[float, float]:
     """1D weight and dw/dr at r >= 0 (cubic spline S2.6 or quartic), in
     factored forms that vanish exactly at r = 1:
@@ -32,7 +32,7 @@ def spline(r: float, quartic: bool) -> tuple[float, float]:
     return (4.0 / 3.0) * s * s * s, -4.0 * s * s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def spline_over_r(r: float, quartic: bool) -> float:
     """(dw/dr)/r, finite at r = 0 (for circular weights)."""
     if r >= 1.0:
@@ -44,7 +44,7 @@ def spline_over_r(r: float, quartic: bool) -> float:
     return -4.0 * (1.0 - r) * (1.0 - r) / r
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def weight(dx: float, dy: float, sx: float, sy: float,
            wkind: int) -> tuple[float, float, float]:
     """Weight of a node seen from dx = x − x_I, dy = y − y_I: (w, w_x, w_y)."""
@@ -68,7 +68,7 @@ def weight(dx: float, dy: float, sx: float, sy: float,
     return w, c * dx, c * dy
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def spline_branchless(r: float, quartic: bool) -> tuple[float, float]:
     """spline for r in [0, 1] without data-dependent branches; exactly
     zero at r = 1."""
@@ -85,7 +85,7 @@ def spline_branchless(r: float, quartic: bool) -> tuple[float, float]:
     return (w1 if inner else w2), (d1 if inner else d2)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def weight_fast(dx: float, dy: float, isx: float, isy: float,
                 wkind: int) -> tuple[float, float, float]:
     """weight from inverse supports, branch-free in the data."""
@@ -106,7 +106,7 @@ def weight_fast(dx: float, dy: float, isx: float, isy: float,
     return w, c * dx, c * dy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def scaled_weight(dx: float, dy: float, isx: float, isy: float, wkind: int, f: float,
                   fx: float, fy: float) -> tuple[float, float, float]:
     """Weight at the offset stretched by the factor f(x) (≥ 1; the
