@@ -36,6 +36,7 @@ from .jdomain import (
     Samples,
     SelectedPoints,
     TipFunctional,
+    counted_points,
 )
 
 if TYPE_CHECKING:
@@ -304,11 +305,11 @@ class _TipDomain:
                         corners[1].max()])
         self.points = pts = DomainPoints(model, box)
         tip_material = model.cell_material[find_cells(model.mesh, dom.tip[:, None])[0]]
-        qv, _ = dom.q(dom.local(pts.x))
-        if not np.any((qv != 0) & (pts.w != 0)):
+        sel = counted_points(dom, pts.x, pts.w)
+        if not sel.size:
             raise ValueError(f"{where} holds no integration point: use a larger d (the "
                              f"default is {D_SPACINGS:g} times the nodal spacing at the tip)")
-        others_in = np.unique(pts.material[qv != 0])
+        others_in = np.unique(pts.material[sel])
         if others_in.size > 1:
             raise ValueError(f"{where} spans materials {others_in.tolist()}: the interaction "
                              f"integral needs one material; use a smaller d")
@@ -316,7 +317,7 @@ class _TipDomain:
         self._geometry: tuple[float, IntegralGeometry] | None = None
         self._functional: tuple[float, TipFunctional] | None = None
         self._uses: dict[float, int] = {}
-        self.selected = SelectedPoints(pts, self.geometry(0.0).sel)
+        self.selected = SelectedPoints(pts, sel)
 
     def geometry(self, speed: float) -> IntegralGeometry:
         """The integral's geometry at ``speed`` (m/s; kept for the last one)."""

@@ -218,6 +218,17 @@ class TipFunctional:
         return out
 
 
+def counted_points(dom: Domain, x: ndarray, w: ndarray, xl: ndarray | None = None,
+                   qv: ndarray | None = None) -> ndarray:
+    """Indices of the points (2, n) with weights w (n,) that the integral
+    over ``dom`` counts: q ≠ 0, w ≠ 0 (not padding) and not exactly at the
+    tip (the integrand's singularity is integrable; no rule used here puts
+    weight there). ``xl``, ``qv``: the local coordinates and q, if known."""
+    xl = dom.local(x) if xl is None else xl
+    qv = dom.q(xl)[0] if qv is None else qv
+    return np.nonzero((qv != 0) & (w != 0) & (np.hypot(xl[0], xl[1]) > 1e-12 * dom.d))[0]
+
+
 class IntegralGeometry:
     """What the interaction integral of one square needs besides the fields:
     the points it counts (q ≠ 0, weight ≠ 0, not at the tip), their local
@@ -229,9 +240,7 @@ class IntegralGeometry:
         self.rotation = dom.rotation
         xl = dom.local(x)
         qv, dq = dom.q(xl)
-        # zero-weight (padding) points and a point exactly at the tip (the
-        # integrand's singularity is integrable; no rule used here puts weight there)
-        sel = np.nonzero((qv != 0) & (w != 0) & (np.hypot(xl[0], xl[1]) > 1e-12 * dom.d))[0]
+        sel = counted_points(dom, x, w, xl, qv)
         if not sel.size:
             raise ValueError(f"the J-domain at tip ({dom.tip[0]:.6g}, {dom.tip[1]:.6g}) (d = "
                              f"{dom.d:.4g}) holds no integration point: use a larger d")
