@@ -28,23 +28,18 @@ FLOOR_STEPS = 500
 
 def kernel_floor(solver, state) -> dict:
     """s per step of the bare kernel on ``solver``'s K from a copy of
-    ``state``: one thread, all threads (best of 3 calls of FLOOR_STEPS)."""
+    ``state``: one thread, all threads (best of 3 blocks of FLOOR_STEPS
+    through the run's own :meth:`Stepper.advance`, its tables of motions
+    and loads included: a few µs a step)."""
     from skfem_efg.solvers import kernels
 
-    st = solver.stepper
-    times, inc, val, fls = st.tables(state.t, FLOOR_STEPS)
     out = {}
     for name, kernel in (("serial", kernels.steps_serial), ("parallel", kernels.steps_parallel)):
         best = np.inf
         for _ in range(3):
             s = state.copy()
-            r = np.array(s.reactions, dtype=float)
-            rows = np.empty((FLOOR_STEPS, r.size))
             t0 = time.perf_counter()
-            kernel(solver.indptr_u, solver.indices_u, solver.K.data, s.u, s.v, s.a,
-                   solver.load_buffer.copy(), solver.minv, solver.dt, solver.beta1,
-                   solver.prescribed, st.kind, st.amp, st.motion, inc, val, solver.mP, r,
-                   solver.load_support, fls, solver.check_every, s.step, np.zeros(1), rows)
+            solver.stepper.advance(s, FLOOR_STEPS, kernel)
             best = min(best, (time.perf_counter() - t0) / FLOOR_STEPS)
         out[name] = best
     return out

@@ -13,6 +13,7 @@ as much as a tenth of the step.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -81,8 +82,9 @@ class Stepper:
             fls = np.zeros((n + 1, 0))
         return times, inc, val, fls
 
-    def advance(self, st: State, n: int) -> int:
-        """Advance ``st`` by up to ``n`` steps in place (one kernel call);
+    def advance(self, st: State, n: int, kernel: Callable | None = None) -> int:
+        """Advance ``st`` by up to ``n`` steps in place (one call of the
+        kernel choice's kernel, or of ``kernel``, untimed: a benchmark's);
         returns the steps done: fewer when u or v turned non-finite at a
         check (``check_every``), the state then the one at that check."""
         s = self.solver
@@ -90,13 +92,15 @@ class Stepper:
         reactions = np.array(st.reactions, dtype=float)
         self.out[0] = st.work
         rows = np.empty((n, reactions.size))
-        kernel = self.choice.kernel()
+        timed = kernel is None
+        kernel = self.choice.kernel() if timed else kernel
         t0 = time.perf_counter()
         done = kernel(s.indptr_u, s.indices_u, s.K.data, st.u, st.v, st.a, s.load_buffer, s.minv,
                       s.dt, s.beta1, s.prescribed, self.kind, self.amp, self.motion, inc, val,
                       s.mP, reactions, s.load_support, fls, s.check_every, st.step, self.out,
                       rows)
-        self.choice.took(time.perf_counter() - t0, done)
+        if timed:
+            self.choice.took(time.perf_counter() - t0, done)
         st.work = float(self.out[0])
         st.reactions = reactions
         st.t = times[done]
