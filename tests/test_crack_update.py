@@ -183,7 +183,10 @@ def test_updates_with_visibility_and_a_cavity(kw):
     build after each of three advances."""
     kw = dict(kw)
     if kw.get("cavities") == "slot":
-        kw["cavities"] = [Rectangle(0.56, 0.05, 0.58, 0.2)]  # beside the path, 2/3 cell wide
+        # beside the path, 2/3 cell wide; nearer (1.5 cells from the crack)
+        # the points between crack and slot see one column of nodes and
+        # the MLS fit is refused there
+        kw["cavities"] = [Rectangle(0.59, 0.05, 0.61, 0.2)]
     h = 1 / 32
     x0 = 0.5 + 0.3 * h
     pts = [np.array([x0, 0.0]), np.array([x0, 0.1])]

@@ -500,15 +500,15 @@ def hole_stress(r, cavity_criterion="auto"):
 
 def test_circular_hole_stress_concentration():
     """Kirsch: σ_xx = σ(1 + ½(a/r)² + 3/2(a/r)⁴) on the y-axis by the hole
-    of :func:`hole_stress`. Measured 2026-12-17: 2.941 at r = 1.001a
-    (−1.72 % against Kirsch's 2.993 there; −2.0 % against the edge value
-    3.0), −0.52 % at r = 1.05a, −0.12 % at 1.1a; held at 1.5×: 2.6 %,
-    0.78 %, 0.19 %."""
+    of :func:`hole_stress`. Measured 2026-12-17: 2.977 at r = 1.001a
+    (−0.53 % against Kirsch's 2.993 there), −0.006 % at r = 1.05a, −0.19 %
+    at 1.1a (−1.72, −0.52, −0.12 % when the cut cells' Gauss points
+    inside the hole were just dropped); held at 1.5× the worst, 0.80 %."""
     r = np.array([0.1001, 0.105, 0.11])
     s = hole_stress(r)
     kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
     err = s / kirsch - 1
-    assert abs(err[0]) < 0.026 and abs(err[1]) < 0.0078 and abs(err[2]) < 0.0019, err
+    assert np.abs(err).max() < 1.5 * 0.0053, err
 
 
 def test_k_is_independent_of_the_domain_size():

@@ -59,11 +59,11 @@ def test_williams_patch_per_domain_size(name):
 @pytest.mark.slow
 def test_hole_with_cut_weights_overshoots():
     """docs/index.md: at a wide hole cutting the weights (visibility) leaves
-    shadow-line jumps, the edge stress reads 3.25 against Kirsch's 2.99
-    at r = 1.001a (+8.6 %; measured 2026-12-17 3.2501), where not cutting
-    (the default "auto" here) reads 2.94 (−1.7 %, held in test_cracks.py).
+    shadow-line jumps, the edge stress reads 3.23 against Kirsch's 2.99
+    at r = 1.001a (+8.0 %; measured 2026-12-17 3.2323), where not cutting
+    (the default "auto" here) reads 2.98 (−0.5 %, held in test_cracks.py).
     The visibility error held at 1.5× both ways."""
     r = 0.1001
     kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
     err = float(hole_stress([0.1001], "visibility")[0]) / kirsch - 1
-    assert 0.086 / 1.5 <= err <= 1.5 * 0.086, err
+    assert 0.080 / 1.5 <= err <= 1.5 * 0.080, err

@@ -30,6 +30,8 @@ import numpy as np
 from numpy import ndarray
 from skfem import Mesh
 
+from .cavitycells import cells_cut_by, outside_rule, touches
+
 
 def _clip_segment(poly: ndarray, a: ndarray, b: ndarray):
     """Cyrus–Beck: parameters (t0, t1) of segment a→b inside the convex
@@ -339,27 +341,36 @@ def cells_near_tips(mesh: Mesh, cells: ndarray, table: ndarray) -> ndarray:
     return cells[near.any(axis=0)]
 
 
-def cells_refined(mesh: Mesh, cells: ndarray, table: ndarray) -> ndarray:
+def cells_refined(mesh: Mesh, cells: ndarray, table: ndarray, cavities=()) -> ndarray:
     """The cells (of ``cells``) that get a rule of their own
-    (:func:`cut_cell_quadrature`): those a crack cuts and those round a tip."""
-    return np.union1d(cells_cut(mesh, cells, table), cells_near_tips(mesh, cells, table))
+    (:func:`cut_cell_quadrature`): those a crack cuts, those round a tip
+    and those a cavity's boundary crosses."""
+    out = np.union1d(cells_cut(mesh, cells, table), cells_near_tips(mesh, cells, table))
+    return np.union1d(out, cells_cut_by(mesh, cells, cavities)) if cavities else out
 
 
 _RULES: OrderedDict = OrderedDict()  # (cell polygon, nearby segments, n) -> points, weights
 _RULES_MAX = 4096
 
 
-def _cell_rule(poly: ndarray, rows: ndarray, n: int):
-    """Physical Duffy points (m, 2) and weights (m,) of one cut cell, cached:
-    a growing crack re-asks for the same cells again and again."""
-    key = (poly.tobytes(), rows.tobytes(), n)
+def _cell_rule(poly: ndarray, rows: ndarray, n: int, parts: tuple = ()):
+    """Physical Duffy points (m, 2) and weights (m,) of one cut cell, its
+    triangles' parts inside the cavity ``parts`` left out (cached: a
+    growing crack re-asks for the same cells again and again)."""
+    key = (poly.tobytes(), rows.tobytes(), n, repr(parts))
     hit = _RULES.get(key)
     if hit is not None:
         _RULES.move_to_end(key)
         return hit
     h = np.ptp(poly, axis=0).max()
     tris = cell_pieces(poly, rows, 1e-12 * h)
-    out = _duffy_all(np.array(tris), n)
+    cut = [outside_rule(t, list(parts), n) for t in tris] if parts else [None] * len(tris)
+    plain = [t for t, c in zip(tris, cut) if c is None]
+    got = [_duffy_all(np.array(plain), n)] if plain else []
+    got += [c for c in cut if c is not None]
+    if not any(len(w) for _, w in got):  # all in a cavity: one point, no weight
+        got = [(poly[:1].copy(), np.zeros(1))]
+    out = (np.concatenate([x for x, _ in got]), np.concatenate([w for _, w in got]))
     for a in out:
         a.flags.writeable = False
     _RULES[key] = out
@@ -393,15 +404,17 @@ def _map_back(mesh, mapping, x: ndarray, cells: ndarray):
 _REFERENCE: OrderedDict = OrderedDict()  # (cell polygon, segments, n) -> X (2, m), W (m,)
 
 
-def cut_cell_quadrature(mesh: Mesh, cells: ndarray, table: ndarray,
-                        n: int = 4) -> tuple[ndarray, ndarray]:
+def cut_cell_quadrature(mesh: Mesh, cells: ndarray, table: ndarray, n: int = 4,
+                        cavities=()) -> tuple[ndarray, ndarray]:
     """Reference points X (2, ng, nq) and weights W (ng, nq) for cut cells
     and cells round a tip: physical Duffy points (max(n, ``TIP_GAUSS``)²
     per triangle) on the triangles of each cell, mapped back, with
     W = w_phys / |det DF| so that |det DF| W are the physical weights
-    (cached per cell and nearby segments, mapped back once)."""
+    (cached per cell and nearby segments, mapped back once). The parts
+    of cells inside ``cavities`` are left out (:mod:`.cavitycells`)."""
     mapping = mesh._mapping()  # scikit-fem's cached isoparametric mapping of the mesh
     n = max(int(n), TIP_GAUSS)
+    parts = tuple(p for cav in cavities for p in cav.parts())
     slo = np.minimum(table[:, 0:2], table[:, 2:4])
     shi = np.maximum(table[:, 0:2], table[:, 2:4])
     cells = np.asarray(cells, dtype=np.int64)
@@ -409,13 +422,14 @@ def cut_cell_quadrature(mesh: Mesh, cells: ndarray, table: ndarray,
     for g, c in enumerate(cells):
         poly = mesh.p[:, mesh.t[:, c]].T
         rows = near_rows(poly, table, slo, shi)
-        key = (poly.tobytes(), rows.tobytes(), n)
+        near = tuple(p for p in parts if touches(poly, p))
+        key = (poly.tobytes(), rows.tobytes(), n, repr(near))
         keys.append(key)
         hit = _REFERENCE.get(key)
         if hit is not None:
             _REFERENCE.move_to_end(key)
         else:
-            todo.append((g, _cell_rule(poly, rows, n)))
+            todo.append((g, _cell_rule(poly, rows, n, near)))
         rules.append(hit)
     if todo:  # map the new cells' points back together
         m = max(len(w) for _, (_, w) in todo)

@@ -88,7 +88,11 @@ class EFGBasis(CellMethods, CompactBasis, CellBasis):
     support : optional (2, nvertices) nodal spacings c_I.
     cond_max : largest accepted condition estimate of the moment matrix.
     discontinuities : a :class:`~skfem_efg.bases.discontinuity.Discontinuities`,
-        or give ``cracks``, ``cavities`` and ``enrich`` to build one.
+        or give ``cracks``, ``cavities`` and ``enrich`` to build one. This
+        basis keeps its one rule: points inside a cavity drop out, so a
+        cell the cavity's boundary crosses is integrated as a staircase;
+        :class:`~skfem_efg.Model` gives such cells a rule of their own
+        (:mod:`~skfem_efg.bases.cavitycells`, and cut cells at cracks).
     cloud : a :class:`~skfem_efg.bases.nodes.NodeCloud` to share (its nodes
         and supports replace ``nodes``, ``dmax``, ``weight``, ``support``).
 

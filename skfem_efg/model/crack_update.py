@@ -96,8 +96,9 @@ class CrackUpdate:
         try:  # evaluate before anything is patched; undo the in-place writes on failure
             self.journal.attribute(model, "discontinuities")
             model.discontinuities = self.new
-            cut = (cells_refined(model.mesh, cells, self.new.table)
-                   if self.new.cracks and cells.size else np.zeros(0, np.int64))
+            cut = (cells_refined(model.mesh, cells, self.new.table, self.new.cavities)
+                   if (self.new.cracks or self.new.cavities) and cells.size
+                   else np.zeros(0, np.int64))
             cells, hit, keep_cut, old_cut = self._plan_cut_part(cells, cut)
             if pos.size:
                 self._live_cells(pos, cut)
@@ -267,7 +268,8 @@ class CrackUpdate:
         pieces = []
         if rest_cut.size:
             n_cut = int(round(np.sqrt(model.efg_quadrature[0].shape[1])))  # points a piece
-            pieces.append(part(rest_cut, cut_cell_quadrature(mesh, rest_cut, new.table, n_cut)))
+            pieces.append(part(rest_cut, cut_cell_quadrature(mesh, rest_cut, new.table, n_cut,
+                                                                 new.cavities)))
         if rest_whole.size:
             X, W = model.efg_quadrature
             ng = rest_whole.size

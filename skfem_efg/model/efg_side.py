@@ -52,8 +52,8 @@ def _efg_cells(mesh, cells: ndarray, cloud: NodeCloud, disc, options: EFGOptions
     part has a slot for every cell, emptied (zero weights) where the cut
     part holds it, so that a crack update can give a cell back to it."""
     cut = np.zeros(0, dtype=np.int64)
-    if disc is not None and disc.cracks:
-        cut = cells_refined(mesh, cells, disc.table)
+    if disc is not None and (disc.cracks or disc.cavities):
+        cut = cells_refined(mesh, cells, disc.table, disc.cavities)
     efg = EFGBasis(mesh, elements=cells, cloud=cloud, quadrature=quadrature,
                    cond_max=options.cond_max, discontinuities=disc)
     cloud = efg.cloud  # cavities may have removed unseen nodes
@@ -67,7 +67,8 @@ def _efg_cells(mesh, cells: ndarray, cloud: NodeCloud, disc, options: EFGOptions
     efg_cut = None
     if cut.size:
         efg_cut = EFGBasis(mesh, elements=cut, cloud=cloud,
-                           quadrature=cut_cell_quadrature(mesh, cut, disc.table, options.gauss),
+                           quadrature=cut_cell_quadrature(mesh, cut, disc.table, options.gauss,
+                                                          disc.cavities),
                            cond_max=options.cond_max, discontinuities=disc)
     return cloud, efg, efg_cut, live
 
