@@ -126,14 +126,30 @@ def test_a_crack_that_is_not_in_the_model_is_refused():
 
 
 #: tip positions (along, across the crack) in its cell where the error peaks
+#: in the scan of docs/theory.md, away from the node rows
 WORST = [(0.98, 0.5), (0.0, 0.8), (0.9, 0.2), (0.5, 0.6)]
+
+
+def test_williams_patch_near_a_node_row():
+    """The case the tip rule does not mend: the crack along a node row or
+    a small fraction of a spacing off it (Fleming, 20², the defaults).
+    Measured 2026-12-17 at the tip 0.2 along its cell: K_II −1.38 % on
+    the row, −0.92 % at 0.02 of a spacing off it (K_I −0.35, +0.19 %):
+    the diffracted weights of nodes on or next to the crack line rise
+    steeply across the cell beside them, which plain 4 × 4 points (on the
+    row) and 6 × 6 points a triangle (next to it) do not resolve.
+    Regression guard at 1.5×; docs/theory.md says so."""
+    e1, e2 = williams_patch(20, tip=(0.2, 0.0), enrich="fleming")
+    assert abs(e1) < 1.5 * 0.0035 and abs(e2) < 1.5 * 0.0138, (e1, e2)
+    e1, e2 = williams_patch(20, tip=(0.2, 0.02), enrich="fleming")
+    assert abs(e1) < 1.5 * 0.0019 and abs(e2) < 1.5 * 0.0092, (e1, e2)
 
 
 @pytest.mark.parametrize("tip", WORST)
 def test_williams_patch_fleming_at_the_defaults(tip):
     """Williams' field imposed round a 20 × 20 patch, Fleming enrichment,
-    every other setting the library's default: K_I, K_II errors at tip
-    positions where they peak in the scan of docs/theory.md."""
+    every other setting the library's default: K_I, K_II within the
+    issue's 0.5 % at tip positions where they peak off the node rows."""
     e1, e2 = williams_patch(20, tip=tip, enrich="fleming")
     assert abs(e1) < 0.005 and abs(e2) < 0.005, (e1, e2)
 
@@ -243,3 +259,91 @@ def test_freund_at_the_default_domain_for_any_poisson_ratio(nu):
         win = (s >= 1.0) & (r["t"] <= r["window"] * (1 + 1e-9))
         err = np.abs(r["KI"][win, 0] / r["K_freund"][win] - 1).max()
         assert err < 1.5 * 0.0169, (height, err)
+
+
+#: SENT at 40 cells, the crack at 0.02 of its row of cells (next to a node
+#: row), the tip on a node column: K_I error measured 2026-12-17 (%)
+NEAR_ROW_SENT = {0.1: -0.027, 0.3: -0.223, 0.5: -0.333, 0.7: -0.566}
+
+
+@pytest.mark.parametrize("alpha", [0.1, 0.3, 0.5, 0.7])
+def test_sent_at_every_crack_length_with_the_crack_anywhere_in_its_row(alpha):
+    """SENT at 40 cells, Fleming, the defaults, the tip on a node column at
+    a/W = 0.1 … 0.7: with the crack at 0.25 and 0.5 of its row of cells
+    K_I is within the issue's 0.5 % of the converged F (F_CONVERGED,
+    Richardson from 40/80/160 cells; measured 2026-12-18 −0.17 … −0.40 %
+    and +0.03 … −0.17 %). At 0.02, next to a node row, it is not at
+    a/W = 0.7 (NEAR_ROW_SENT, −0.57 %): held at 1.5× as a regression
+    guard (see test_williams_patch_near_a_node_row). The whole 11 × 3
+    scan per a/W is docs/theory.md's theory-sent-scan."""
+    from skfem_efg.problems.edge_crack import F_CONVERGED, sent
+
+    for across in (0.02, 0.25, 0.5):
+        model, u, crack = sent(40, "fleming", alpha=alpha, across=across, solution=True)
+        err = stress_intensity(model, u, crack)[0] / np.sqrt(np.pi * alpha) / F_CONVERGED[alpha] - 1
+        bound = 0.005 if across > 0.02 else max(1.5 * abs(NEAR_ROW_SENT[alpha]) / 100, 0.001)
+        assert abs(err) < bound, (across, err)
+
+
+def test_the_converged_sent_factors_are_the_documented_ones():
+    """F_CONVERGED is the F∞ column of docs/theory.md's theory-sent-references
+    (to its five decimals), and that column is the Richardson limit of the
+    row's 40/80/160-cell values."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
+    from gen_numbers import page_rows
+
+    from skfem_efg.problems.edge_crack import F_CONVERGED
+
+    rows = page_rows("docs/theory.md", "theory-sent-references")
+    assert [float(r[0]) for r in rows] == sorted(F_CONVERGED)
+    for r in rows:
+        f = [float(v) for v in r[1:4]]
+        q = (f[0] - f[1]) / (f[1] - f[2])
+        inf = f[2] + (f[2] - f[1]) / (abs(q) - 1)
+        assert float(r[5]) == F_CONVERGED[float(r[0])]
+        assert abs(inf - float(r[5])) < 2e-5, r
+
+
+@pytest.mark.slow
+def test_sent_scan_row_as_documented():
+    """docs/theory.md's theory-sent-scan, row a/W = 0.7 (the hardest: the
+    steepest F), Fleming: regenerated, its range equals the page's to
+    0.01 %; with the crack at 0.25 and 0.5 of its row of cells it lies
+    within the issue's 0.5 %, at 0.02 (next to a node row) it does not
+    (test_williams_patch_near_a_node_row)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs"))
+    from gen_numbers import page_rows
+    from tables.theory import sent_scan_errors
+
+    row = next(r for r in page_rows("docs/theory.md", "theory-sent-scan") if r[0] == "0.7")
+    lo, hi = (float(v.replace("−", "-")) for v in row[2].split(" … "))
+    e = 100 * sent_scan_errors(0.7, "fleming")
+    assert e.min() == pytest.approx(lo, abs=0.011) and e.max() == pytest.approx(hi, abs=0.011)
+    assert np.abs(e[:, 1:]).max() < 0.5, e
+
+
+@pytest.mark.slow
+def test_freund_start_transient_scales_with_the_domain():
+    """Freund's plate at h = 0.05, ν = 0.2, the crack between node rows:
+    soon after the load reaches the crack (c_d(t − t₀) ≈ 4d of the 3h
+    domain) the larger square reads lower (K_I error at d = 5h below that
+    at 3h, by more than 0.5 %), and from 5d of each domain on the 3h and
+    5h squares are within 1.5 % (docs/theory.md's theory-freund-window)."""
+    from skfem_efg.materials import Elastic
+    from skfem_efg.problems.freund import freund_plate
+
+    mat = Elastic(E=1.0, nu=0.2, rho=1.0, plane="strain")
+    r = freund_plate(h=0.05, d_factors=(3.0, 5.0), material=mat, height=4.05)
+    s = mat.c_d * r["t"]
+    e = r["KI"] / r["K_freund"][:, None] - 1
+    k = int(np.argmin(np.abs(s - 4 * 0.15)))
+    assert e[k, 1] < e[k, 0] - 0.005, e[k]
+    end = r["t"] <= r["window"] * (1 + 1e-9)
+    for j, d in enumerate((0.15, 0.25)):
+        assert np.abs(e[(s >= 5 * d) & end, j]).max() < 0.015, (d, e[:, j])

@@ -24,6 +24,10 @@ from ..model import Model
 
 #: converged SENT factor at a/W = 0.5, H/W = 2 (plane strain, ν = 0.3; REFERENCES §7)
 F_STAR = 2.8246
+#: converged F of this plate (total height 2W) at a/W: Fleming enrichment,
+#: the library's defaults, Richardson from 40, 80 and 160 cells across
+#: (docs/theory.md, table theory-sent-references, which a test compares)
+F_CONVERGED = {0.1: 1.19162, 0.3: 1.66418, 0.5: 2.83060, 0.7: 6.36580}
 
 
 def tada_sent_factor(alpha: float) -> float:
@@ -47,17 +51,23 @@ def _enrich(enrich):
 
 def sent(nx: int, enrich: str | None = None, dmax: float = 3.5, alpha: float = 0.5,
          dfac: float = 3.0, band: float = 0.7, criterion: str = "diffraction", efg_gauss: int = 4,
-         solution: bool = False, diffraction_power: float = 2.0) -> tuple:
-    """Build and solve the SENT plate with nx cells across W.
+         solution: bool = False, diffraction_power: float = 2.0, across: float = 0.5) -> tuple:
+    """Build and solve the SENT plate with nx cells across W, the crack at
+    fraction ``across`` of its row of cells (0.5: midway between two node
+    rows; the inner rows move, the loaded edges stay).
 
     Returns (K_I, run time [s] = build + assembly + solve + K, number of
     nodes); with ``solution=True`` (model, u, crack) instead.
     """
     if int(nx) != nx or nx < 2:
         raise ValueError(f"nx (cells across W) must be an integer ≥ 2, got {nx}")
+    if not 0.0 < across < 1.0:
+        raise ValueError(f"across must lie in (0, 1) of the crack's row of cells, got {across}")
     nx = int(nx)
     mat = Elastic(1.0, 0.3, plane="strain")
-    m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, nx + 1), np.linspace(-1, 1, 2 * nx + 2))
+    y = np.linspace(-1, 1, 2 * nx + 2)
+    y[1:-1] += (0.5 - across) * (y[1] - y[0])
+    m = skfem.MeshQuad.init_tensor(np.linspace(0, 1, nx + 1), y)
     crack = Crack(np.array([[0.0, 0.0], [alpha, 0.0]]), tips="end")
     t0 = time.perf_counter()
     model = Model(m, mat, efg=(None, None, -band, band), cracks=[crack], enrich=_enrich(enrich),
