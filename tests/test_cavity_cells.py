@@ -106,31 +106,15 @@ def test_the_mass_is_the_body_outside_the_cavity(cavity):
     assert mass == pytest.approx(2.0 * (4.0 - hole), abs=1e-12)
 
 
-def kirsch_errors(width: float = 9.6, gauss: int = 4) -> np.ndarray:
+def kirsch_errors(width: float = 9.6) -> np.ndarray:
     """σ_xx/Kirsch − 1 at r = 1.001a, 1.05a, 1.1a on the y-axis by a hole
-    of radius a = 0.2 in a square plate of half side ``width`` under
-    σ_xx = 1 (plane stress), a pure EFG grid of spacing 0.025 within 0.45
-    of the centre, graded by 1.25 a cell beyond."""
-    a, h = 0.2, 0.025
-    fine = np.arange(-0.45, 0.45 + 1e-9, h)
-    out, step = [0.45], h
-    while out[-1] < width - 1e-9:
-        step *= 1.25
-        out.append(min(width, out[-1] + step))
-    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
-    m = skfem.MeshQuad.init_tensor(c, c)
-    e = 0.75 * width
-    model = Model(m, Elastic(1.0, 0.3, plane="stress"), efg=(-e, e, -e, e),
-                  cavities=[Circle(0.0, 0.0, a)], efg_gauss=gauss)
-    f = (model.traction(lambda x: np.isclose(x[0], width), (1.0, 0.0))
-         + model.traction(lambda x: np.isclose(x[0], -width), (-1.0, 0.0)))
-    bl = int(np.argmin(np.hypot(m.p[0] + width, m.p[1] + width)))
-    br = int(np.argmin(np.hypot(m.p[0] - width, m.p[1] + width)))
-    D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
-    u = model.solve(model.stiffness(), f, D=D)
-    r = a * np.array([1.001, 1.05, 1.1])
-    s = model.stress(u, np.array([0 * r, r]))[0]
-    return s / (1 + 0.5 * (a / r) ** 2 + 1.5 * (a / r) ** 4) - 1
+    of radius a = 0.2 in a square plate of half side ``width``, a pure EFG
+    grid of spacing 0.025 within 0.45 of the centre, graded by 1.25 a cell
+    beyond."""
+    from skfem_efg.problems.kirsch import hole_stress, kirsch
+
+    r = 0.2 * np.array([1.001, 1.05, 1.1])
+    return hole_stress(r, 0.2, 0.025, 0.45, width, 1.25, 0.75 * width) / kirsch(r, 0.2) - 1
 
 
 def test_kirsch_on_a_graded_pure_efg_grid():

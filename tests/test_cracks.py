@@ -477,25 +477,9 @@ def hole_stress(r, cavity_criterion="auto"):
     """σ_xx at (0, r) by a hole of radius a = 0.1 in an 8 × 8 plate under
     σ_xx = 1 (plane stress, graded FE far field, EFG d_max 2.5 around the
     hole; the cavity's weights by ``cavity_criterion``)."""
-    h, W = 0.02, 4.0
-    fine = np.arange(-0.6, 0.6 + 1e-9, h)
-    out, step = [0.6], h
-    while out[-1] < W - 1e-9:
-        step *= 1.2
-        out.append(min(W, out[-1] + step))
-    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
-    m = skfem.MeshQuad.init_tensor(c, c)
-    mat = Elastic(1.0, 0.3, plane="stress")
-    model = Model(m, mat, efg=(-0.5, 0.5, -0.5, 0.5), cavities=[Circle(0.0, 0.0, 0.1)],
-                  dmax=2.5, cavity_criterion=cavity_criterion)
-    f = (model.traction(lambda x: np.isclose(x[0], W), (1.0, 0.0))
-         + model.traction(lambda x: np.isclose(x[0], -W), (-1.0, 0.0)))
-    bl = int(np.argmin(np.hypot(m.p[0] + W, m.p[1] + W)))
-    br = int(np.argmin(np.hypot(m.p[0] - W, m.p[1] + W)))
-    D = np.concatenate([model.dofs(nodes=[bl]), model.dofs(nodes=[br], components="y")])
-    u = model.solve(model.stiffness(), f, D=D)
-    r = np.asarray(r, dtype=float)
-    return model.stress(u, np.array([0 * r, r]))[0]
+    from skfem_efg.problems.kirsch import hole_stress as plate
+
+    return plate(r, 0.1, 0.02, 0.6, 4.0, 1.2, 0.5, dmax=2.5, cavity_criterion=cavity_criterion)
 
 
 def test_circular_hole_stress_concentration():
@@ -505,9 +489,9 @@ def test_circular_hole_stress_concentration():
     at 1.1a (−1.72, −0.52, −0.12 % when the cut cells' Gauss points
     inside the hole were just dropped); held at 1.5× the worst, 0.80 %."""
     r = np.array([0.1001, 0.105, 0.11])
-    s = hole_stress(r)
-    kirsch = 1 + 0.5 * (0.1 / r) ** 2 + 1.5 * (0.1 / r) ** 4
-    err = s / kirsch - 1
+    from skfem_efg.problems.kirsch import kirsch
+
+    err = hole_stress(r) / kirsch(r, 0.1) - 1
     assert np.abs(err).max() < 1.5 * 0.0053, err
 
 

@@ -182,13 +182,9 @@ def _graded_hole_model(criterion, slot=False):
     the edges (the largest support in the cloud is ~25 times the one at
     the hole, and reaches farther than the hole is wide)."""
     from skfem_efg.geometry import Circle, Rectangle
+    from skfem_efg.problems.kirsch import graded_axis
 
-    fine = np.arange(-0.45, 0.45 + 1e-9, 0.025)
-    out, step = [0.45], 0.025
-    while out[-1] < 2.4 - 1e-9:
-        step *= 1.25
-        out.append(min(2.4, out[-1] + step))
-    c = np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
+    c = graded_axis(0.025, 0.45, 2.4, 1.25)
     m = skfem.MeshQuad.init_tensor(c, c)
     cav = Rectangle(-0.01, -0.1, 0.01, 0.1) if slot else Circle(0.0, 0.0, 0.2)
     model = Model(m, Elastic(1.0, 0.3, plane="stress"), efg=(-1.8, 1.8, -1.8, 1.8),
