@@ -149,7 +149,7 @@ def test_williams_patch_near_a_node_row():
 def test_williams_patch_fleming_at_the_defaults(tip):
     """Williams' field imposed round a 20 × 20 patch, Fleming enrichment,
     every other setting the library's default: K_I, K_II within the
-    issue's 0.5 % at tip positions where they peak off the node rows."""
+    0.5 % target at tip positions where they peak off the node rows."""
     e1, e2 = williams_patch(20, tip=tip, enrich="fleming")
     assert abs(e1) < 0.005 and abs(e2) < 0.005, (e1, e2)
 
@@ -266,7 +266,7 @@ NEAR_ROW_SENT = {0.1: -0.027, 0.3: -0.223, 0.5: -0.333, 0.7: -0.566}
 def test_sent_at_every_crack_length_with_the_crack_anywhere_in_its_row(alpha):
     """SENT at 40 cells, Fleming, the defaults, the tip on a node column at
     a/W = 0.1 … 0.7: with the crack at 0.25 and 0.5 of its row of cells
-    K_I is within the issue's 0.5 % of the converged F (F_CONVERGED,
+    K_I is within the 0.5 % target of the converged F (F_CONVERGED,
     Richardson from 40/80/160 cells; measured 2026-12-18 −0.17 … −0.40 %
     and +0.03 … −0.17 %). At 0.02, next to a node row, it is not at
     a/W = 0.7 (NEAR_ROW_SENT, −0.57 %): held at 1.5× as a regression
@@ -308,7 +308,7 @@ def test_sent_scan_row_as_documented():
     """docs/theory.md's theory-sent-scan, row a/W = 0.7 (the hardest: the
     steepest F), Fleming: regenerated, its range equals the page's to
     0.01 %; with the crack at 0.25 and 0.5 of its row of cells it lies
-    within the issue's 0.5 %, at 0.02 (next to a node row) it does not
+    within the 0.5 % target, at 0.02 (next to a node row) it does not
     (test_williams_patch_near_a_node_row)."""
     import sys
     from pathlib import Path
