@@ -159,6 +159,14 @@ class Cavity:
         """The convex pieces (a :class:`Union` has several)."""
         return [self]
 
+    def box(self) -> ndarray:
+        """(xmin, ymin, xmax, ymax) of the cavity (of all its parts)."""
+        parts = self.parts()
+        if parts == [self]:
+            raise NotImplementedError(f"{type(self).__name__} has no box()")
+        b = np.array([p.box() for p in parts])
+        return np.array([b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()])
+
     def inner_point(self) -> ndarray:
         """(2,) a point inside a convex cavity (its centre)."""
         raise NotImplementedError
@@ -181,6 +189,9 @@ class Rectangle(Cavity):
 
     def inner_point(self) -> ndarray:
         return np.array([0.5 * (self.x0 + self.x1), 0.5 * (self.y0 + self.y1)], dtype=float)
+
+    def box(self) -> ndarray:
+        return np.array([self.x0, self.y0, self.x1, self.y1], dtype=float)
 
     def contains(self, x: ndarray) -> ndarray:
         return (x[0] > self.x0) & (x[0] < self.x1) & (x[1] > self.y0) & (x[1] < self.y1)
@@ -219,6 +230,10 @@ class Circle(Cavity):
 
     def inner_point(self) -> ndarray:
         return np.array([self.cx, self.cy], dtype=float)
+
+    def box(self) -> ndarray:
+        return np.array([self.cx - self.r, self.cy - self.r, self.cx + self.r,
+                         self.cy + self.r], dtype=float)
 
     def contains(self, x: ndarray) -> ndarray:
         return (x[0] - self.cx) ** 2 + (x[1] - self.cy) ** 2 < self.r**2

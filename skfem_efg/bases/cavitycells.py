@@ -38,6 +38,10 @@ def _area(poly: ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
+def _ccw(poly: ndarray) -> ndarray:
+    return poly if _area(poly) > 0 else poly[::-1]
+
+
 def _clip(poly: ndarray, n: ndarray, a: float) -> ndarray:
     """The part of convex polygon poly (k, 2) where n·x <= a."""
     if not len(poly):
@@ -176,7 +180,7 @@ def _circle_loop(tri: ndarray, c: ndarray, r: float):
 def _circle_rule(tri: ndarray, part: Circle, n: int):
     """Exact points and weights of triangle minus disc, or None (not one
     loop, or no point of it sees the whole boundary)."""
-    tri = tri if _area(tri) > 0 else tri[::-1]
+    tri = _ccw(tri)
     c = np.array([part.cx, part.cy])
     got = _circle_loop(tri, c, part.r)
     if got is None:
@@ -197,7 +201,7 @@ def _convex_rule(poly: ndarray, n: int):
 
 def _rect_rule(tri: ndarray, part: Rectangle, n: int):
     """Exact points and weights of triangle minus rectangle (convex pieces)."""
-    rest = tri if _area(tri) > 0 else tri[::-1]
+    rest = _ccw(tri)
     pts, wts = [], []
     for nrm, a in _rect_planes(part):
         piece = _clip(rest, -nrm, -a)  # outside this side
@@ -214,7 +218,7 @@ def _rect_rule(tri: ndarray, part: Rectangle, n: int):
 
 
 def _staircase(tri: ndarray, parts: list, n: int):
-    x, w = _convex_rule(tri if _area(tri) > 0 else tri[::-1], n)
+    x, w = _convex_rule(_ccw(tri), n)
     keep = np.ones(len(w), dtype=bool)
     for p in parts:
         keep &= ~p.contains(x.T)
@@ -242,11 +246,10 @@ def outside_rule(tri: ndarray, parts: list, n: int, depth: int = 0):
         return _staircase(tri, cutting, n)
     a, b, c = tri
     ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
-    out = [outside_rule(np.array(t), cutting, n, depth + 1)
-           for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))]
-    out = [o if o is not None else _convex_rule(np.array(t) if _area(np.array(t)) > 0
-                                                else np.array(t)[::-1], n)
-           for o, t in zip(out, ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)))]
+    out = []
+    for t in (np.array(t) for t in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))):
+        got = outside_rule(t, cutting, n, depth + 1)
+        out.append(got if got is not None else _convex_rule(_ccw(t), n))
     return np.concatenate([o[0] for o in out]), np.concatenate([o[1] for o in out])
 
 
@@ -260,18 +263,20 @@ def cells_cut_by(mesh, cells: ndarray, cavities) -> ndarray:
     lo, hi = pc.min(axis=1), pc.max(axis=1)
     out = np.zeros(cells.size, dtype=bool)
     for p in parts:
-        if isinstance(p, Circle):
-            blo, bhi = np.array([p.cx - p.r, p.cy - p.r]), np.array([p.cx + p.r, p.cy + p.r])
-        else:
-            blo, bhi = np.array([p.x0, p.y0]), np.array([p.x1, p.y1])
-        near = np.nonzero(((lo < bhi[:, None]) & (hi > blo[:, None])).all(axis=0) & ~out)[0]
+        box = p.box()
+        near = np.nonzero(((lo < box[2:, None]) & (hi > box[:2, None])).all(axis=0) & ~out)[0]
         for k in near:
-            quad = pc[:, :, k].T
-            out[k] = any(_relation(t, p) == 2 for t in (quad[[0, 1, 2]], quad[[0, 2, 3]]))
+            out[k] = 2 in _quad_relations(pc[:, :, k].T, p)
     return cells[out]
+
+
+def _quad_relations(quad: ndarray, part) -> tuple:
+    """:func:`_relation` of the convex cell polygon quad (4, 2)'s two triangles."""
+    return _relation(quad[[0, 1, 2]], part), _relation(quad[[0, 2, 3]], part)
 
 
 def touches(quad: ndarray, part) -> bool:
     """Whether cavity part ``part`` holds some of the convex cell polygon
     quad (4, 2): its boundary crosses the cell, or the cell lies inside."""
-    return any(_relation(t, part) in (1, 2) for t in (quad[[0, 1, 2]], quad[[0, 2, 3]]))
+    rel = _quad_relations(quad, part)
+    return 1 in rel or 2 in rel

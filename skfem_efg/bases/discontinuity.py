@@ -21,19 +21,6 @@ from .visibility import crack_factors
 ENRICHMENT_RAMPS = ("linear", "quintic")  # blend of the enriched basis from r₁ to r₂
 
 
-def _bbox(cav: Cavity) -> ndarray:
-    """(xmin, ymin, xmax, ymax) of a cavity."""
-    parts = cav.parts()
-    boxes = []
-    for p in parts:
-        if hasattr(p, "r"):
-            boxes.append([p.cx - p.r, p.cy - p.r, p.cx + p.r, p.cy + p.r])
-        else:
-            boxes.append([p.x0, p.y0, p.x1, p.y1])
-    b = np.array(boxes)
-    return np.array([b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()])
-
-
 class Discontinuities:
     """The cracks, cavities and tip enrichment seen by an EFG basis.
 
@@ -114,7 +101,7 @@ class Discontinuities:
             return None
         if self.cavity_criterion == "none":
             return False
-        boxes = [_bbox(p) for p in cav.parts()]
+        boxes = [p.box() for p in cav.parts()]
         if cloud is None:
             return None if any(float(min(b[2] - b[0], b[3] - b[1])) < 2.0 * reach
                                for b in boxes) else False
@@ -149,7 +136,7 @@ class Discontinuities:
         table = self.table
         seg_lo = np.minimum(table[:, 0:2], table[:, 2:4]) if table.size else np.zeros((0, 2))
         seg_hi = np.maximum(table[:, 0:2], table[:, 2:4]) if table.size else np.zeros((0, 2))
-        cav_boxes = [_bbox(c) for c in self.cavities]
+        cav_boxes = [c.box() for c in self.cavities]
         cav_cuts = [self._cut_nodes(c, reach, coords.shape[0], cloud) for c in self.cavities]
 
         def fn(gnbr: ndarray, xq: ndarray):
