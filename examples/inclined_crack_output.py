@@ -31,23 +31,13 @@ from skfem_efg.geometry import Crack
 from skfem_efg.output import plots
 from skfem_efg.output.render import render
 from skfem_efg.output.vtk import write_state
+from skfem_efg.problems.grids import graded_axis
 
 MAT = Elastic(1.0, 0.3, plane="strain")
 
 
-def graded(h: float, inner: float, W: float, growth: float = 1.25) -> np.ndarray:
-    """Coordinates: spacing h on [−inner, inner], growing by ``growth``
-    per cell out to ±W."""
-    fine = np.arange(-inner, inner + 1e-9, h)
-    out, step = [inner], h
-    while out[-1] < W - 1e-9:
-        step *= growth
-        out.append(min(W, out[-1] + step))
-    return np.unique(np.round(np.concatenate([-np.array(out[::-1]), fine, np.array(out)]), 9))
-
-
 def solve(h: float, beta_deg: float = 30.0, a: float = 1.0, W: float = 10.0):
-    c = graded(h, 1.5 * a, W)
+    c = graded_axis(h, 1.5 * a, W)
     mesh = skfem.MeshQuad.init_tensor(c, c)
     b = np.radians(beta_deg)
     d = a * np.array([np.cos(b), np.sin(b)])

@@ -487,12 +487,13 @@ def test_circular_hole_stress_concentration():
     of :func:`hole_stress`. Measured 2026-12-17: 2.977 at r = 1.001a
     (−0.53 % against Kirsch's 2.993 there), −0.006 % at r = 1.05a, −0.19 %
     at 1.1a (−1.72, −0.52, −0.12 % when the cut cells' Gauss points
-    inside the hole were just dropped); held at 1.5× the worst, 0.80 %."""
-    r = np.array([0.1001, 0.105, 0.11])
+    inside the hole were just dropped); held at 1.5×: 0.80 %, 0.05 % (at
+    least) and 0.29 %."""
     from skfem_efg.problems.kirsch import kirsch
 
-    err = hole_stress(r) / kirsch(r, 0.1) - 1
-    assert np.abs(err).max() < 1.5 * 0.0053, err
+    r = np.array([0.1001, 0.105, 0.11])
+    err = np.abs(hole_stress(r) / kirsch(r, 0.1) - 1)
+    assert np.all(err < [0.0080, 0.0005, 0.0029]), err
 
 
 def test_k_is_independent_of_the_domain_size():

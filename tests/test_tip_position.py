@@ -182,7 +182,7 @@ def _graded_hole_model(criterion, slot=False):
     the edges (the largest support in the cloud is ~25 times the one at
     the hole, and reaches farther than the hole is wide)."""
     from skfem_efg.geometry import Circle, Rectangle
-    from skfem_efg.problems.kirsch import graded_axis
+    from skfem_efg.problems.grids import graded_axis
 
     c = graded_axis(0.025, 0.45, 2.4, 1.25)
     m = skfem.MeshQuad.init_tensor(c, c)
@@ -246,14 +246,12 @@ def test_freund_at_the_default_domain_for_any_poisson_ratio(nu):
     1.03 %, between rows 1.69, 0.96, 1.10, 1.50 % (the issue's 2 %; at
     the former 1.5h 5.8–6.2 %); held at 1.5× the largest, 2.5 %."""
     from skfem_efg.materials import Elastic
-    from skfem_efg.problems.freund import freund_plate
+    from skfem_efg.problems.freund import freund_plate, worst_errors
 
     mat = Elastic(E=1.0, nu=nu, rho=1.0, plane="strain")
     for height in (4.0, 4.1):
         r = freund_plate(h=0.1, d_factors=(3.0,), material=mat, height=height)
-        s = mat.c_d * r["t"]
-        win = (s >= 1.0) & (r["t"] <= r["window"] * (1 + 1e-9))
-        err = np.abs(r["KI"][win, 0] / r["K_freund"][win] - 1).max()
+        err = worst_errors(r, [1.0])[0]
         assert err < 1.5 * 0.0169, (height, err)
 
 
@@ -332,14 +330,13 @@ def test_freund_start_transient_scales_with_the_domain():
     at 3h, by more than 0.5 %), and from 5d of each domain on the 3h and
     5h squares are within 1.5 % (docs/theory.md's theory-freund-window)."""
     from skfem_efg.materials import Elastic
-    from skfem_efg.problems.freund import freund_plate
+    from skfem_efg.problems.freund import freund_plate, worst_errors
 
     mat = Elastic(E=1.0, nu=0.2, rho=1.0, plane="strain")
     r = freund_plate(h=0.05, d_factors=(3.0, 5.0), material=mat, height=4.05)
     s = mat.c_d * r["t"]
-    e = r["KI"] / r["K_freund"][:, None] - 1
     k = int(np.argmin(np.abs(s - 4 * 0.15)))
-    assert e[k, 1] < e[k, 0] - 0.005, e[k]
-    end = r["t"] <= r["window"] * (1 + 1e-9)
+    e = r["KI"][k] / r["K_freund"][k] - 1
+    assert e[1] < e[0] - 0.005, e
     for j, d in enumerate((0.15, 0.25)):
-        assert np.abs(e[(s >= 5 * d) & end, j]).max() < 0.015, (d, e[:, j])
+        assert worst_errors(r, [5 * d], column=j)[0] < 0.015, d

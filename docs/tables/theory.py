@@ -429,17 +429,11 @@ def freund_window_errors(nu: float, h: float, height: float) -> tuple[float, flo
     """Worst |K_I/K_Freund − 1| of Freund's plate (linear basis, the default
     J-domain d = 3h) from c_d(t − t₀) = 10h and from 5d to the window's end."""
     from skfem_efg.materials import Elastic
-    from skfem_efg.problems.freund import freund_plate
+    from skfem_efg.problems.freund import freund_plate, worst_errors
 
     mat = Elastic(E=1.0, nu=nu, rho=1.0, plane="strain")
     r = freund_plate(h=h, d_factors=(3.0,), material=mat, height=height)
-    s = mat.c_d * r["t"]
-    end = r["t"] <= r["window"] * (1 + 1e-9)
-    out = []
-    for lo in (10 * h, 5 * 3.0 * h):
-        win = (s >= lo) & end
-        out.append(float(np.abs(r["KI"][win, 0] / r["K_freund"][win] - 1).max()))
-    return tuple(out)
+    return tuple(worst_errors(r, (10 * h, 5 * 3.0 * h)))
 
 
 def freund_window_table() -> Block:

@@ -7,8 +7,10 @@
   suddenly loaded crack;
   :mod:`.beam`: the three-point-bend beam with growing cracks;
   :mod:`.kalthoff`: the Kalthoff–Winkler plate; :mod:`.shear_wall`: the
-  cracked shear wall under a pulse; :mod:`.metrics`: summary metrics of
-  fracture runs for a study's results table;
+  cracked shear wall under a pulse; :mod:`.kirsch`: a circular hole in a
+  plate under tension (Kirsch); :mod:`.grids`: graded node coordinates;
+  :mod:`.metrics`: summary metrics of fracture runs for a study's results
+  table;
 - study scenes (``scene(params, folder) -> metrics``, see
   :mod:`skfem_efg.studies`) are registered by short name in :data:`SCENES`;
   :func:`get` resolves a short name or a ``"package.module:function"``

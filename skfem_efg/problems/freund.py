@@ -85,3 +85,16 @@ def freund_plate(h: float = 0.1, d_factors: tuple[float, ...] = (2.0, 3.0), widt
             "window": window, "d": np.asarray(d_factors) * h, "h": h,
             "steps": res.state.step, "build_s": t_build, "run_s": t_run,
             "material": material}
+
+
+def worst_errors(result: dict, starts, column: int = 0) -> list[float]:
+    """Worst |K_I/K_Freund − 1| of :func:`freund_plate`'s ``result`` for the
+    J-domain of index ``column``, from each c_d(t − t₀) of ``starts`` (m) to
+    the window's end."""
+    s = result["material"].c_d * result["t"]
+    end = result["t"] <= result["window"] * (1 + 1e-9)
+    out = []
+    for lo in starts:
+        win = (s >= lo) & end
+        out.append(float(np.abs(result["KI"][win, column] / result["K_freund"][win] - 1).max()))
+    return out
