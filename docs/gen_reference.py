@@ -185,11 +185,25 @@ def scenes() -> str:
              "skfem-efg run scene.toml --check    # validate and estimate only", "```", "",
              "and start from a built-in one:", "", "```bash",
              "skfem-efg scenes                    # list them",
-             "skfem-efg scenes sent -o sent.toml  # write one as TOML", "```", "",
-             "| built-in scene | what |", "|---|---|"]
+             "skfem-efg scenes sent -o sent.toml  # write one as TOML",
+             "skfem-efg scenes beam --quick -o beam_quick.toml  # its quick variant",
+             "skfem-efg run kalthoff --quick      # run a built-in scene by name", "```", "",
+             "The seed's fracture scenes (beam, Kalthoff, shear wall, Freund) mirror "
+             "their `skfem_efg.problems` module number for number: a scene run "
+             "reproduces the example script's SIF histories, paths and reactions to the "
+             "last bit (`tests/test_seed_scenes.py`). Their runs also write "
+             "`summary.json` (steps, peak reactions, per tip the growth, its chord angle "
+             "and why it stopped, or when K_I first reached `output.history.K_Ic`).", "",
+             "| built-in scene | what | quick variant |", "|---|---|---|"]
     for n in builtin.names():
         desc = builtin.scene(n)["scene"]["description"].replace("|", "\\|")
-        lines.append(f"| `{n}` | {desc} |")
+        quick = ""
+        if builtin.has_quick(n):
+            full, fast = builtin.scene(n), builtin.scene(n, quick=True)
+            quick = (f"{fast['geometry']['nx']} × {fast['geometry']['ny']} cells to "
+                     f"{fast['solver']['t_end']:.3g} s (full: {full['geometry']['nx']} × "
+                     f"{full['geometry']['ny']} to {full['solver']['t_end']:.3g} s)")
+        lines.append(f"| `{n}` | {desc} | {quick} |")
     lines += ["", "Every key is checked: an unknown key (a typo), a wrong type or a value "
               "out of range stops the run before any work with a message naming the key "
               "path and why, and exit code 2, for example:", "", "```text",

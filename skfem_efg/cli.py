@@ -32,7 +32,9 @@ def _parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run = sub.add_parser("run", help="run a scene file",
                          description="Run a scene file; outputs go to [output] folder.")
-    run.add_argument("scene", help="scene file (TOML)")
+    run.add_argument("scene", help="scene file (TOML), or the name of a built-in scene")
+    run.add_argument("--quick", action="store_true",
+                     help="a built-in scene's quick variant (skfem-efg scenes lists them)")
     run.add_argument("-o", "--out", help="output folder (overrides output.folder)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                      help="override a key, e.g. --set geometry.nx=40 or "
@@ -48,15 +50,30 @@ def _parser() -> argparse.ArgumentParser:
                                     "print it as TOML, or write it with -o.")
     sc.add_argument("name", nargs="?", help="a built-in scene")
     sc.add_argument("-o", "--output", help="write the TOML to this file")
+    sc.add_argument("--quick", action="store_true", help="the scene's quick variant")
     sc.add_argument("-f", "--force", action="store_true", help="overwrite an existing file")
     return ap
+
+
+def _scene_data(args: argparse.Namespace) -> dict:
+    """The scene of ``skfem-efg run``: a file, or a built-in scene by name
+    when no such file exists."""
+    path = Path(args.scene)
+    if not path.exists() and args.scene in builtin.names():
+        if args.quick and not builtin.has_quick(args.scene):
+            raise UserError(f"built-in scene {args.scene!r} has no quick variant")
+        return builtin.scene(args.scene, args.quick)
+    if args.quick:
+        raise UserError(f"--quick picks a built-in scene's quick variant; {args.scene} is a "
+                        f"file (write the variant with skfem-efg scenes NAME --quick -o FILE)")
+    return load(args.scene)
 
 
 def _run(args: argparse.Namespace) -> int:
     # scenes.run loads the solvers and fracture code (numba): listing and --check do without
     from .scenes.run import run_scene
 
-    data = load(args.scene)
+    data = _scene_data(args)
     for text in args.set:
         apply_override(data, text)  # UserError: reported as it is
     scene = validate(data, args.scene)
@@ -78,11 +95,14 @@ def _scenes(args: argparse.Namespace) -> int:
             raise UserError("give a scene NAME to write (skfem-efg scenes NAME -o FILE)")
         width = max(len(n) for n in builtin.names())
         for n in builtin.names():
-            print(f"{n:{width}}  {builtin.description(n)}")
+            print(f"{n:{width}}  {builtin.description(n)}"
+                  + ("  (--quick)" if builtin.has_quick(n) else ""))
         return 0
     if args.name not in builtin.names():
         raise UserError(f"no built-in scene {args.name!r}; there are {builtin.names()}")
-    text = builtin.toml(args.name)
+    if args.quick and not builtin.has_quick(args.name):
+        raise UserError(f"built-in scene {args.name!r} has no quick variant")
+    text = builtin.toml(args.name, args.quick)
     if not args.output:
         sys.stdout.write(text)
         return 0

@@ -57,3 +57,16 @@ def script_folder(folder: str | Path) -> Path:
         return check_folder(folder)
     except OutputFolderError as err:
         raise SystemExit(str(err)) from None
+
+
+def write_csv(path: str | Path, header: list, rows) -> Path:
+    """A CSV file (header row, then ``rows``), written atomically."""
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(header)
+    w.writerows(rows)
+    text = buf.getvalue()
+    return write_atomically(path, lambda tmp: Path(tmp).write_text(text))

@@ -164,6 +164,20 @@ def test_unknown_keys_and_wrong_types(tmp_path, capsys):
      "loads[0]: give exactly one of edge, box, point (got ['edge', 'box'])"),
     (lambda d: d["partition"].update(lumping="diagonal"),
      "partition.lumping: must be one of ['auto', 'rowsum', 'hrz'], got 'diagonal'"),
+    (lambda d: d["partition"].update(fe_boxes=[{"x0": 0.4, "x1": 0.6, "y0": -0.1, "y1": 0.1}]),
+     "partition.fe_boxes[0]: selects no boundary facet"),
+    (lambda d: d["partition"].update(fe_boxes=[{"x0": 0.6, "x1": 0.4}]),
+     "partition.fe_boxes[0]: needs x0 < x1, got 0.6 and 0.4"),
+    (lambda d: d["partition"].update(fe_edges="boundary", fe_boxes=[{"y0": 1.0}]),
+     "partition.fe_boxes: fe_edges = \"boundary\" takes the whole boundary already"),
+    (lambda d: d["output"].update(history={"sifs": ["edge"]}),
+     "output.history.sifs: applies to explicit runs"),
+    (lambda d: d["output"].update(history={"sifs": ["edgy"]}),
+     "output.history.sifs[0]: no crack named 'edgy'; there are ['edge']"),
+    (lambda d: d["output"].update(history={"sifs": ["edge:start"]}),
+     "output.history.sifs[0]: crack 'edge' has tips = 'end': no start"),
+    (lambda d: d["output"].update(history={"sif_d": 0.1}),
+     "output.history.sif_d: applies to output.history.sifs"),
 ])
 def test_scene_errors_name_the_key(tmp_path, capsys, edit, message):
     assert message in bad(tmp_path, capsys, edit)
@@ -360,7 +374,7 @@ def test_growth_table_grows_the_crack(tmp_path, capsys):
     tip_x = max(float(r.split(",")[2]) for r in rows)
     assert tip_x > 0.55  # from 0.5
     assert (out / "sif.csv").read_text().count("\n") > 5
-    for png in ("sif.png", "cracks.png"):
+    for png in ("sif.png", "speed.png", "cracks.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
     last = sorted(out.glob("*crack*.vtu"))[-1]
     assert meshio.read(last).points[:, 0].max() > 0.55
@@ -374,6 +388,8 @@ def test_growth_table_grows_the_crack(tmp_path, capsys):
     (lambda d: (_growing(d), d.update(solver={"type": "static"})), "growth: crack growth needs "
                                                                     "an explicit run"),
     (lambda d: (_growing(d), d["growth"].update(speed=10.0)), "growth: crack speed 10"),
+    (lambda d: (_growing(d), d["output"].update(history={"sifs": ["edge"]})),
+     "output.history.sifs: with [growth] the SIFs of every tip are recorded already"),
 ])
 def test_growth_table_errors(tmp_path, capsys, edit, message):
     assert message in bad(tmp_path, capsys, edit)

@@ -231,7 +231,58 @@ def kalthoff_roundoff() -> Block:
     return Block(rows)
 
 
+def _scene_run(name: str):
+    """A full built-in scene run (its files in a scratch folder)."""
+    import tempfile
+
+    from skfem_efg.scenes import builtin
+    from skfem_efg.scenes.run import run_scene
+    from skfem_efg.scenes.schema import validate
+
+    with tempfile.TemporaryDirectory() as tmp:
+        return run_scene(validate(builtin.scene(name)), folder=tmp, progress=False,
+                         echo=None)
+
+
+def shear_wall_two() -> Block:
+    """Experiment II (the shear_wall_2_scan and shear_wall_2 scenes): when
+    each pre-crack's K_I first reaches K_Ic, its peak; then the growth."""
+    from skfem_efg.problems import shear_wall as sw
+
+    scan = _scene_run("shear_wall_2_scan").summary["sifs"]
+    rows = []
+    for name, tip in scan["tips"].items():
+        t = tip["reaches_K_Ic_s"]
+        rows.append([name.removesuffix("_end"), "never" if t is None else f"{t * 1e3:.3f} ms",
+                     f"{tip['peak_KI'] / sw.K_IC:.2f}"])
+    run = _scene_run("shear_wall_2")
+    grow = run.summary["growth"]["tips"]
+    h = run.result.histories["growth"]
+    k = list(grow).index("vertical_end")
+    on = np.nonzero(h["running"][:, k] > 0)[0]
+    first = (h["KI"][on[0], k] / sw.K_IC, h["KII"][on[0], k] / sw.K_IC)
+    low = np.argmin(h["KI"][on, k])
+    parts = []
+    for name, tip in grow.items():
+        angle = tip["chord_angle_deg"]
+        part = (f"{name.replace('_', ' ')} tip {tip['grew_m'] * 1e3:.0f} mm"
+                + (f" at {angle:.0f}°" if angle is not None else "")
+                + (f", from {tip['starts_s'] * 1e3:.3f} ms" if tip["starts_s"] else ""))
+        parts.append(part + (" (stopped: its J-domain met another crack)"
+                             if "reaches crack" in tip["stopped"] else ""))
+    return Block(rows, notes=["Growth to 0.4 ms (chord angle from the x axis): "
+                              + "; ".join(parts) + ". The vertical tip at its first "
+                              f"running record: K_I = {first[0]:.2f}, K_II = {first[1]:.2f} "
+                              f"K_Ic; its lowest K_I while running: "
+                              f"{h['KI'][on[low], k] / sw.K_IC:.2f} K_Ic at "
+                              f"{h['t'][on[low]] * 1e3:.3f} ms."])
+
+
 TABLES = [
+    Table("fracture-shear-wall-2", PAGE,
+          ("pre-crack", "K_I first reaches K_Ic", "peak K_I / K_Ic (to 0.3 ms)"),
+          shear_wall_two, fast=True,
+          what="shear wall, Experiment II: pre-crack scan and growth (the scenes)"),
     Table("fracture-interaction-checks", PAGE,
           ("check (tests/test_dynamic_fracture.py)", "result"), lambda: interaction_checks(),
           fast=True, what="dynamic interaction integral: moving fields and K of exact fields"),

@@ -96,6 +96,22 @@ def sif_history(times: ndarray, K: Mapping[str, ndarray], K_Ic: float,
                              title or "stress-intensity factors", path)
 
 
+def crack_speeds(times: ndarray, speeds: Mapping[str, ndarray], path: str | Path | None = None,
+                 time_unit: float = 1e-6, title: str | None = None) -> Figure:
+    """Crack-tip speeds [m/s] against time: ``times`` (nt,) shared by all
+    tips or a mapping tip → (nt,), ``speeds`` mapping tip name → (nt,) (a
+    growth driver's ``data()["speed"]`` columns)."""
+    if not speeds:
+        raise ValueError("no crack tips to plot")
+    fig, ax = _figure()
+    for name, v in speeds.items():
+        t = times[name] if isinstance(times, Mapping) else times
+        t, v = _series(f"tip {name!r}", t, v)
+        ax.plot(t / time_unit, v, label=name)
+    return _finish_time_plot(fig, ax, time_unit, "crack speed [m/s]",
+                             title or "crack-tip speeds", path)
+
+
 def _outline_edges(model) -> ndarray:
     """(k, 2, 2) segments of the mesh boundary."""
     mesh = model.mesh

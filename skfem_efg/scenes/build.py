@@ -174,6 +174,28 @@ def _holes(scene: dict, source: str) -> tuple[list, list]:
     return cracks, cavities
 
 
+def _fe_edges(mesh, part: dict, source: str):
+    """``partition.fe_edges`` and ``fe_boxes`` as the Model takes them:
+    None, "boundary", edge names, or the union's facet indices."""
+    names, boxes = part["fe_edges"], part["fe_boxes"]
+    if names is not None and "boundary" in names:
+        if boxes:
+            raise _err("partition.fe_boxes", "fe_edges = \"boundary\" takes the whole boundary "
+                                             "already; leave fe_boxes out", source)
+        return "boundary"  # the whole boundary of the EFG region
+    if not boxes:
+        return names
+    fac = [mesh.boundaries[e] for e in names or ()]
+    tol = 1e-9 * float(np.ptp(mesh.p, axis=1).max())
+    mid = mesh.p[:, mesh.facets].mean(axis=1)
+    for k, b in enumerate(boxes):
+        got = np.intersect1d(np.nonzero(_in_box(mid, b, tol))[0], mesh.boundary_facets())
+        if got.size == 0:
+            raise _err(f"partition.fe_boxes[{k}]", "selects no boundary facet", source)
+        fac.append(got)
+    return np.unique(np.concatenate(fac))
+
+
 def _model(scene: dict, mesh, cracks: list, cavities: list, source: str) -> Model:
     """The scene's Model: partition, materials, cracks and cavities."""
     part = scene["partition"]
@@ -183,9 +205,7 @@ def _model(scene: dict, mesh, cracks: list, cavities: list, source: str) -> Mode
     if (cracks or cavities) and efg_region is None:
         raise _err("partition.efg", "cracks and cavities need EFG cells around them; set an "
                                     "EFG box or \"all\"", source)
-    fe_edges = part["fe_edges"]
-    if fe_edges is not None and "boundary" in fe_edges:
-        fe_edges = "boundary"  # the whole boundary of the EFG region
+    fe_edges = _fe_edges(mesh, part, source)
     kw = dict(efg=efg_region, interface="auto" if part["interface"] == "auto" else None,
               fe_edges=fe_edges, ramp=part["ramp"], dmax=part["dmax"],
               efg_gauss=part["efg_gauss"], fe_gauss=part["fe_gauss"], lumping=part["lumping"])

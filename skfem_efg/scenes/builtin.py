@@ -7,7 +7,11 @@ and start from.
   deflection against Timoshenko's 2D solution;
 - ``sent``: a single-edge-cracked plate in tension (a/W = 0.5, H/W = 2,
   plane strain), EFG band with Fleming enrichment, K_I against Tada's
-  polynomial.
+  polynomial;
+- the seed's dynamic-fracture scenes of :mod:`.seed_scenes` (``beam``,
+  ``kalthoff``, ``shear_wall_scan``, ``shear_wall``, ``shear_wall_2_scan``,
+  ``shear_wall_2``, ``freund``), each with a quick variant (``quick=True``;
+  ``skfem-efg scenes NAME --quick``).
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from __future__ import annotations
 import math
 
 from ..materials import Elastic
+from . import seed_scenes
 from .tomlfile import dumps
 
 STEEL = {"name": "steel", "E": 200e9, "nu": 0.3, "rho": 8000.0, "plane": "strain"}
@@ -24,6 +29,7 @@ DESCRIPTIONS = {
     "wave_in_a_bar": "P-wave in a steel bar hit by a piston at 1 m/s; FE|EFG|FE",
     "timoshenko": "Timoshenko cantilever, parabolic end shear, FE|EFG|FE",
     "sent": "single edge crack in tension, a/W = 0.5, K_I against Tada",
+    **seed_scenes.DESCRIPTIONS,
 }
 
 
@@ -95,11 +101,13 @@ def _sent() -> dict:
 
 
 SCENES = {"wave_in_a_bar": _wave, "timoshenko": _timoshenko, "sent": _sent}
+#: the scenes with a quick variant (name → scene(quick) -> dict)
+QUICK = dict(seed_scenes.SCENES)
 
 
 def names() -> list[str]:
     """The built-in scene names."""
-    return list(SCENES)
+    return list(SCENES) + list(QUICK)
 
 
 def description(name: str) -> str:
@@ -109,17 +117,30 @@ def description(name: str) -> str:
     return DESCRIPTIONS[name]
 
 
-def scene(name: str) -> dict:
-    """A built-in scene dict; KeyError naming the choices."""
+def has_quick(name: str) -> bool:
+    """Whether a built-in scene has a quick variant."""
+    return name in QUICK
+
+
+def scene(name: str, quick: bool = False) -> dict:
+    """A built-in scene dict (``quick``: its quick variant); KeyError naming
+    the choices, ValueError for a scene without a quick variant."""
+    if name in QUICK:
+        return QUICK[name](quick)
     if name not in SCENES:
         raise KeyError(f"no built-in scene {name!r}; there are {names()}")
+    if quick:
+        raise ValueError(f"built-in scene {name!r} has no quick variant (it is quick); "
+                         f"those with one: {list(QUICK)}")
     return SCENES[name]()
 
 
-def toml(name: str) -> str:
+def toml(name: str, quick: bool = False) -> str:
     """A built-in scene as TOML text, with a header comment."""
-    s = scene(name)
-    head = (f"skfem_efg scene {name!r}: {s['scene']['description']}\n"
-            f"run it with:  skfem-efg run {name}.toml\n"
+    s = scene(name, quick)
+    stem = f"{name}_quick" if quick else name
+    head = (f"skfem_efg scene {name!r}{' (quick variant)' if quick else ''}: "
+            f"{s['scene']['description']}\n"
+            f"run it with:  skfem-efg run {stem}.toml\n"
             "reference of every key: docs/scenes.md")
     return dumps(s, head)

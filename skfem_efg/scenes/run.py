@@ -8,13 +8,14 @@ and writes into the output folder, each file atomically:
 - ``render_COMPONENT.png`` renders of the final state;
 - ``history.csv`` (points), ``reactions.csv``, ``energy.csv`` and their
   charts (explicit); ``points.csv`` and ``reactions.csv`` (static);
+- the cracks' ``sif.csv``, ``cracks.csv`` and charts (:mod:`.crackrun`);
+- ``summary.json`` (explicit): steps, peak reactions, the cracks' summary;
 - ``report.csv``: the ``[[report]]`` values against their references.
 """
 
 from __future__ import annotations
 
-import csv
-import io
+import json
 import time
 import warnings
 from collections.abc import Callable, Sequence
@@ -23,14 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import check_folder, write_atomically
+from ..files import check_folder, write_atomically, write_csv
 from ..output import plots
 from ..output.render import RenderSeries, import_pyvista, render
 from ..output.vtk import VTKSeries, write_state
 from ..solvers.errors import BlowUpError, LumpedMassError, TimeStepError
 from ..solvers.explicit import Explicit, Load, Motion
 from ..solvers.recorders import EnergyHistory, PointHistory, ReactionHistory
-from . import limits
+from . import crackrun, limits
 from .build import build
 from .overrides import UserError, apply_override
 from .schema import SceneError, validate
@@ -78,6 +79,7 @@ class SceneResult:
     files: list = field(default_factory=list)
     seconds: float = 0.0
     result: object = None  # the Explicit Result for explicit runs
+    summary: dict = field(default_factory=dict)  # explicit runs: as in summary.json
 
 
 def load_scene(path: str | Path, overrides: Sequence[str] = ()) -> dict:
@@ -90,62 +92,6 @@ def load_scene(path: str | Path, overrides: Sequence[str] = ()) -> dict:
         except UserError as err:
             raise SceneError([("", str(err))], str(path)) from None
     return validate(data, str(path))
-
-
-def _write_csv(path: Path, header: list, rows) -> Path:
-    buf = io.StringIO()
-    w = csv.writer(buf)
-    w.writerow(header)
-    w.writerows(rows)
-    text = buf.getvalue()
-    return write_atomically(path, lambda tmp: Path(tmp).write_text(text))
-
-
-def _growth(scene: dict, built, source: str):
-    """The :class:`~skfem_efg.fracture.CrackGrowth` driver of a
-    ``[growth]`` table (None without one)."""
-    g = scene.get("growth")
-    if g is None:
-        return None
-    from ..fracture.growth import CrackGrowth  # numba: fracture loads the MLS kernels
-
-    try:
-        return CrackGrowth(built.model, g["K_Ic"], speed=g["speed"], n_c=g["n_c"], L_n=g["L_n"],
-                           d=g["d"], region=g["region"], segment=g["segment"],
-                           max_speed=g["max_speed"], sif_every=g["sif_every"])
-    except ValueError as err:
-        raise SceneError([("growth", str(err))], source) from None
-
-
-def _growth_outputs(growth, hist: dict, folder: Path, plots_on: bool, say) -> list:
-    """sif.csv (K_I, K_II, K_eq, speed, tip position per tip), cracks.csv
-    (the final polylines) and their charts."""
-    files = []
-    names = [f"{t.crack}_{t.which}" for t in growth.tips]
-    cols = ["t"] + [f"{n}_{q}" for n in names for q in ("KI", "KII", "Keq", "speed", "x", "y")]
-    data = [hist["t"]] + [hist[q][:, k] for k in range(len(names))
-                          for q in ("KI", "KII", "Keq", "speed", "x", "y")]
-    rows = np.column_stack(data).tolist() if len(hist["t"]) else []
-    files.append(_write_csv(folder / "sif.csv", cols, rows))
-    paths = growth.paths()
-    prow = [[name, i, x, y] for name, p in paths.items() for i, (x, y) in enumerate(p)]
-    files.append(_write_csv(folder / "cracks.csv", ["crack", "vertex", "x", "y"], prow))
-    if plots_on and len(hist["t"]):
-        K, T = {}, {}
-        for k, n in enumerate(names):
-            ok = np.isfinite(hist["KI"][:, k])
-            if ok.any():
-                T[n] = hist["t"][ok]
-                K[n] = np.column_stack([hist["KI"][ok, k], hist["KII"][ok, k]])
-        if K:
-            plots.sif_history(T, K, growth.K_Ic, path=folder / "sif.png")
-            files.append(folder / "sif.png")
-        plots.crack_paths(growth.model, path=folder / "cracks.png")
-        files.append(folder / "cracks.png")
-    for t in growth.tips:
-        say(f"  crack {t.crack} ({t.which} tip): grew {t.length:.4g} m"
-            + (f"; stopped: {t.stopped}" if t.stopped else ""))
-    return files
 
 
 def run_scene(scene: dict, source: str = "scene", folder: str | Path | None = None,
@@ -245,7 +191,7 @@ def _static(scene, built, folder: Path, source: str, say) -> SceneResult:
         uh = model.displacement(u, pts)
         s = model.stress(u, pts)
         rows = [[*pts[:, i], *uh[:, i], *s[:, i]] for i in range(pts.shape[1])]
-        res.files.append(_write_csv(folder / "points.csv", ["x", "y", "u_x", "u_y", "sigma_xx",
+        res.files.append(write_csv(folder / "points.csv", ["x", "y", "u_x", "u_y", "sigma_xx",
                                                             "sigma_yy", "sigma_xy"], rows))
     if hist["reactions"]:
         r = K @ u - f
@@ -255,7 +201,7 @@ def _static(scene, built, folder: Path, source: str, say) -> SceneResult:
                 d = bc["dofs"]
                 rows.append([bc["name"], r[d[d % 2 == 0]].sum(), r[d[d % 2 == 1]].sum()])
                 say(f"  reaction {bc['name']}: ({rows[-1][1]:.6g}, {rows[-1][2]:.6g})")
-        res.files.append(_write_csv(folder / "reactions.csv", ["name", "R_x", "R_y"], rows))
+        res.files.append(write_csv(folder / "reactions.csv", ["name", "R_x", "R_y"], rows))
     for i, rep in enumerate(scene["report"]):
         res.reports.append(_report(rep, built, u, f"report[{i}]", source))
     if res.reports:
@@ -265,7 +211,7 @@ def _static(scene, built, folder: Path, source: str, say) -> SceneResult:
                 line += (f" ({r['reference_name']} {r['reference']:.6g}, "
                          f"{r['error']:+.3%})")
             say(line)
-        res.files.append(_write_csv(folder / "report.csv",
+        res.files.append(write_csv(folder / "report.csv",
                                     ["name", "type", "value", "reference", "reference_name",
                                      "relative_error"],
                                     [[r["name"], r["type"], r["value"], r["reference"],
@@ -362,7 +308,10 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
     out = scene["output"]
     _announce(scene, solver, steps, source, say)
     recs, vtk = _recorders(scene, model, folder, source)
-    growth = _growth(scene, built, source)  # the driver: the recorders see the grown cracks
+    sifs = crackrun.sif_recorder(scene, built)
+    recs += [sifs] if sifs is not None else []
+    starts = crackrun.tip_starts(built)
+    growth = crackrun.growth_driver(scene, built, source)  # the recorders see the grown cracks
     try:
         result = solver.run(t_end=sv["t_end"], recorders=recs, driver=growth, progress=progress)
     except LumpedMassError as err:  # a crack update made the lumped mass non-positive
@@ -373,9 +322,15 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
             raise
         raise BlowUpError(f"{err}; {FLEMING_GROWTH_HINT}", err.step, err.t, err.state) from None
     res = SceneResult(model, result.state.u, result=result)
+    res.summary = {"steps": result.state.step, "t": result.state.t, "dt": solver.dt}
     if growth is not None:
-        res.files += _growth_outputs(growth, result.histories["growth"], folder,
-                                     out["plots"], say)
+        files, res.summary["growth"] = crackrun.growth_outputs(
+            growth, result.histories["growth"], starts, folder, out["plots"], say)
+        res.files += files
+    if sifs is not None:
+        files, res.summary["sifs"] = crackrun.sif_outputs(
+            sifs, result.histories["sif"], out["history"]["K_Ic"], folder, out["plots"], say)
+        res.files += files
     if vtk is not None:
         res.files.append(vtk.pvd)
     H = result.histories
@@ -384,8 +339,13 @@ def _explicit(scene, built, folder: Path, progress, say, source: str) -> SceneRe
     react = {k.removeprefix("reaction "): v for k, v in H.items() if k.startswith("reaction ")}
     if react:
         res.files += _reaction_outputs(react, folder, out["plots"])
+        res.summary["peak_reaction_N"] = {n: np.abs(v["force"]).max(axis=0).tolist()
+                                          for n, v in react.items()}
     if "energy" in H:
         res.files += _energy_outputs(H["energy"], folder, out["plots"], say)
+    text = json.dumps(res.summary, indent=1)
+    res.files.append(write_atomically(folder / "summary.json",
+                                      lambda tmp: Path(tmp).write_text(text)))
     say(f"  {result.state.step} steps to t = {result.state.t:.4g} s")
     return res
 
@@ -434,7 +394,7 @@ def _points_csv(h: dict, quantities, folder: Path) -> Path:
             for c, cn in enumerate(comps):
                 cols.append(f"{q}_{cn}[{j}]")
                 data.append(a[:, c, j][:, None])
-    return _write_csv(folder / "history.csv", cols, np.hstack(data).tolist())
+    return write_csv(folder / "history.csv", cols, np.hstack(data).tolist())
 
 
 def _reaction_outputs(react: dict, folder: Path, plots_on: bool) -> list:
@@ -443,7 +403,7 @@ def _reaction_outputs(react: dict, folder: Path, plots_on: bool) -> list:
     cols = ["t"] + [f"{n}_{c}" for n in react for c in ("x", "y")]
     rows = np.column_stack([t] + [v["force"][:, c] for v in react.values()
                                   for c in range(2)]).tolist()
-    files = [_write_csv(folder / "reactions.csv", cols, rows)]
+    files = [write_csv(folder / "reactions.csv", cols, rows)]
     if plots_on:
         plots.reactions(react, path=folder / "reactions.png")
         files.append(folder / "reactions.png")
@@ -453,7 +413,7 @@ def _reaction_outputs(react: dict, folder: Path, plots_on: bool) -> list:
 def _energy_outputs(e: dict, folder: Path, plots_on: bool, say) -> list:
     """energy.csv (kinetic, strain, work, balance) and its chart."""
     keys = ("kinetic", "strain", "work", "balance")
-    files = [_write_csv(folder / "energy.csv", ["t", *keys],
+    files = [write_csv(folder / "energy.csv", ["t", *keys],
                         np.column_stack([e["t"]] + [e[k] for k in keys]).tolist())]
     if plots_on:
         plots.energy_balance(e, path=folder / "energy.png")

@@ -314,6 +314,8 @@ PARTITION = Table({
     "interface": Key(one_of("auto", "none"), "auto", "one layer of interface cells (auto)"),
     "fe_edges": Key(strings(EDGES + ("boundary",)), doc="EFG edges that get interface rows "
                     "with FE nodes (for supports and motions): names or \"boundary\""),
+    "fe_boxes": Many(BOX, "boxes of EFG boundary facets (midpoint inside) that get interface "
+                          "rows with FE nodes, as fe_edges (e.g. part of an edge)"),
     "ramp": Key(one_of("linear", "cubic"), "linear", "interface ramp"),
     "dmax": Key(positive, 3.5, "EFG support scale"),
     "enrich": Key(one_of("none", "sqrt", "fleming"), "none", "crack-tip enrichment"),
@@ -485,6 +487,13 @@ HISTORY = Table({
     "every": Key(integer(1), 1, "explicit: steps between records"),
     "reactions": Key(strings(), doc="names of supports/motions whose reactions to record"),
     "energy": Key(boolean, False, "explicit: record the energy balance"),
+    "sifs": Key(strings(), doc="explicit, without [growth]: crack tips whose K_I, K_II to "
+                               "record (sif.csv): a crack's name (its tips) or NAME:start, "
+                               "NAME:end"),
+    "sif_d": Key(positive, doc="J-domain half side [m] of those records (default 3 nodal "
+                               "spacings, less where there is less room)"),
+    "K_Ic": Key(positive, doc="toughness [Pa√m] of those records: the chart shows K / K_Ic "
+                              "and the summary when each tip first reaches it"),
 }, doc="time histories written as CSV")
 
 OUTPUT = Table({
@@ -707,6 +716,7 @@ def _check_references(scene: dict, errors: list) -> None:
             errors.append((f"output.history.reactions[{k}]", f"no support or motion named "
                                                              f"{name!r}; there are {bcs}"))
     solver = scene.get("solver") or {}
+    _check_sif_tips(scene, hist, errors)
     if solver.get("type") == "static":
         for i, m in enumerate(scene.get("motions") or []):
             if m.get("kind") != "displacement":
@@ -731,6 +741,37 @@ def _check_references(scene: dict, errors: list) -> None:
     if solver.get("type") == "explicit" and scene.get("report"):
         errors.append(("report", "reports apply to static runs (use output.history for "
                                  "explicit runs)"))
+
+
+def sif_tip(entry: str) -> tuple[str, str | None]:
+    """``"NAME"`` → (NAME, None: all its tips); ``"NAME:start"`` / ``"NAME:end"``
+    → (NAME, which)."""
+    name, sep, which = entry.rpartition(":")
+    return (name, which) if sep and which in ("start", "end") else (entry, None)
+
+
+def _check_sif_tips(scene: dict, hist: dict, errors: list) -> None:
+    """``output.history.sifs``: tips that exist, an explicit run without growth."""
+    if not hist.get("sifs"):
+        for k in ("sif_d", "K_Ic"):
+            if hist.get(k) is not None:
+                errors.append((f"output.history.{k}", "applies to output.history.sifs"))
+        return
+    if (scene.get("solver") or {}).get("type") != "explicit":
+        errors.append(("output.history.sifs", "applies to explicit runs (a static run reports "
+                                              "K with [[report]] type = \"sif\")"))
+    if scene.get("growth") is not None:
+        errors.append(("output.history.sifs", "with [growth] the SIFs of every tip are "
+                                              "recorded already (sif.csv); leave sifs out"))
+    tips = {c.get("name"): c.get("tips") for c in scene.get("cracks") or []}
+    for k, entry in enumerate(hist["sifs"]):
+        name, which = sif_tip(entry)
+        if name not in tips:
+            errors.append((f"output.history.sifs[{k}]", f"no crack named {name!r}; there are "
+                                                       f"{list(tips)}"))
+        elif tips[name] == "none" or (which is not None and tips[name] not in ("both", which)):
+            errors.append((f"output.history.sifs[{k}]", f"crack {name!r} has tips = "
+                                                       f"{tips[name]!r}: no {which or 'tip'}"))
 
 
 def validate(data: dict, source: str = "scene") -> dict:
