@@ -42,6 +42,7 @@ from ..geometry import Crack, segments_cross
 from ..partition import EFG, find_cells
 from .criterion import equivalent_k, kink_angle
 from .interaction import SEED_D_SPACINGS, spacing_at, stress_intensity
+from .release import Release
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -65,6 +66,22 @@ class Tip:
     new_segment: bool = False
     stopped: str = ""
     length: float = 0.0  # total growth (m)
+
+
+def _check_release(release: str, stages: int | None, n_c: int) -> tuple[str, int]:
+    """(release, stages) checked: stages is 1 for a sudden release."""
+    if release not in ("sudden", "gradual"):
+        raise ValueError(f"release must be 'sudden' or 'gradual', got {release!r}")
+    if release == "sudden":
+        if stages not in (None, 1):
+            raise ValueError(f"release_stages ({stages}) needs release='gradual'")
+        return release, 1
+    if stages is None:
+        return release, max(k for k in range(1, 11) if n_c % k == 0)
+    if int(stages) != stages or stages < 1 or n_c % stages:
+        raise ValueError(f"release_stages ({stages}) must be a positive divisor of "
+                         f"n_c ({n_c})")
+    return release, int(stages)
 
 
 def _tip_of(crack: Crack, which: str):
@@ -99,6 +116,13 @@ class CrackGrowth:
     tips : [(crack name, "start"|"end"), ...] that may grow; default every tip.
     max_speed : cap of the stress law as a fraction of c_R (default 0.9).
     sif_every : steps between SIF records (multiple of n_c; default L_n).
+    release : "sudden" (an advance's change of K and m at once, K read
+        right after the advance) or "gradual" (the change applied linearly
+        over the n_c steps that follow, :mod:`.release`; K read when the
+        release is complete, before the next advance).
+    release_stages : stages S of a gradual release (S divides n_c; the
+        driver acts every n_c/S steps); default the largest divisor of n_c
+        not above 10.
 
     Examples
     --------
@@ -118,7 +142,8 @@ class CrackGrowth:
                  n_c: int = 300, L_n: int = 1500, d: float | None = None,
                  region: Sequence[float] | None = None, segment: float | None = None,
                  tips: Sequence[tuple[str, str]] | None = None, max_speed: float = 0.9,
-                 sif_every: int | None = None):
+                 sif_every: int | None = None, release: str = "sudden",
+                 release_stages: int | None = None):
         if model.discontinuities is None or not model.discontinuities.cracks:
             raise ValueError("CrackGrowth needs a model with cracks")
         if not (np.isfinite(K_Ic) and K_Ic > 0):
@@ -148,7 +173,9 @@ class CrackGrowth:
         self.speed = speed
         self.max_speed = float(max_speed)
         self.n_c, self.L_n, self.sif_every = int(n_c), int(L_n), int(sif_every)
-        self.every = self.n_c
+        self.release, self.release_stages = _check_release(release, release_stages, self.n_c)
+        self.every = self.n_c // self.release_stages
+        self._release: Release | None = None
         if d is not None and not (np.isfinite(d) and d > 0):
             raise ValueError(f"d must be positive, got {d}")
         self.d = d
@@ -219,10 +246,21 @@ class CrackGrowth:
     def after_step(self, solver: Explicit, state: State) -> None:
         """Every n_c steps: advance the running tips, patch the model's
         cracks and the solver's K and m; every L_n (and ``sif_every``)
-        steps: K_I, K_II and the criterion."""
+        steps: K_I, K_II and the criterion. With a gradual release, every
+        n_c/S steps: the next stage of the last advance's release; at n_c
+        steps the release completes, K is read, then the tips advance."""
         self._solver = solver
-        if state.step == 0 or state.step % self.n_c:
+        if state.step == 0:
             return
+        stage = state.step % self.n_c // self.every
+        if self.release == "gradual":
+            self._release_stage(solver, stage if stage else self.release_stages)
+        if state.step % self.n_c:
+            return
+        check = state.step % self.L_n == 0
+        evaluate = check or state.step % self.sif_every == 0
+        if evaluate and self.release == "gradual":
+            self._evaluate(state, check)
         before = [copy.copy(t) for t in self.tips]
         moved = self._advance(state.t - self._t_last)
         self._t_last = state.t
@@ -230,20 +268,40 @@ class CrackGrowth:
             t0 = time.perf_counter()
             self._update(solver, moved, before)
             self.timing["updates"] += time.perf_counter() - t0
-        check = state.step % self.L_n == 0
-        if check or state.step % self.sif_every == 0:
+        if evaluate and self.release == "sudden":
             self._evaluate(state, check)
+
+    def _release_stage(self, solver: Explicit, stage: int) -> None:
+        """Stage ``stage`` of the pending release into the solver's K and m
+        (in place); the release ends at its last stage."""
+        plan = self._release
+        if plan is None:
+            return
+        t0 = time.perf_counter()
+        plan.apply(solver.K, solver.m, stage)
+        solver.update_masses(plan.mpos)
+        if stage >= plan.stages:
+            self._release = None
+        self.timing["updates"] += time.perf_counter() - t0
 
     def _update(self, solver: Explicit, cracks: list, before: list) -> None:
         """The one exchange of K and m: the model takes the advanced cracks
         and patches the solver's K and m in place, and the solver takes
         them back. When the model refuses (it is then left as it was), the
         tips that moved go back to ``before`` and stop."""
+        gradual = self.release == "gradual"
+        if gradual:
+            K0 = solver.K
+            old, m_old = (K0.data.copy(), K0.indptr, K0.indices), solver.m.copy()
         try:
             K, m, _ = self.model.update_cracks(cracks, solver.K, solver.m, inplace=True)
         except ValueError as err:
             self._undo_advance(before, err)
         else:
+            if gradual:
+                K = K.tocsr()
+                self._release = Release(old, m_old, K, m, self.release_stages)
+                self._release.apply(K, m, 0)
             solver.update_matrices(K, m)
             self.updates += 1
 
@@ -395,7 +453,8 @@ class CrackGrowth:
         opts = self.model.options
         return {"K_Ic": self.K_Ic, "speed": self.speed, "n_c": self.n_c, "L_n": self.L_n,
                 "sif_every": self.sif_every, "d": self.d, "segment": self.segment,
-                "max_speed": self.max_speed,
+                "max_speed": self.max_speed, "release": self.release,
+                "release_stages": self.release_stages,
                 "region": None if self.region is None else self.region.tolist(),
                 "tips": [[t.crack, t.which] for t in self.tips],
                 "cracks": [[c.name, c.tips] for c in self.model.cracks],
@@ -417,6 +476,8 @@ class CrackGrowth:
                                       dtype=float),
                "tip_stopped": np.array([t.stopped for t in self.tips]),
                "updates": np.array([self.updates])}
+        if self._release is not None:
+            out.update(self._release.get_state())
         if solver is not None:
             out.update(K_data=solver.K.data, K_indices=solver.K.indices,
                        K_indptr=solver.K.indptr, m=solver.m)
@@ -437,6 +498,7 @@ class CrackGrowth:
         self._rows = [list(r) for r in state["rows"]]
         self._t_last = float(state["t_last"][0])
         self.updates = int(state["updates"][0])
+        self._release = Release.from_state(state)
         if "K_data" in state and self._solver is not None:
             N = self._solver.N
             K = csr_matrix((state["K_data"], state["K_indices"], state["K_indptr"]),

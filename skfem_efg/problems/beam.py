@@ -95,7 +95,8 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
           dt_factor: float = 1 / 30, n_c: int = N_C, L_n: int = 1500, d_factor: float = 1.5,
           notch: float = NOTCH, midspan: float = 3 / 32 * INCH, beta1: float = 0.99,
           sif_every: int | None = None, material: Elastic = CONCRETE,
-          K_Ic: float = K_IC, model_options: dict | None = None) -> BeamSetup:
+          K_Ic: float = K_IC, model_options: dict | None = None,
+          release: str = "sudden") -> BeamSetup:
     """Model, solver and growth driver of the beam.
 
     gamma : notch offset from midspan as a fraction of half the span (0…1).
@@ -108,6 +109,8 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
     sif_every : steps between SIF records (default n_c; the criterion
         still acts every L_n).
     model_options : more :class:`Model` arguments (criterion, enrich, dmax…).
+    release : how an advance's change of K and m is applied ("sudden" or
+        "gradual", :class:`CrackGrowth`).
     """
     if not 0 < gamma < 1:
         raise ValueError(f"gamma must lie in (0, 1), got {gamma}")
@@ -146,7 +149,7 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
     else:
         v = float(speed)
     growth = CrackGrowth(model, K_Ic, speed=v, n_c=n_c, L_n=L_n, d=d_factor * dx,
-                         sif_every=n_c if sif_every is None else sif_every)
+                         sif_every=n_c if sif_every is None else sif_every, release=release)
     return BeamSetup(model, solver, growth, cracks, "load", "supports", dx)
 
 
@@ -188,7 +191,8 @@ def run(gamma: float = 0.672, speed: str | float = "constant", t_end: float = 1.
 
 
 STUDY_PARAMETERS = {"gamma", "speed", "nx", "ny", "dt_factor", "n_c", "L_n", "d_factor",
-                    "notch", "beta1", "t_end", "dmax", "efg_gauss", "enrich", "criterion"}
+                    "notch", "beta1", "t_end", "dmax", "efg_gauss", "enrich", "criterion",
+                    "release"}
 
 
 def beam_scene(params: dict, folder: str | Path) -> dict:

@@ -98,3 +98,42 @@ def worst_errors(result: dict, starts, column: int = 0) -> list[float]:
         win = (s >= lo) & end
         out.append(float(np.abs(result["KI"][win, column] / result["K_freund"][win] - 1).max()))
     return out
+
+
+def running_crack(n_c: int, release: str = "sudden", stages: int | None = None,
+                  height: float = 8.1, h: float = 0.1, speed: float = 0.2, d: float = 0.2,
+                  dt_divisor: int = 1, material: Elastic = UNIT) -> dict:
+    """Freund's plate with a running tip: W = 3H, a = 1.5H, the crack between
+    node rows (H/h odd), K_Ic = Freund's K at c_d t' = 1.5, the tip then runs
+    straight at ``speed`` × c_R with advances and checks every ``n_c``
+    steps (``release`` and ``stages`` of :class:`CrackGrowth`), J-domain d
+    (m), the step the stable one ÷ ``dt_divisor``; to c_d t' = H − h.
+
+    Returns c_d t' (m) and K_I / (k(v)·K_I(t, 0)) at the checks once
+    c_d t' ≥ 3 (after the start transient), k(v) = (1 − v/c_R)/√(1 − v/c_d),
+    the advance per update in nodal spacings, the release's stages, the
+    steps and the run time.
+    """
+    from ..fracture.growth import CrackGrowth  # the growth driver only here
+
+    model, solver, _ = build(h, 3 * height - 3 * h, height, 1.5 * height - 1.5 * h,
+                             material=material)
+    if dt_divisor != 1:
+        solver = Explicit(solver.K, solver.m, dt=solver.dt / dt_divisor, beta1=solver.beta1,
+                          loads=solver.loads, omega_max=solver.omega_max)
+    cd, v = material.c_d, speed * material.c_R
+    growth = CrackGrowth(model, float(freund_k(1.5 / cd, 2.0, material)), speed=v, n_c=n_c,
+                         L_n=n_c, d=d, segment=10 * height, release=release,
+                         release_stages=stages)
+    t0 = time.perf_counter()
+    res = solver.run(t_end=(1.5 * height - h) / cd, driver=growth, progress=False)
+    run_s = time.perf_counter() - t0
+    hist = res.histories["growth"]
+    s = cd * hist["t"] - height / 2
+    late = s >= 3.0
+    kv = (1 - v / material.c_R) / np.sqrt(1 - v / cd)
+    ratio = hist["KI"][late, 0] / (kv * freund_k(s[late] / cd, 2.0, material))
+    return {"s": s[late], "ratio": ratio, "advance_h": v * n_c * solver.dt / h,
+            "straight": float(np.abs(hist["y"][:, 0] - height / 2).max()),
+            "stops": growth.stops, "stages": growth.release_stages, "steps": res.state.step,
+            "run_s": run_s}

@@ -35,7 +35,8 @@ def growth_driver(scene: dict, built, source: str):
     try:
         return CrackGrowth(built.model, g["K_Ic"], speed=g["speed"], n_c=g["n_c"], L_n=g["L_n"],
                            d=g["d"], region=g["region"], segment=g["segment"],
-                           max_speed=g["max_speed"], sif_every=g["sif_every"])
+                           max_speed=g["max_speed"], sif_every=g["sif_every"],
+                           release=g["release"], release_stages=g["release_stages"])
     except ValueError as err:
         raise SceneError([("growth", str(err))], source) from None
 

@@ -543,6 +543,11 @@ def _growth_extra(t, path):
     out = []
     if t["L_n"] < t["n_c"] or t["L_n"] % t["n_c"]:
         out.append((f"{path}.L_n", f"must be a multiple of n_c ({t['n_c']}), got {t['L_n']}"))
+    S = t.get("release_stages")
+    if S is not None and t["release"] == "sudden":
+        out.append((f"{path}.release_stages", "needs release = \"gradual\""))
+    elif S is not None and t["n_c"] % S:
+        out.append((f"{path}.release_stages", f"must divide n_c ({t['n_c']}), got {S}"))
     if t.get("region") is not None:
         r = t["region"]
         if not (r[0] < r[2] and r[1] < r[3]):
@@ -562,6 +567,11 @@ GROWTH = Table({
     "segment": Key(nonneg, doc="minimum segment length before a kink [m] (default d/2)"),
     "max_speed": Key(positive, 0.9, "cap of the stress law, × c_R"),
     "sif_every": Key(integer(1), doc="steps between SIF records (default L_n)"),
+    "release": Key(one_of("sudden", "gradual"), "sudden",
+                   "an advance's change of K and m: at once, or linearly over the next n_c "
+                   "steps (K then read when it is complete)"),
+    "release_stages": Key(integer(1), doc="stages of a gradual release (divides n_c; "
+                                          "default the largest divisor of n_c up to 10)"),
 }, doc="crack growth during an explicit run (every crack tip may grow)",
     extra=_growth_extra, absent_none=True)
 

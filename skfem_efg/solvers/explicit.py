@@ -261,6 +261,22 @@ class Explicit:
             raise LumpedMassError(bad)
         self._set_matrices(K, m)
 
+    def update_masses(self, dofs: ndarray) -> None:
+        """The lumped mass ``self.m`` was changed in place at ``dofs`` (and
+        K's values in ``self.K.data``, same pattern), e.g. by a gradual
+        crack release: 1/m there is refreshed; m must stay positive and
+        finite on free DOFs."""
+        dofs = np.asarray(dofs, dtype=np.int64)
+        if not dofs.size:
+            return
+        free = np.intersect1d(dofs, self.free, assume_unique=True)
+        m = self.m[free]
+        ok = np.isfinite(m) & (m > 0)
+        if not ok.all():
+            raise LumpedMassError(free[~ok], m[~ok])
+        self.minv[free] = 1.0 / m
+        self.mP = self.m[self.prescribed]
+
     def fingerprint(self) -> dict:
         """What defines the run, part by part (hashes of K, m, loads and
         motions; dt and β₁): a checkpoint only resumes the same problem and
