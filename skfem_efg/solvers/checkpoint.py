@@ -69,7 +69,11 @@ def problem_fingerprint(solver: Explicit) -> dict[str, Any]:
                                   for a in (K.indptr, K.indices, K.data))),
             "lumped mass m": _sha(memoryview(np.ascontiguousarray(solver.m)).cast("B")),
             "time step dt": float(solver.dt), "beta1": float(solver.beta1),
-            "loads": _sha(*loads), "motions": _sha(*motions)}
+            "loads": _sha(*loads), "motions": _sha(*motions),
+            **({} if solver.contact is None else {"contact": _sha(
+                *(memoryview(np.ascontiguousarray(a)).cast("B") for a in (
+                    solver.contact.B.indptr, solver.contact.B.indices, solver.contact.B.data,
+                    solver.contact.w, np.array([solver.kappa]))))})}
 
 
 def problem_signature(solver: Explicit) -> str:

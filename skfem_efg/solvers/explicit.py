@@ -35,7 +35,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy import ndarray
 from scipy.sparse import csr_matrix, spmatrix
-from tqdm import tqdm
 
 from .checkpoint import (
     checkpoint_path,
@@ -45,6 +44,7 @@ from .checkpoint import (
     save_checkpoint,
     state_fingerprint,
 )
+from .contact import Contact, kernel_arrays, no_contact
 from .errors import BlowUpError, LumpedMassError, TimeStepError
 from .kernel_choice import KernelChoice
 from .loads import Load, Motion, Support, check_load, check_motion
@@ -52,6 +52,7 @@ from .protocols import Driver, Recorder, check_plugins
 from .state import State
 from .stepping import Stepper
 from .stepsize import courant_dt, estimate_omega_max, stable_limit
+from .watch import Progress, Watch
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -95,8 +96,8 @@ class Explicit:
         dt above the limit raises :class:`TimeStepError` unless ``force=True``.
     beta1 : Newmark γ in [0.5, 1).
     loads, motions : :class:`Load` and :class:`Motion` lists.
-    omega_max : largest frequency (rad/s), if known (else estimated by
-        Lanczos).
+    omega_max : largest frequency (rad/s) of M⁻¹K, if known (else
+        estimated by Lanczos).
     check_every : steps between non-finite checks (in the step kernel; a run
         also checks, and keeps a last-good copy, after every kernel call).
     energy_every : steps between energy evaluations and balance checks.
@@ -106,6 +107,9 @@ class Explicit:
         the run's own steps and keep the faster, again when the machine's
         load changes; :mod:`.kernel_choice`), "serial" or "parallel". The
         kernels give bit-identical results.
+    contact : :class:`~.contact.Contact` points of crack faces (a penalty
+        on their normal gap, sized so that ω_max ≤ ω_K √(1 + budget));
+        None: the faces pass through each other.
 
     Examples
     --------
@@ -121,7 +125,7 @@ class Explicit:
                  beta1: float = 0.5, loads: Sequence[Load] = (), motions: Sequence[Motion] = (),
                  omega_max: float | None = None, safety: float = 0.9, force: bool = False,
                  check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0,
-                 threads: str = "auto"):
+                 threads: str = "auto", contact: Contact | None = None):
         # the numba boundary: the step kernels load with the first integrator,
         # so importing this module (or a static, pure-FE run) never imports numba
         from . import kernels
@@ -157,8 +161,9 @@ class Explicit:
         self.minv = np.zeros(N)
         self.minv[self.prescribed] = 1.0  # a holds the residual there (reactions)
         self._set_matrices(K, m)
-        self.omega_max = (estimate_omega_max(K, m, self.free) if omega_max is None
-                          else float(omega_max))
+        self.omega_K = (estimate_omega_max(K, m, self.free) if omega_max is None
+                        else float(omega_max))
+        self.omega_max = self._set_contact(contact, N)
         self.dt_limit = stable_limit(self.omega_max, self.beta1)
         self.dt = self._time_step(safety * self.dt_limit if dt is None else dt, force)
         self.load_support = (np.unique(np.concatenate([np.nonzero(ld.vector)[0]
@@ -170,6 +175,37 @@ class Explicit:
         self.stepper = Stepper(self, self.kernel_choice)
 
     # ------------------------------------------------------------------
+    def _set_contact(self, contact: Contact | None, N: int) -> float:
+        """Take the contact points (None: none) and size the penalty κ from
+        ω_K (:mod:`.contact`); returns the bound of ω_max."""
+        self.contact = contact
+        if contact is None:
+            self.kappa = 0.0
+            self.contact_arrays = no_contact(N)
+            return self.omega_K
+        if contact.B.shape[1] != N:
+            raise ValueError(f"the contact gap operator has {contact.B.shape[1]} columns, "
+                             f"the problem {N} DOFs")
+        self.kappa = contact.penalty_for(self.omega_K, self._free_minv())
+        self.contact_arrays = kernel_arrays(contact, self.kappa, N)
+        return self.omega_K * float(np.sqrt(1.0 + contact.budget))
+
+    def _free_minv(self) -> ndarray:
+        out = np.zeros(self.N)
+        out[self.free] = self.minv[self.free]
+        return out
+
+    def update_contact(self, contact: Contact) -> None:
+        """New contact points (a crack grew): κ is the smaller of today's and
+        the one the new points allow, so the step stays stable."""
+        if self.contact is None:
+            raise ValueError("this integrator was built without contact")
+        if contact.budget != self.contact.budget:
+            raise ValueError("the contact budget cannot change during a run")
+        kappa = min(self.kappa, contact.penalty_for(self.omega_K, self._free_minv()))
+        self.contact, self.kappa = contact, kappa
+        self.contact_arrays = kernel_arrays(contact, kappa, self.N)
+
     def _set_matrices(self, K: csr_matrix, m: ndarray) -> None:
         self.K = K
         # unsigned views: numba then skips negative-index wraparound in the
@@ -207,6 +243,8 @@ class Explicit:
             raise ValueError(f"initial u, v must have shape ({self.N},)")
         f = self.force_at(0.0)
         r = f - self.K @ u
+        if self.contact is not None:
+            r += self.contact.force(u, self.kappa)
         a = np.zeros(self.N)
         a[self.free] = r[self.free] / self.m[self.free]
         for mo in self.motions:
@@ -230,10 +268,13 @@ class Explicit:
         return self.m[P] * a[P] - resid[P]
 
     def energies(self, st: State) -> dict:
-        """Kinetic ½vᵀMv, strain ½uᵀKu, external work, and their balance."""
+        """Kinetic ½vᵀMv, strain ½uᵀKu, the contact penalty's energy,
+        external work, and their balance."""
         T = 0.5 * float(np.dot(self.m * st.v, st.v))
         W = 0.5 * float(np.dot(st.u, self.K @ st.u))
-        return {"kinetic": T, "strain": W, "work": st.work, "balance": T + W - st.work}
+        C = 0.0 if self.contact is None else self.contact.energy(st.u, self.kappa)
+        return {"kinetic": T, "strain": W, "contact": C, "work": st.work,
+                "balance": T + W + C - st.work}
 
     # ------------------------------------------------------------------
     def _load_values(self, t: float) -> ndarray:
@@ -326,8 +367,8 @@ class Explicit:
         path = None if checkpoint is None else checkpoint_path(checkpoint)
         self.fingerprint()  # frozen on the matrices the run starts from
         st, start = self._begin(state, path if resume else None, recorders, driver, steps)
-        watch = _Watch(self, st, steps)
-        bar = _Progress(steps, st.step, sys.stderr.isatty() if progress is None else progress)
+        watch = Watch(self, st, steps)
+        bar = Progress(steps, st.step, sys.stderr.isatty() if progress is None else progress)
         clock, first = time.perf_counter, st.step
         spent = np.zeros(5)  # steps, checks, driver, recorders, checkpoints (s)
         try:
@@ -424,63 +465,6 @@ def _record_reactions(rec: Recorder, block: tuple) -> None:
     j = np.nonzero((first + 1 + np.arange(len(times))) % rec.every == 0)[0]
     if j.size:
         rec.record_reactions(np.asarray(times)[j], rows[j])
-
-
-class _Watch:
-    """The blow-up checks of a run: non-finite u or v every ``check_every``
-    steps (in the kernel) and after every block of steps (so before each
-    checkpoint: never save NaN); the energy bound every ``energy_every``
-    steps and at the end. Keeps the state after the last block that passed
-    as the last good state for :class:`BlowUpError`."""
-
-    def __init__(self, solver: Explicit, st: State, steps: int):
-        e0 = solver.energies(st)
-        self.scale = abs(e0["kinetic"]) + abs(e0["strain"])
-        self.good = st.copy()
-        self.solver = solver
-        self.steps = steps
-
-    def check(self, st: State, stopped: bool) -> None:
-        """After a block of steps: u and v finite (``stopped``: the kernel
-        found them not at a check), the energy bound at its steps and at
-        the end; the state is then the last good one."""
-        s, n = self.solver, st.step
-        last = n == self.steps
-        if stopped or not (np.all(np.isfinite(st.u)) and np.all(np.isfinite(st.v))):
-            raise BlowUpError(
-                f"non-finite displacement or velocity at step {n} (t = {st.t:.6g} s)"
-                f"; the last good state is step {self.good.step}", n, st.t, self.good)
-        if n % s.energy_every == 0 or last:
-            en = s.energies(st)
-            bound = s.energy_tol * (abs(st.work) + self.scale) + 1e-300
-            if en["kinetic"] + en["strain"] > bound:
-                raise BlowUpError(
-                    f"energy {en['kinetic'] + en['strain']:.4g} exceeds {bound:.4g} "
-                    f"({s.energy_tol:g} × (|external work| + initial energy)) at step "
-                    f"{n} (t = {st.t:.6g} s); the last good state is step {self.good.step}",
-                    n, st.t, self.good)
-        self.good = st.copy()
-
-
-class _Progress:
-    """A tqdm bar over the steps, redrawn at most every 0.2 s."""
-
-    def __init__(self, steps: int, initial: int, on: bool):
-        self.on = on
-        self.steps = steps
-        self.bar = tqdm(total=steps, initial=initial, disable=not on, unit="step",
-                        dynamic_ncols=True)
-        self.last = time.perf_counter()
-
-    def show(self, st: State) -> None:
-        now = time.perf_counter()
-        if self.on and (now - self.last > 0.2 or st.step == self.steps):
-            self.bar.n = st.step
-            self.bar.set_postfix_str(f"t = {st.t:.4g} s", refresh=True)
-            self.last = now
-
-    def close(self) -> None:
-        self.bar.close()
 
 
 @dataclass

@@ -26,7 +26,9 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
                  a: ndarray, f: ndarray, minv: ndarray, dt: float, beta1: float, P: ndarray,
                  kind: ndarray, amp: ndarray, motion: ndarray, inc: ndarray, val: ndarray,
                  mP: ndarray, reactions: ndarray, ls: ndarray, fls: ndarray,
-                 check_every: int, step0: int, out: ndarray, rows: ndarray) -> int:
+                 check_every: int, step0: int, out: ndarray, rows: ndarray,
+                 cptr: ndarray, cidx: ndarray, cdat: ndarray, ckw: ndarray, cdofs: ndarray,
+                 fc: ndarray) -> int:
     """``inc.shape[0]`` explicit Newmark steps in place; returns the steps
     done (fewer when u or v turned non-finite at a check).
 
@@ -43,7 +45,12 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
     ``fls[j]`` at the step's start, ``fls[j + 1]`` at its end (``f`` holds
     it). u, v are checked finite whenever ``step0`` + steps done is a
     multiple of ``check_every``. ``out[0]`` accumulates the work (J);
-    ``rows[j]`` gets step j's reactions."""
+    ``rows[j]`` gets step j's reactions. Contact (:mod:`.contact`): the gap
+    operator B as ``cptr, cidx, cdat`` (CSR, one row a point), κw per
+    point ``ckw``, the DOFs B touches ``cdofs`` and an (N,) buffer ``fc``:
+    after the predictor each closed point (g = b·u < 0) adds −b κw g to
+    the force, applied to a and v on ``cdofs`` after the corrector (no
+    points: nothing changes, bit for bit)."""
     n = inc.shape[0]
     h = 0.5 * dt * dt
     c0 = dt * (1.0 - beta1)
@@ -68,6 +75,16 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             if kind[k] == ACCELERATION:
                 continue
             u[P[k]] = uP0[k] + amp[k] * inc[j, motion[k]]
+        for k in range(cdofs.size):
+            fc[cdofs[k]] = 0.0
+        for k in range(ckw.size):
+            g = 0.0
+            for q in range(cptr[k], cptr[k + 1]):
+                g += cdat[q] * u[cidx[q]]
+            if g < 0.0:
+                lam = ckw[k] * g
+                for q in range(cptr[k], cptr[k + 1]):
+                    fc[cidx[q]] -= cdat[q] * lam
         for i in prange(u.size):
             s = f[i]
             for q in range(indptr[i], indptr[i + 1]):
@@ -75,6 +92,11 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             an = s * minv[i]
             v[i] += c0 * a[i] + c1 * an
             a[i] = an
+        for k in range(cdofs.size):
+            dof = cdofs[k]
+            ac = fc[dof] * minv[dof]
+            a[dof] += ac
+            v[dof] += c1 * ac
         work = 0.0
         for k in range(ls.size):
             work += 0.5 * (fls[j, k] + fls[j + 1, k]) * (u[ls[k]] - uls[k])
