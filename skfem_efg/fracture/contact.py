@@ -1,9 +1,9 @@
 """Contact points along a model's crack faces: where they sit, their
 weights and the gap operator through each side's shape functions.
 
-Each crack segment is cut into pieces no longer than half the nodal
-spacing there, with two Gauss points a piece (weight: the piece's length
-share). At a point x on a face with unit normal n (the segment's left),
+Each crack segment is cut into equal pieces about one nodal spacing
+long (``per_spacing``), a point at each piece's middle. At a point x on
+a face with unit normal n (the segment's left),
 the gap is g = n · (u(x + εn) − u(x − εn)), ε = 10⁻⁶ × the spacing: u on
 either side comes from the functions that side sees (visibility or
 diffraction cut them at the crack), so g > 0 is an opening and g < 0 an
@@ -29,20 +29,21 @@ if TYPE_CHECKING:
 
 #: relative offset of the side points from the face (× nodal spacing)
 SIDE_OFFSET = 1e-6
-_GAUSS = np.array([0.5 - 0.5 / np.sqrt(3.0), 0.5 + 0.5 / np.sqrt(3.0)])
 
 
-def face_points(model: Model, cracks: Sequence[Crack]) -> tuple:
-    """(points (n, 2), unit normals (n, 2), weights (n,), spacing (n,)) of
-    the contact points of ``cracks``."""
+def face_points(model: Model, cracks: Sequence[Crack], per_spacing: float = 1.0) -> tuple:
+    """(points (n, 2), unit normals (n, 2), length shares (n,), spacing
+    (n,)) of the contact points of ``cracks``: each segment in equal pieces
+    no longer than 1/``per_spacing`` nodal spacings, a point at each
+    piece's middle."""
     pts, nrm, wts, hs = [], [], [], []
     for c in cracks:
         for a, b in c.segments:
             d = b - a
             length = float(np.hypot(*d))
             h = spacing_at(model, 0.5 * (a + b))
-            pieces = max(1, int(np.ceil(length / (0.5 * h))))
-            s = ((np.arange(pieces)[:, None] + _GAUSS[None]) / pieces).ravel()
+            pieces = max(1, int(np.ceil(length * per_spacing / h)))
+            s = (np.arange(pieces) + 0.5) / pieces
             pts.append(a[None] + s[:, None] * d[None])
             nrm.append(np.repeat([[-d[1] / length, d[0] / length]], s.size, axis=0))
             wts.append(np.full(s.size, length / s.size))
@@ -53,11 +54,12 @@ def face_points(model: Model, cracks: Sequence[Crack]) -> tuple:
 
 
 def face_contact(model: Model, cracks: Sequence[Crack] | None = None,
-                 budget: float = 0.1) -> Contact:
+                 per_spacing: float = 1.0) -> Contact:
     """The :class:`Contact` of the faces of ``cracks`` (default: all the
-    model's). Every point must lie in the EFG part (ValueError naming it)."""
+    model's), ``per_spacing`` points per nodal spacing along them. Every
+    point must lie in the EFG part (ValueError naming it)."""
     cracks = list(model.cracks if cracks is None else cracks)
-    x, n, w, h = face_points(model, cracks)
+    x, n, w, h = face_points(model, cracks, per_spacing)
     if not x.shape[0]:
         raise ValueError("face contact needs cracks")
     sides = []
@@ -75,4 +77,4 @@ def face_contact(model: Model, cracks: Sequence[Crack] | None = None,
     B = diags(n[:, 0]) @ P[:m] + diags(n[:, 1]) @ P[m:]
     B = B.tocsr()
     B.eliminate_zeros()
-    return Contact(B, w, budget=budget, points=x)
+    return Contact(B, points=x, normals=n, per_spacing=per_spacing)

@@ -28,7 +28,7 @@ from numpy import ndarray
 
 from ..bases.nodes import nodal_spacing
 from ..partition import find_cells
-from .fields import speed_factors
+from .fields import moving_crack_fields, speed_factors, williams_gradient
 from .jdomain import (
     SLOW,
     DomainPoints,
@@ -130,6 +130,36 @@ def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
     the samples only the static terms remain. ``material`` is the tip's:
     the domain must be homogeneous (:class:`~.jdomain.IntegralGeometry`)."""
     return IntegralGeometry(dom, smp.x, smp.w, material, speed).integrals(smp)
+
+
+def face_integrals(dom: Domain, faces: tuple, material: Elastic, speed: float = 0.0) -> ndarray:
+    """The crack faces' part of (I⁽¹⁾, I⁽²⁾) when they carry contact forces:
+    −Σ_k q λ_k n_k·[u^a_,1]_k, [·] the + side (x + εn) minus the − side,
+    with ``faces`` = (points (n, 2), unit normals (n, 2) pointing to the +
+    side, forces λ (n,) ≥ 0 pressing the faces apart), in the tip frame.
+    (The domain form's −∫_faces t·u^a_,1 q ds with t = ±λn/ds on the two
+    faces; the auxiliary faces carry no traction.)"""
+    x, nrm, lam = (np.asarray(a, dtype=float) for a in faces)
+    out = np.zeros(2)
+    on = lam > 0
+    if not on.any():
+        return out
+    x, nrm, lam = x[on], nrm[on], lam[on]
+    eps = 1e-6 * dom.d
+    nl = dom.rotation @ nrm.T  # the normals in the tip frame
+    for sign in (1.0, -1.0):
+        xl = dom.local((x + sign * eps * nrm).T)
+        qv, _ = dom.q(xl)
+        if speed > SLOW * material.c_s:
+            _, Ga_all, _ = moving_crack_fields(xl[0], xl[1], speed, material)
+            grads = [Ga_all[0], Ga_all[1]]
+        else:
+            r, th = np.hypot(xl[0], xl[1]), np.arctan2(xl[1], xl[0])
+            grads = [williams_gradient(r, th, KI, KII, material.mu, material.kappa)
+                     for KI, KII in ((1.0, 0.0), (0.0, 1.0))]
+        for mode, Ga in enumerate(grads):
+            out[mode] -= sign * float(np.sum(qv * lam * (nl[0] * Ga[0, 0] + nl[1] * Ga[1, 0])))
+    return out
 
 
 def sif_from_integrals(I: ndarray, material: Elastic, speed: float = 0.0) -> tuple[float, float]:
@@ -258,7 +288,7 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
                      d: float | None = None, others: Sequence[Crack] = (),
                      velocity: ndarray | None = None,
                      acceleration: ndarray | None = None,
-                     speed: float = 0.0) -> tuple[float, float]:
+                     speed: float = 0.0, faces: tuple | None = None) -> tuple[float, float]:
     """(K_I, K_II) at one tip of ``crack`` from the interaction integral on
     the seed's square of half side d (m; default :func:`default_domain`:
     3 nodal spacings at the tip, less where there is less room). Static
@@ -268,7 +298,9 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     ``crack`` is not one of ``model.cracks`` (:func:`model_crack`), or the
     square holds no integration point, leaves the body, enters a cavity,
     reaches another crack (of the model or ``others``) or spans two
-    materials."""
+    materials. ``faces``: contact forces on the crack faces, (points (n, 2),
+    normals (n, 2), λ (n,)) as :meth:`Explicit.contact_forces` gives them
+    (:func:`face_integrals`; a closed crack then reads K_I ≈ 0)."""
     if (velocity is None) != (acceleration is None):
         raise ValueError("give both velocity and acceleration (a dynamic state) or neither")
     if not (np.isfinite(speed) and speed >= 0):
@@ -280,8 +312,10 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
     own = model_crack(model, crack)
     tip = _tip_domain(model, crack, own, which, d, others)
-    return sif_from_integrals(tip.integrals(u, velocity, acceleration, speed), tip.material,
-                              speed)
+    I = tip.integrals(u, velocity, acceleration, speed)
+    if faces is not None:
+        I = I + face_integrals(tip.dom, faces, tip.material, speed)
+    return sif_from_integrals(I, tip.material, speed)
 
 
 class _TipDomain:

@@ -72,8 +72,8 @@ def problem_fingerprint(solver: Explicit) -> dict[str, Any]:
             "loads": _sha(*loads), "motions": _sha(*motions),
             **({} if solver.contact is None else {"contact": _sha(
                 *(memoryview(np.ascontiguousarray(a)).cast("B") for a in (
-                    solver.contact.B.indptr, solver.contact.B.indices, solver.contact.B.data,
-                    solver.contact.w, np.array([solver.kappa]))))})}
+                    solver.contact.B.indptr, solver.contact.B.indices,
+                    solver.contact.B.data)))})}
 
 
 def problem_signature(solver: Explicit) -> str:

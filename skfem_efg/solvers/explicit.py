@@ -44,7 +44,7 @@ from .checkpoint import (
     save_checkpoint,
     state_fingerprint,
 )
-from .contact import Contact, kernel_arrays, no_contact
+from .contact import Contact, no_contact
 from .errors import BlowUpError, LumpedMassError, TimeStepError
 from .kernel_choice import KernelChoice
 from .loads import Load, Motion, Support, check_load, check_motion
@@ -107,9 +107,9 @@ class Explicit:
         the run's own steps and keep the faster, again when the machine's
         load changes; :mod:`.kernel_choice`), "serial" or "parallel". The
         kernels give bit-identical results.
-    contact : :class:`~.contact.Contact` points of crack faces (a penalty
-        on their normal gap, sized so that ω_max ≤ ω_K √(1 + budget));
-        None: the faces pass through each other.
+    contact : :class:`~.contact.Contact` points of crack faces (a kinematic
+        constraint on their normal gap at every step; the step limit does
+        not change); None: the faces pass through each other.
 
     Examples
     --------
@@ -160,10 +160,11 @@ class Explicit:
         self.free = np.nonzero(free)[0]
         self.minv = np.zeros(N)
         self.minv[self.prescribed] = 1.0  # a holds the residual there (reactions)
+        self.contact = None
         self._set_matrices(K, m)
-        self.omega_K = (estimate_omega_max(K, m, self.free) if omega_max is None
-                        else float(omega_max))
-        self.omega_max = self._set_contact(contact, N)
+        self.omega_max = (estimate_omega_max(K, m, self.free) if omega_max is None
+                          else float(omega_max))
+        self._set_contact(contact)
         self.dt_limit = stable_limit(self.omega_max, self.beta1)
         self.dt = self._time_step(safety * self.dt_limit if dt is None else dt, force)
         self.load_support = (np.unique(np.concatenate([np.nonzero(ld.vector)[0]
@@ -175,36 +176,29 @@ class Explicit:
         self.stepper = Stepper(self, self.kernel_choice)
 
     # ------------------------------------------------------------------
-    def _set_contact(self, contact: Contact | None, N: int) -> float:
-        """Take the contact points (None: none) and size the penalty κ from
-        ω_K (:mod:`.contact`); returns the bound of ω_max."""
+    def _set_contact(self, contact: Contact | None) -> None:
+        """Take the contact points (None: none; :mod:`.contact`)."""
+        if contact is not None and contact.B.shape[1] != self.N:
+            raise ValueError(f"the contact gap operator has {contact.B.shape[1]} columns, "
+                             f"the problem {self.N} DOFs")
         self.contact = contact
         if contact is None:
-            self.kappa = 0.0
-            self.contact_arrays = no_contact(N)
-            return self.omega_K
-        if contact.B.shape[1] != N:
-            raise ValueError(f"the contact gap operator has {contact.B.shape[1]} columns, "
-                             f"the problem {N} DOFs")
-        self.kappa = contact.penalty_for(self.omega_K, self._free_minv())
-        self.contact_arrays = kernel_arrays(contact, self.kappa, N)
-        return self.omega_K * float(np.sqrt(1.0 + contact.budget))
+            self.contact_arrays = no_contact(self.N)
+        else:
+            free_minv = np.zeros(self.N)
+            free_minv[self.free] = self.minv[self.free]
+            self.contact_arrays = contact.kernel_arrays(free_minv)
 
-    def _free_minv(self) -> ndarray:
-        out = np.zeros(self.N)
-        out[self.free] = self.minv[self.free]
-        return out
+    def contact_forces(self) -> ndarray:
+        """(n,) the contact forces λ (N per unit thickness, ≥ 0) of the last
+        step at each contact point (0 where open); empty without contact."""
+        return self.contact_arrays[9].copy()
 
     def update_contact(self, contact: Contact) -> None:
-        """New contact points (a crack grew): κ is the smaller of today's and
-        the one the new points allow, so the step stays stable."""
+        """New contact points (a crack grew); the step limit is unchanged."""
         if self.contact is None:
             raise ValueError("this integrator was built without contact")
-        if contact.budget != self.contact.budget:
-            raise ValueError("the contact budget cannot change during a run")
-        kappa = min(self.kappa, contact.penalty_for(self.omega_K, self._free_minv()))
-        self.contact, self.kappa = contact, kappa
-        self.contact_arrays = kernel_arrays(contact, kappa, self.N)
+        self._set_contact(contact)
 
     def _set_matrices(self, K: csr_matrix, m: ndarray) -> None:
         self.K = K
@@ -216,6 +210,8 @@ class Explicit:
         self.m = m
         self.minv[self.free] = 1.0 / m[self.free]
         self.mP = m[self.prescribed]
+        if self.contact is not None:  # A = B M⁻¹Bᵀ follows the mass
+            self._set_contact(self.contact)
 
     def _time_step(self, dt: float, force: bool) -> float:
         """``dt`` checked against the stability limit (TimeStepError; a
@@ -243,8 +239,6 @@ class Explicit:
             raise ValueError(f"initial u, v must have shape ({self.N},)")
         f = self.force_at(0.0)
         r = f - self.K @ u
-        if self.contact is not None:
-            r += self.contact.force(u, self.kappa)
         a = np.zeros(self.N)
         a[self.free] = r[self.free] / self.m[self.free]
         for mo in self.motions:
@@ -268,13 +262,10 @@ class Explicit:
         return self.m[P] * a[P] - resid[P]
 
     def energies(self, st: State) -> dict:
-        """Kinetic ½vᵀMv, strain ½uᵀKu, the contact penalty's energy,
-        external work, and their balance."""
+        """Kinetic ½vᵀMv, strain ½uᵀKu, external work, and their balance."""
         T = 0.5 * float(np.dot(self.m * st.v, st.v))
         W = 0.5 * float(np.dot(st.u, self.K @ st.u))
-        C = 0.0 if self.contact is None else self.contact.energy(st.u, self.kappa)
-        return {"kinetic": T, "strain": W, "contact": C, "work": st.work,
-                "balance": T + W + C - st.work}
+        return {"kinetic": T, "strain": W, "work": st.work, "balance": T + W - st.work}
 
     # ------------------------------------------------------------------
     def _load_values(self, t: float) -> ndarray:
@@ -317,6 +308,8 @@ class Explicit:
             raise LumpedMassError(free[~ok], m[~ok])
         self.minv[free] = 1.0 / m
         self.mP = self.m[self.prescribed]
+        if self.contact is not None:
+            self._set_contact(self.contact)
 
     def fingerprint(self) -> dict:
         """What defines the run, part by part (hashes of K, m, loads and

@@ -27,8 +27,9 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
                  kind: ndarray, amp: ndarray, motion: ndarray, inc: ndarray, val: ndarray,
                  mP: ndarray, reactions: ndarray, ls: ndarray, fls: ndarray,
                  check_every: int, step0: int, out: ndarray, rows: ndarray,
-                 cptr: ndarray, cidx: ndarray, cdat: ndarray, ckw: ndarray, cdofs: ndarray,
-                 fc: ndarray) -> int:
+                 cptr: ndarray, cidx: ndarray, cdat: ndarray, aptr: ndarray, aidx: ndarray,
+                 adat: ndarray, cdofs: ndarray, cminv: ndarray, fc: ndarray, lam: ndarray,
+                 gs: ndarray, ctol: float, csweeps: int) -> int:
     """``inc.shape[0]`` explicit Newmark steps in place; returns the steps
     done (fewer when u or v turned non-finite at a check).
 
@@ -46,11 +47,13 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
     it). u, v are checked finite whenever ``step0`` + steps done is a
     multiple of ``check_every``. ``out[0]`` accumulates the work (J);
     ``rows[j]`` gets step j's reactions. Contact (:mod:`.contact`): the gap
-    operator B as ``cptr, cidx, cdat`` (CSR, one row a point), κw per
-    point ``ckw``, the DOFs B touches ``cdofs`` and an (N,) buffer ``fc``:
-    after the predictor each closed point (g = b·u < 0) adds −b κw g to
-    the force, applied to a and v on ``cdofs`` after the corrector (no
-    points: nothing changes, bit for bit)."""
+    operator B as ``cptr, cidx, cdat`` (CSR, one row a point), A = B M⁻¹Bᵀ
+    (free DOFs) as ``aptr, aidx, adat``, the DOFs B touches ``cdofs`` with
+    their 1/m ``cminv`` (0 where prescribed) and
+    buffers ``fc`` (N,), ``lam``, ``gs`` (points,): after each step,
+    :func:`contact_correct` (tolerance ``ctol`` × the worst overlap, at most ``csweeps``
+    sweeps; ``out[1]`` counts the sweeps, ``out[2]`` the steps with a
+    closed point); no points: nothing changes, bit for bit."""
     n = inc.shape[0]
     h = 0.5 * dt * dt
     c0 = dt * (1.0 - beta1)
@@ -75,16 +78,6 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             if kind[k] == ACCELERATION:
                 continue
             u[P[k]] = uP0[k] + amp[k] * inc[j, motion[k]]
-        for k in range(cdofs.size):
-            fc[cdofs[k]] = 0.0
-        for k in range(ckw.size):
-            g = 0.0
-            for q in range(cptr[k], cptr[k + 1]):
-                g += cdat[q] * u[cidx[q]]
-            if g < 0.0:
-                lam = ckw[k] * g
-                for q in range(cptr[k], cptr[k + 1]):
-                    fc[cidx[q]] -= cdat[q] * lam
         for i in prange(u.size):
             s = f[i]
             for q in range(indptr[i], indptr[i + 1]):
@@ -92,11 +85,6 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             an = s * minv[i]
             v[i] += c0 * a[i] + c1 * an
             a[i] = an
-        for k in range(cdofs.size):
-            dof = cdofs[k]
-            ac = fc[dof] * minv[dof]
-            a[dof] += ac
-            v[dof] += c1 * ac
         work = 0.0
         for k in range(ls.size):
             work += 0.5 * (fls[j, k] + fls[j + 1, k]) * (u[ls[k]] - uls[k])
@@ -120,11 +108,83 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             reactions[k] = R1
             rows[j, k] = R1
         out[0] += work
+        if lam.size:
+            sweeps = contact_correct(u, v, a, cminv, dt, beta1, cptr, cidx, cdat, aptr, aidx,
+                                     adat, cdofs, fc, lam, gs, ctol, csweeps)
+            out[1] += sweeps
+            if sweeps:
+                out[2] += 1.0
         if (step0 + j + 1) % check_every == 0:
             for i in range(u.size):
                 if not (np.isfinite(u[i]) and np.isfinite(v[i])):
                     return j + 1
     return n
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def contact_correct(u: ndarray, v: ndarray, a: ndarray, cminv: ndarray, dt: float, beta1: float,
+                    cptr: ndarray, cidx: ndarray, cdat: ndarray, aptr: ndarray, aidx: ndarray,
+                    adat: ndarray, cdofs: ndarray, fc: ndarray, lam: ndarray, gs: ndarray,
+                    ctol: float, csweeps: int) -> int:
+    """The kinematic contact correction at the end of a step (u, v, a at
+    t_{n+1}, free DOFs): the gaps g* = B u*_{n+2} of the next predictor
+    u* = u + Δt v + ½Δt² a; where some g* < 0, contact forces λ ≥ 0 with
+    g* + c A λ ≥ 0, λ (g* + c A λ) = 0, c = Δt²(β₁ + ½) (projected
+    Gauss–Seidel from λ = 0, until no sweep changes a gap by more than
+    ``ctol`` × the worst predicted overlap), applied as
+    a += M⁻¹Bᵀλ, v += β₁Δt M⁻¹Bᵀλ: the next predictor then closes the
+    gaps. Returns the sweeps (0: every point open)."""
+    n = lam.size
+    h = 0.5 * dt * dt
+    worst = 0.0
+    for k in range(n):
+        g = 0.0
+        for q in range(cptr[k], cptr[k + 1]):
+            i = cidx[q]
+            g += cdat[q] * (u[i] + dt * v[i] + h * a[i])
+        gs[k] = g
+        lam[k] = 0.0
+        if -g > worst:
+            worst = -g
+    if worst == 0.0:
+        return 0
+    tol = ctol * worst
+    c = dt * dt * (beta1 + 0.5)
+    sweeps = 0
+    for _ in range(csweeps):
+        sweeps += 1
+        change = 0.0
+        for k in range(n):
+            r = gs[k]
+            diag = 0.0
+            for q in range(aptr[k], aptr[k + 1]):
+                j = aidx[q]
+                r += c * adat[q] * lam[j]
+                if j == k:
+                    diag = c * adat[q]
+            if diag <= 0.0:
+                continue
+            new = lam[k] - r / diag
+            if new < 0.0:
+                new = 0.0
+            d = abs(new - lam[k]) * diag
+            if d > change:
+                change = d
+            lam[k] = new
+        if change <= tol:
+            break
+    for k in range(cdofs.size):
+        fc[cdofs[k]] = 0.0
+    for k in range(n):
+        if lam[k] > 0.0:
+            for q in range(cptr[k], cptr[k + 1]):
+                fc[cidx[q]] += cdat[q] * lam[k]
+    for k in range(cdofs.size):
+        i = cdofs[k]
+        da = fc[i] * cminv[k]
+        a[i] += da
+        v[i] += beta1 * dt * da
+    return sweeps
 
 
 def _compile(py_func, name: str, parallel: bool):

@@ -48,7 +48,7 @@ class Stepper:
                     if motions else np.zeros(0))
         self.motion = (np.repeat(np.arange(len(motions), dtype=np.int64), sizes)
                        if motions else np.zeros(0, dtype=np.int64))
-        self.out = np.zeros(1)
+        self.out = np.zeros(3)  # work (J), contact sweeps, steps with contact
         #: the last block: its first step's number − 1, the step end times
         #: and the reactions (steps, n_prescribed)
         self.block: tuple[int, list, ndarray] = (0, [], np.zeros((0, self.kind.size)))
