@@ -77,4 +77,4 @@ def face_contact(model: Model, cracks: Sequence[Crack] | None = None,
     B = diags(n[:, 0]) @ P[:m] + diags(n[:, 1]) @ P[m:]
     B = B.tocsr()
     B.eliminate_zeros()
-    return Contact(B, points=x, normals=n, per_spacing=per_spacing)
+    return Contact(B, points=x, normals=n, lengths=w, per_spacing=per_spacing)

@@ -132,33 +132,66 @@ def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
     return IntegralGeometry(dom, smp.x, smp.w, material, speed).integrals(smp)
 
 
-def face_integrals(dom: Domain, faces: tuple, material: Elastic, speed: float = 0.0) -> ndarray:
+#: Gauss points per contact piece of the faces' term (in √r)
+FACE_GAUSS = 8
+
+
+def face_integrals(dom: Domain, faces: tuple, material: Elastic, speed: float = 0.0,
+                   stress=None) -> ndarray:
     """The crack faces' part of (I⁽¹⁾, I⁽²⁾) when they carry contact forces:
-    −Σ_k q λ_k n_k·[u^a_,1]_k, [·] the + side (x + εn) minus the − side,
+    −∫_faces t·[u^a_,1] q ds, [·] the + side (x + εn) minus the − side,
     with ``faces`` = (points (n, 2), unit normals (n, 2) pointing to the +
-    side, forces λ (n,) ≥ 0 pressing the faces apart), in the tip frame.
-    (The domain form's −∫_faces t·u^a_,1 q ds with t = ±λn/ds on the two
-    faces; the auxiliary faces carry no traction.)"""
-    x, nrm, lam = (np.asarray(a, dtype=float) for a in faces)
+    side, forces λ (n,) ≥ 0 pressing the faces apart, lengths (n,) of face
+    each stands for): t = λ/length on its piece, integrated with
+    ``FACE_GAUSS`` points in √r (r from the tip: u^a_,1 ~ 1/√r). (The
+    domain form's face integral; the auxiliary faces carry no traction.)"""
+    x, nrm, lam, ln = (np.asarray(a, dtype=float) for a in faces)
     out = np.zeros(2)
     on = lam > 0
     if not on.any():
         return out
-    x, nrm, lam = x[on], nrm[on], lam[on]
-    eps = 1e-6 * dom.d
+    x, nrm, lam, ln = x[on], nrm[on], lam[on], ln[on]
+    tan = np.stack([nrm[:, 1], -nrm[:, 0]], axis=1)
+    g, gw = np.polynomial.legendre.leggauss(FACE_GAUSS)
+    g, gw = 0.5 * (g + 1.0), 0.5 * gw
+    # each piece's ends, ordered by their distance to the tip
+    ends = np.stack([x - 0.5 * ln[:, None] * tan, x + 0.5 * ln[:, None] * tan], axis=1)
+    r_end = np.hypot(*(ends - dom.tip).transpose(2, 0, 1))
+    near = np.argmin(r_end, axis=1)
+    e0 = ends[np.arange(x.shape[0]), near]
+    e1 = ends[np.arange(x.shape[0]), 1 - near]
+    r0, r1 = r_end.min(axis=1), r_end.max(axis=1)
+    rho = np.sqrt(r0)[:, None] + (np.sqrt(r1) - np.sqrt(r0))[:, None] * g[None]  # (n, G)
+    r = rho ** 2
+    frac = np.where((r1 - r0)[:, None] > 0, (r - r0[:, None]) / (r1 - r0)[:, None], g[None])
+    pts = e0[:, None] + frac[..., None] * (e1 - e0)[:, None]  # (n, G, 2)
+    # ds = |e1 − e0|/(r1 − r0) dr, dr = 2ρ (√r1 − √r0) dσ: weights per point
+    dr = 2 * rho * (np.sqrt(r1) - np.sqrt(r0))[:, None] * gw[None]
+    ds = np.where((r1 - r0)[:, None] > 0, dr * (ln / np.maximum(r1 - r0, 1e-300))[:, None],
+                  ln[:, None] * gw[None])
+    t = (lam / ln)[:, None] * ds  # force of each sub-point
     nl = dom.rotation @ nrm.T  # the normals in the tip frame
+    eps = 1e-6 * dom.d
     for sign in (1.0, -1.0):
-        xl = dom.local((x + sign * eps * nrm).T)
+        xs = (pts + sign * eps * nrm[:, None]).reshape(-1, 2).T
+        xl = dom.local(xs)
         qv, _ = dom.q(xl)
         if speed > SLOW * material.c_s:
             _, Ga_all, _ = moving_crack_fields(xl[0], xl[1], speed, material)
             grads = [Ga_all[0], Ga_all[1]]
         else:
-            r, th = np.hypot(xl[0], xl[1]), np.arctan2(xl[1], xl[0])
-            grads = [williams_gradient(r, th, KI, KII, material.mu, material.kappa)
+            rr, th = np.hypot(xl[0], xl[1]), np.arctan2(xl[1], xl[0])
+            grads = [williams_gradient(rr, th, KI, KII, material.mu, material.kappa)
                      for KI, KII in ((1.0, 0.0), (0.0, 1.0))]
+        if stress is None:  # t = ±λ/length n on the two faces
+            tl = sign * np.repeat(nl, FACE_GAUSS, axis=1) * t.ravel()
+        else:  # t = σ m from the field itself, m = ∓n the outward normal
+            sv = stress(xs)
+            nn = np.repeat(nrm.T, FACE_GAUSS, axis=1)
+            tg = -sign * np.array([sv[0] * nn[0] + sv[2] * nn[1], sv[2] * nn[0] + sv[1] * nn[1]])
+            tl = (dom.rotation @ tg) * ds.ravel()
         for mode, Ga in enumerate(grads):
-            out[mode] -= sign * float(np.sum(qv * lam * (nl[0] * Ga[0, 0] + nl[1] * Ga[1, 0])))
+            out[mode] -= float(np.sum(qv * (tl[0] * Ga[0, 0] + tl[1] * Ga[1, 0])))
     return out
 
 
@@ -288,7 +321,8 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
                      d: float | None = None, others: Sequence[Crack] = (),
                      velocity: ndarray | None = None,
                      acceleration: ndarray | None = None,
-                     speed: float = 0.0, faces: tuple | None = None) -> tuple[float, float]:
+                     speed: float = 0.0, faces: tuple | None = None,
+                     face_stress: bool = False) -> tuple[float, float]:
     """(K_I, K_II) at one tip of ``crack`` from the interaction integral on
     the seed's square of half side d (m; default :func:`default_domain`:
     3 nodal spacings at the tip, less where there is less room). Static
@@ -314,7 +348,8 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     tip = _tip_domain(model, crack, own, which, d, others)
     I = tip.integrals(u, velocity, acceleration, speed)
     if faces is not None:
-        I = I + face_integrals(tip.dom, faces, tip.material, speed)
+        I = I + face_integrals(tip.dom, faces, tip.material, speed,
+                               stress=(lambda x: model.stress(u, x)) if face_stress else None)
     return sif_from_integrals(I, tip.material, speed)
 
 
