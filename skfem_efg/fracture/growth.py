@@ -40,9 +40,10 @@ from scipy.sparse import csr_matrix
 
 from ..geometry import Crack, segments_cross
 from ..partition import EFG, find_cells
+from .contact import face_contact, touching_faces
 from .criterion import equivalent_k, kink_angle
 from .interaction import SEED_D_SPACINGS, spacing_at, stress_intensity
-from .release import Release
+from .release import Release, check_release
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -66,22 +67,6 @@ class Tip:
     new_segment: bool = False
     stopped: str = ""
     length: float = 0.0  # total growth (m)
-
-
-def _check_release(release: str, stages: int | None, n_c: int) -> tuple[str, int]:
-    """(release, stages) checked: stages is 1 for a sudden release."""
-    if release not in ("sudden", "gradual"):
-        raise ValueError(f"release must be 'sudden' or 'gradual', got {release!r}")
-    if release == "sudden":
-        if stages not in (None, 1):
-            raise ValueError(f"release_stages ({stages}) needs release='gradual'")
-        return release, 1
-    if stages is None:
-        return release, max(k for k in range(1, 11) if n_c % k == 0)
-    if int(stages) != stages or stages < 1 or n_c % stages:
-        raise ValueError(f"release_stages ({stages}) must be a positive divisor of "
-                         f"n_c ({n_c})")
-    return release, int(stages)
 
 
 def _tip_of(crack: Crack, which: str):
@@ -173,7 +158,7 @@ class CrackGrowth:
         self.speed = speed
         self.max_speed = float(max_speed)
         self.n_c, self.L_n, self.sif_every = int(n_c), int(L_n), int(sif_every)
-        self.release, self.release_stages = _check_release(release, release_stages, self.n_c)
+        self.release, self.release_stages = check_release(release, release_stages, self.n_c)
         self.every = self.n_c // self.release_stages
         self._release: Release | None = None
         if d is not None and not (np.isfinite(d) and d > 0):
@@ -303,6 +288,9 @@ class CrackGrowth:
                 self._release = Release(old, m_old, K, m, self.release_stages)
                 self._release.apply(K, m, 0)
             solver.update_matrices(K, m)
+            if solver.contact is not None:  # the faces' points follow the cracks
+                solver.update_contact(face_contact(self.model,
+                                                   per_spacing=solver.contact.per_spacing))
             self.updates += 1
 
     # ------------------------------------------------------------------
@@ -390,6 +378,7 @@ class CrackGrowth:
     def _evaluate(self, state, check: bool) -> None:
         t0 = time.perf_counter()
         cracks = self.model.cracks
+        faces = touching_faces(self._solver)
         row = [state.t]
         for tip in self.tips:
             c = self._crack(tip.crack)
@@ -400,12 +389,17 @@ class CrackGrowth:
                     KI, KII = stress_intensity(self.model, state.u, c, tip.which,
                                                self.d, others=cracks,
                                                velocity=state.v, acceleration=state.a,
-                                               speed=tip.speed if tip.running else 0.0)
+                                               speed=tip.speed if tip.running else 0.0,
+                                               faces=faces)
                 except ValueError as err:
                     self._stop(tip, f"its J-domain no longer fits ({err})", xy)
-            Keq = equivalent_k(KI, KII) if np.isfinite(KI) else np.nan
+            if faces is not None and KI < 0:  # closed faces: judged on K_II alone
+                KI_c = 0.0
+            else:
+                KI_c = KI
+            Keq = equivalent_k(KI_c, KII) if np.isfinite(KI) else np.nan
             if check and not tip.stopped and np.isfinite(Keq):
-                self._criterion(tip, KI, KII, Keq, xy, dvec)
+                self._criterion(tip, KI_c, KII, Keq, xy, dvec)
             row += [KI, KII, Keq, tip.speed, xy[0], xy[1], float(tip.running)]
         self._rows.append(row)
         self.timing["sifs"] += time.perf_counter() - t0
@@ -499,6 +493,10 @@ class CrackGrowth:
         self._t_last = float(state["t_last"][0])
         self.updates = int(state["updates"][0])
         self._release = Release.from_state(state)
+        solver = self._solver
+        if solver is not None and solver.contact is not None:
+            solver.update_contact(face_contact(self.model,
+                                               per_spacing=solver.contact.per_spacing))
         if "K_data" in state and self._solver is not None:
             N = self._solver.N
             K = csr_matrix((state["K_data"], state["K_indices"], state["K_indptr"]),

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from ..solvers.recorders import HistoryRecorder
+from .contact import touching_faces
 from .interaction import model_crack, stress_intensity
 
 if TYPE_CHECKING:
@@ -52,7 +53,8 @@ class SIFHistory(HistoryRecorder):
                                  f"CrackGrowth driver, Result.histories['growth'] holds K at "
                                  f"the running tips") from None
             k1, k2 = stress_intensity(self.model, state.u, crack, which, self.d,
-                                      velocity=state.v, acceleration=state.a)
+                                      velocity=state.v, acceleration=state.a,
+                                      faces=touching_faces(solver))
             KI.append(k1)
             KII.append(k2)
         self._append(state.t, KI=KI, KII=KII)

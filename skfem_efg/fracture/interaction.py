@@ -136,42 +136,35 @@ def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
 FACE_GAUSS = 8
 
 
-def face_integrals(dom: Domain, faces: tuple, material: Elastic, speed: float = 0.0,
-                   stress=None) -> ndarray:
-    """The crack faces' part of (I⁽¹⁾, I⁽²⁾) when they carry contact forces:
-    −∫_faces t·[u^a_,1] q ds, [·] the + side (x + εn) minus the − side,
-    with ``faces`` = (points (n, 2), unit normals (n, 2) pointing to the +
-    side, forces λ (n,) ≥ 0 pressing the faces apart, lengths (n,) of face
-    each stands for): t = λ/length on its piece, integrated with
-    ``FACE_GAUSS`` points in √r (r from the tip: u^a_,1 ~ 1/√r). (The
-    domain form's face integral; the auxiliary faces carry no traction.)"""
-    x, nrm, lam, ln = (np.asarray(a, dtype=float) for a in faces)
+def face_integrals(dom: Domain, faces: tuple, material: Elastic, stress,
+                   speed: float = 0.0) -> ndarray:
+    """The crack faces' part of (I⁽¹⁾, I⁽²⁾) where they touch: the domain
+    form's −∫_faces t·u^a_,1 q ds on both faces, t = σ·m the traction of
+    the field itself (m = ∓n the outward normal of the + and − side, σ
+    from ``stress(x)`` at x ± εn). ``faces`` = (ends (k, 2, 2) of the face
+    pieces that touch, unit normals (k, 2) pointing to the + side); each
+    piece with ``FACE_GAUSS`` points in √r (r from the tip: u^a_,1 ~
+    1/√r). (The auxiliary faces carry no traction.)"""
+    ends, nrm = (np.asarray(a, dtype=float) for a in faces)
     out = np.zeros(2)
-    on = lam > 0
-    if not on.any():
+    if not ends.shape[0]:
         return out
-    x, nrm, lam, ln = x[on], nrm[on], lam[on], ln[on]
-    tan = np.stack([nrm[:, 1], -nrm[:, 0]], axis=1)
     g, gw = np.polynomial.legendre.leggauss(FACE_GAUSS)
     g, gw = 0.5 * (g + 1.0), 0.5 * gw
-    # each piece's ends, ordered by their distance to the tip
-    ends = np.stack([x - 0.5 * ln[:, None] * tan, x + 0.5 * ln[:, None] * tan], axis=1)
-    r_end = np.hypot(*(ends - dom.tip).transpose(2, 0, 1))
+    r_end = np.hypot(*(ends - dom.tip).transpose(2, 0, 1))  # (k, 2)
     near = np.argmin(r_end, axis=1)
-    e0 = ends[np.arange(x.shape[0]), near]
-    e1 = ends[np.arange(x.shape[0]), 1 - near]
-    r0, r1 = r_end.min(axis=1), r_end.max(axis=1)
-    rho = np.sqrt(r0)[:, None] + (np.sqrt(r1) - np.sqrt(r0))[:, None] * g[None]  # (n, G)
-    r = rho ** 2
-    frac = np.where((r1 - r0)[:, None] > 0, (r - r0[:, None]) / (r1 - r0)[:, None], g[None])
-    pts = e0[:, None] + frac[..., None] * (e1 - e0)[:, None]  # (n, G, 2)
-    # ds = |e1 − e0|/(r1 − r0) dr, dr = 2ρ (√r1 − √r0) dσ: weights per point
-    dr = 2 * rho * (np.sqrt(r1) - np.sqrt(r0))[:, None] * gw[None]
-    ds = np.where((r1 - r0)[:, None] > 0, dr * (ln / np.maximum(r1 - r0, 1e-300))[:, None],
-                  ln[:, None] * gw[None])
-    t = (lam / ln)[:, None] * ds  # force of each sub-point
-    nl = dom.rotation @ nrm.T  # the normals in the tip frame
+    k = np.arange(ends.shape[0])
+    e0, e1 = ends[k, near], ends[k, 1 - near]
+    length = np.hypot(*(e1 - e0).T)
+    # s along the piece from e0; √r-spaced points when the piece points at
+    # the tip (r ≈ s + r0), else plain Gauss
+    r0 = r_end.min(axis=1)
+    rho = np.sqrt(r0)[:, None] + (np.sqrt(r0 + length) - np.sqrt(r0))[:, None] * g[None]
+    sl = rho ** 2 - r0[:, None]
+    ds = 2 * rho * (np.sqrt(r0 + length) - np.sqrt(r0))[:, None] * gw[None]
+    pts = e0[:, None] + (sl / np.maximum(length, 1e-300)[:, None])[..., None] * (e1 - e0)[:, None]
     eps = 1e-6 * dom.d
+    nn = np.repeat(nrm.T, FACE_GAUSS, axis=1)
     for sign in (1.0, -1.0):
         xs = (pts + sign * eps * nrm[:, None]).reshape(-1, 2).T
         xl = dom.local(xs)
@@ -183,13 +176,9 @@ def face_integrals(dom: Domain, faces: tuple, material: Elastic, speed: float = 
             rr, th = np.hypot(xl[0], xl[1]), np.arctan2(xl[1], xl[0])
             grads = [williams_gradient(rr, th, KI, KII, material.mu, material.kappa)
                      for KI, KII in ((1.0, 0.0), (0.0, 1.0))]
-        if stress is None:  # t = ±λ/length n on the two faces
-            tl = sign * np.repeat(nl, FACE_GAUSS, axis=1) * t.ravel()
-        else:  # t = σ m from the field itself, m = ∓n the outward normal
-            sv = stress(xs)
-            nn = np.repeat(nrm.T, FACE_GAUSS, axis=1)
-            tg = -sign * np.array([sv[0] * nn[0] + sv[2] * nn[1], sv[2] * nn[0] + sv[1] * nn[1]])
-            tl = (dom.rotation @ tg) * ds.ravel()
+        sv = stress(xs)
+        tg = -sign * np.array([sv[0] * nn[0] + sv[2] * nn[1], sv[2] * nn[0] + sv[1] * nn[1]])
+        tl = (dom.rotation @ tg) * (ds.ravel() * (qv != 0))
         for mode, Ga in enumerate(grads):
             out[mode] -= float(np.sum(qv * (tl[0] * Ga[0, 0] + tl[1] * Ga[1, 0])))
     return out
@@ -321,8 +310,7 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
                      d: float | None = None, others: Sequence[Crack] = (),
                      velocity: ndarray | None = None,
                      acceleration: ndarray | None = None,
-                     speed: float = 0.0, faces: tuple | None = None,
-                     face_stress: bool = False) -> tuple[float, float]:
+                     speed: float = 0.0, faces: tuple | None = None) -> tuple[float, float]:
     """(K_I, K_II) at one tip of ``crack`` from the interaction integral on
     the seed's square of half side d (m; default :func:`default_domain`:
     3 nodal spacings at the tip, less where there is less room). Static
@@ -332,9 +320,9 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     ``crack`` is not one of ``model.cracks`` (:func:`model_crack`), or the
     square holds no integration point, leaves the body, enters a cavity,
     reaches another crack (of the model or ``others``) or spans two
-    materials. ``faces``: contact forces on the crack faces, (points (n, 2),
-    normals (n, 2), λ (n,)) as :meth:`Explicit.contact_forces` gives them
-    (:func:`face_integrals`; a closed crack then reads K_I ≈ 0)."""
+    materials. ``faces``: the face pieces that touch, (ends (k, 2, 2),
+    normals (k, 2)) as :meth:`~skfem_efg.solvers.contact.Contact.closed_pieces`
+    gives them (:func:`face_integrals`; a closed crack then reads K_I ≈ 0)."""
     if (velocity is None) != (acceleration is None):
         raise ValueError("give both velocity and acceleration (a dynamic state) or neither")
     if not (np.isfinite(speed) and speed >= 0):
@@ -348,8 +336,8 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     tip = _tip_domain(model, crack, own, which, d, others)
     I = tip.integrals(u, velocity, acceleration, speed)
     if faces is not None:
-        I = I + face_integrals(tip.dom, faces, tip.material, speed,
-                               stress=(lambda x: model.stress(u, x)) if face_stress else None)
+        I = I + face_integrals(tip.dom, faces, tip.material, lambda x: model.stress(u, x),
+                               speed)
     return sif_from_integrals(I, tip.material, speed)
 
 

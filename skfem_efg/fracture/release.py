@@ -97,3 +97,19 @@ class Release:
         self.mold, self.mnew = state["release_mold"], state["release_mnew"]
         self.stages = int(state["release_stages"][0])
         return self
+
+
+def check_release(release: str, stages: int | None, n_c: int) -> tuple[str, int]:
+    """(release, stages) checked: stages is 1 for a sudden release."""
+    if release not in ("sudden", "gradual"):
+        raise ValueError(f"release must be 'sudden' or 'gradual', got {release!r}")
+    if release == "sudden":
+        if stages not in (None, 1):
+            raise ValueError(f"release_stages ({stages}) needs release='gradual'")
+        return release, 1
+    if stages is None:
+        return release, max(k for k in range(1, 11) if n_c % k == 0)
+    if int(stages) != stages or stages < 1 or n_c % stages:
+        raise ValueError(f"release_stages ({stages}) must be a positive divisor of "
+                         f"n_c ({n_c})")
+    return release, int(stages)

@@ -96,7 +96,7 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
           notch: float = NOTCH, midspan: float = 3 / 32 * INCH, beta1: float = 0.99,
           sif_every: int | None = None, material: Elastic = CONCRETE,
           K_Ic: float = K_IC, model_options: dict | None = None,
-          release: str = "sudden") -> BeamSetup:
+          release: str = "sudden", contact: bool = False) -> BeamSetup:
     """Model, solver and growth driver of the beam.
 
     gamma : notch offset from midspan as a fraction of half the span (0…1).
@@ -110,7 +110,8 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
         still acts every L_n).
     model_options : more :class:`Model` arguments (criterion, enrich, dmax…).
     release : how an advance's change of K and m is applied ("sudden" or
-        "gradual", :class:`CrackGrowth`).
+        "gradual", :class:`CrackGrowth`); contact : crack-face contact
+        (:mod:`skfem_efg.fracture.contact`).
     """
     if not 0 < gamma < 1:
         raise ValueError(f"gamma must lie in (0, 1), got {gamma}")
@@ -141,7 +142,8 @@ def build(gamma: float = 0.672, speed: str | float = "constant", nx: int = 74, n
                Support(model.dofs(nodes=np.array(sup), components="y"), name="supports")]
     h_min = min(dx, DEPTH / (ny - 1))
     dt = dt_factor * h_min / material.c_d
-    solver = Explicit.from_model(model, dt=dt, beta1=beta1, motions=motions)
+    solver = Explicit.from_model(model, dt=dt, beta1=beta1, motions=motions,
+                                 contact=_contact(model) if contact else None)
     if speed == "constant":
         v = CONSTANT_SPEED * material.c_R
     elif speed == "stress":
@@ -192,7 +194,7 @@ def run(gamma: float = 0.672, speed: str | float = "constant", t_end: float = 1.
 
 STUDY_PARAMETERS = {"gamma", "speed", "nx", "ny", "dt_factor", "n_c", "L_n", "d_factor",
                     "notch", "beta1", "t_end", "dmax", "efg_gauss", "enrich", "criterion",
-                    "release"}
+                    "release", "contact"}
 
 
 def beam_scene(params: dict, folder: str | Path) -> dict:
@@ -231,3 +233,10 @@ def beam_scene(params: dict, folder: str | Path) -> dict:
     np.savetxt(folder / "sif.csv", rows, delimiter=",", header=header, comments="")
     (folder / "paths.json").write_text(json.dumps({k: v.tolist() for k, v in r["paths"].items()}))
     return out
+
+
+def _contact(model):
+    """The crack faces' contact points (the fracture package only here)."""
+    from ..fracture.contact import face_contact
+
+    return face_contact(model)

@@ -43,12 +43,15 @@ def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_I
           ramp: float = 1e-6, dt_factor: float = 0.1, n_c: int = 10, L_n: int = 20,
           d_factor: float = 2.0, speed: str | float = "stress", beta1: float = 0.99,
           material: Elastic = STEEL, K_Ic: float = K_IC, prekink: float | None = PREKINK,
-          model_options: dict | None = None) -> tuple[Model, Explicit, CrackGrowth]:
+          model_options: dict | None = None,
+          contact: bool = False) -> tuple[Model, Explicit, CrackGrowth]:
     """(model, solver, growth) of the plate on n × n nodes (n odd or even; the
     notch line must fall between node rows). ``prekink``: the angle (degrees
     from the notch, towards the unimpacted side) of a first crack segment one
     nodal spacing long at the notch tip (the seed's 79, the default); None:
-    none, the criterion finds the kink."""
+    none, the criterion finds the kink. ``contact``: the crack faces may touch
+    (:mod:`skfem_efg.fracture.contact`).
+    """
     if n < 11:
         raise ValueError(f"the plate needs at least 11 × 11 nodes, got {n}")
     mesh = skfem.MeshQuad.init_tensor(np.linspace(0, width, n), np.linspace(0, height, n))
@@ -85,7 +88,8 @@ def build(n: int = 31, width: float = 0.1, height: float = 0.1, v_p: float = V_I
                       name="impact"),
                Support(model.dofs(nodes=sym, components="y"), name="symmetry")]
     dt = dt_factor * min(dx, hy) / material.c_d
-    solver = Explicit.from_model(model, dt=dt, beta1=beta1, motions=motions)
+    solver = Explicit.from_model(model, dt=dt, beta1=beta1, motions=motions,
+                                 contact=_contact(model) if contact else None)
     growth = CrackGrowth(model, K_Ic, speed=speed, n_c=n_c, L_n=L_n, d=d_factor * dx)
     return model, solver, growth
 
@@ -115,3 +119,10 @@ def run(n: int = 31, t_end: float = 90e-6, progress: bool = False, recorders=(),
             "dt": solver.dt, "model": model, "result": res,
             "time": {"build": t_build, "run": t_run, "updates": growth.timing["updates"],
                      "sifs": growth.timing["sifs"]}}
+
+
+def _contact(model):
+    """The crack faces' contact points (the fracture package only here)."""
+    from ..fracture.contact import face_contact
+
+    return face_contact(model)

@@ -62,8 +62,9 @@ def _cracks(heights, length=0.01):
 
 def build(cracks: list[Crack], nx: int = 62, ny: int = 42, sigma0: float = SIGMA0,
           t1: float = T1, dt_factor: float = 0.1,
-          beta1: float = 0.99) -> tuple[Model, Explicit]:
-    """(model, solver) of the wall with the given cracks."""
+          beta1: float = 0.99, contact: bool = False) -> tuple[Model, Explicit]:
+    """(model, solver) of the wall with the given cracks (``contact``: their
+    faces may touch, :mod:`skfem_efg.fracture.contact`)."""
     mesh = skfem.MeshQuad.init_tensor(np.linspace(0, WIDTH, nx), np.linspace(0, HEIGHT, ny))
     dy = HEIGHT / (ny - 1)
     dx = WIDTH / (nx - 1)
@@ -87,7 +88,8 @@ def build(cracks: list[Crack], nx: int = 62, ny: int = 42, sigma0: float = SIGMA
     solver = Explicit.from_model(model, dt=dt_factor * min(dx, dy) / CONCRETE.c_d, beta1=beta1,
                                  loads=[Load(load, Triangle(t1, sigma0), name="pulse")],
                                  motions=[Support(model.dofs(nodes=ends, components="y"),
-                                                  name="supports")])
+                                                  name="supports")],
+                                 contact=_contact(model) if contact else None)
     return model, solver
 
 
@@ -131,3 +133,10 @@ def run(t_end: float = 0.4e-3, speed_fraction: float = 0.5, n_c: int = 20, L_n: 
             "tips": [(t.crack, t.which) for t in growth.tips], "stops": growth.stops,
             "grown": {f"{t.crack} {t.which}": t.length for t in growth.tips},
             "time": time.perf_counter() - t0, "steps": res.state.step}
+
+
+def _contact(model):
+    """The crack faces' contact points (the fracture package only here)."""
+    from ..fracture.contact import face_contact
+
+    return face_contact(model)

@@ -262,6 +262,13 @@ def _solver(scene: dict, built, source: str) -> Explicit:
         m = built.model.mass()
     except ValueError as err:  # the chosen lumping fails on this model
         raise SceneError([("partition.lumping", f"{err}; {LUMPING_HINT}")], source) from None
+    if sv.get("contact"):
+        from ..fracture.contact import face_contact  # the fracture package only here
+
+        try:
+            kw["contact"] = face_contact(built.model)
+        except ValueError as err:
+            raise SceneError([("solver.contact", str(err))], source) from None
     try:
         return Explicit(built.model.stiffness(), m, loads=loads, motions=motions, **kw)
     except LumpedMassError as err:

@@ -446,6 +446,8 @@ def _solver_extra(t, path):
     if t["type"] == "static":
         out += [(f"{path}.{k}", "applies to explicit runs only")
                 for k in ("t_end", "dt", "beta1", "dt_factor") if t.get(k) is not None]
+        if t.get("contact"):
+            out.append((f"{path}.contact", "applies to explicit runs only"))
     if t.get("beta1") is not None and not 0.5 <= t["beta1"] < 1:
         out.append((f"{path}.beta1", f"must lie in [0.5, 1), got {t['beta1']}"))
     if t.get("dt_factor") is not None and not 0 < t["dt_factor"] <= 1:
@@ -462,6 +464,8 @@ SOLVER = Table({
     "dt_factor": Key(positive, doc="explicit: fraction of the stability limit (0.9)"),
     "beta1": Key(number, doc="explicit: Newmark β₁ in [0.5, 1) (0.5)"),
     "max_steps": Key(integer(1), 100_000_000, "explicit: refuse a run of more steps"),
+    "contact": Key(boolean, False, "explicit: frictionless contact of the crack faces (the "
+                                   "faces of every crack may touch, not pass through)"),
 }, doc="solver", extra=_solver_extra)
 
 RENDER = Table({
@@ -742,6 +746,9 @@ def _check_references(scene: dict, errors: list) -> None:
                 if (t.get("time") or {}).get("type", "constant") != "constant":
                     errors.append((f"{name}[{i}].time", "a static solve takes constant loads "
                                    "and motions (time functions apply to explicit runs)"))
+    if solver.get("contact") and not names:
+        errors.append(("solver.contact", "there are no cracks whose faces could touch "
+                                         "([[cracks]])"))
     if scene.get("growth") is not None:
         if solver.get("type") != "explicit":
             errors.append(("growth", "crack growth needs an explicit run ([solver] type = "

@@ -40,7 +40,8 @@ class Contact:
     B : (n, N) gap operator (normal opening at each point per unit u).
     points, normals : (n, 2) positions (m) and unit normals (the gap's
         direction), for output and the faces' term of the J-integral;
-        lengths : (n,) the face length each point stands for (m).
+        lengths : (n,) the face length each point stands for (m);
+        elements : (m, 2) pairs of points that bound a face piece.
     tol : relative tolerance of the contact solve; sweeps : its limit.
     per_spacing : points per nodal spacing (how a crack update rebuilds it).
     """
@@ -52,6 +53,7 @@ class Contact:
     tol: float = TOL
     sweeps: int = SWEEPS
     per_spacing: float = 1.0
+    elements: ndarray | None = None
 
     def __post_init__(self):
         self.B = csr_matrix(self.B, dtype=float)
@@ -70,6 +72,16 @@ class Contact:
     def dofs(self) -> ndarray:
         """DOFs any gap depends on (sorted)."""
         return np.unique(self.B.indices).astype(np.int64)
+
+    def closed_pieces(self, forces: ndarray) -> tuple[ndarray, ndarray]:
+        """(ends (k, 2, 2), unit normals (k, 2)) of the face pieces with a
+        contact force at either end (``forces`` (n,), λ of a step)."""
+        e = self.elements
+        on = (forces[e[:, 0]] > 0) | (forces[e[:, 1]] > 0)
+        e = e[on]
+        d = self.points[e[:, 1]] - self.points[e[:, 0]]
+        d = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+        return self.points[e], np.stack([-d[:, 1], d[:, 0]], axis=1)
 
     def gaps(self, u: ndarray) -> ndarray:
         """(n,) normal openings (m); < 0 is an overlap."""

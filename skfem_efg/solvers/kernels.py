@@ -27,9 +27,7 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
                  kind: ndarray, amp: ndarray, motion: ndarray, inc: ndarray, val: ndarray,
                  mP: ndarray, reactions: ndarray, ls: ndarray, fls: ndarray,
                  check_every: int, step0: int, out: ndarray, rows: ndarray,
-                 cptr: ndarray, cidx: ndarray, cdat: ndarray, aptr: ndarray, aidx: ndarray,
-                 adat: ndarray, cdofs: ndarray, cminv: ndarray, fc: ndarray, lam: ndarray,
-                 gs: ndarray, ctol: float, csweeps: int) -> int:
+                 contact: tuple) -> int:
     """``inc.shape[0]`` explicit Newmark steps in place; returns the steps
     done (fewer when u or v turned non-finite at a check).
 
@@ -46,14 +44,7 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
     ``fls[j]`` at the step's start, ``fls[j + 1]`` at its end (``f`` holds
     it). u, v are checked finite whenever ``step0`` + steps done is a
     multiple of ``check_every``. ``out[0]`` accumulates the work (J);
-    ``rows[j]`` gets step j's reactions. Contact (:mod:`.contact`): the gap
-    operator B as ``cptr, cidx, cdat`` (CSR, one row a point), A = B M⁻¹Bᵀ
-    (free DOFs) as ``aptr, aidx, adat``, the DOFs B touches ``cdofs`` with
-    their 1/m ``cminv`` (0 where prescribed) and
-    buffers ``fc`` (N,), ``lam``, ``gs`` (points,): after each step,
-    :func:`contact_correct` (tolerance ``ctol`` × the worst overlap, at most ``csweeps``
-    sweeps; ``out[1]`` counts the sweeps, ``out[2]`` the steps with a
-    closed point); no points: nothing changes, bit for bit."""
+    ``rows[j]`` gets step j's reactions; then :func:`contact_correct`."""
     n = inc.shape[0]
     h = 0.5 * dt * dt
     c0 = dt * (1.0 - beta1)
@@ -108,12 +99,8 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             reactions[k] = R1
             rows[j, k] = R1
         out[0] += work
-        if lam.size:
-            sweeps = contact_correct(u, v, a, cminv, dt, beta1, cptr, cidx, cdat, aptr, aidx,
-                                     adat, cdofs, fc, lam, gs, ctol, csweeps)
-            out[1] += sweeps
-            if sweeps:
-                out[2] += 1.0
+        if contact[9].size:  # out[1]: sweeps; out[2]: steps with a closed point
+            out[1:] += contact_correct(u, v, a, dt, beta1, contact)
         if (step0 + j + 1) % check_every == 0:
             for i in range(u.size):
                 if not (np.isfinite(u[i]) and np.isfinite(v[i])):
@@ -122,10 +109,8 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
 
 
 @njit(cache=True, fastmath=FASTMATH)
-def contact_correct(u: ndarray, v: ndarray, a: ndarray, cminv: ndarray, dt: float, beta1: float,
-                    cptr: ndarray, cidx: ndarray, cdat: ndarray, aptr: ndarray, aidx: ndarray,
-                    adat: ndarray, cdofs: ndarray, fc: ndarray, lam: ndarray, gs: ndarray,
-                    ctol: float, csweeps: int) -> int:
+def contact_correct(u: ndarray, v: ndarray, a: ndarray, dt: float, beta1: float,
+                    contact: tuple) -> ndarray:
     """The kinematic contact correction at the end of a step (u, v, a at
     t_{n+1}, free DOFs): the gaps g* = B u*_{n+2} of the next predictor
     u* = u + Δt v + ½Δt² a; where some g* < 0, contact forces λ ≥ 0 with
@@ -133,7 +118,12 @@ def contact_correct(u: ndarray, v: ndarray, a: ndarray, cminv: ndarray, dt: floa
     Gauss–Seidel from λ = 0, until no sweep changes a gap by more than
     ``ctol`` × the worst predicted overlap), applied as
     a += M⁻¹Bᵀλ, v += β₁Δt M⁻¹Bᵀλ: the next predictor then closes the
-    gaps. Returns the sweeps (0: every point open)."""
+    gaps. ``contact``: the gap operator B (CSR ``cptr, cidx, cdat``, one
+    row a point), A = B M⁻¹Bᵀ (``aptr, aidx, adat``), the DOFs of B and
+    their 1/m (0 where prescribed), buffers (N,), λ and g* (points,), the
+    tolerance and the sweeps' limit. Returns (sweeps, 1) or (0, 0) when
+    every point is open (then nothing changes)."""
+    cptr, cidx, cdat, aptr, aidx, adat, cdofs, cminv, fc, lam, gs, ctol, csweeps = contact
     n = lam.size
     h = 0.5 * dt * dt
     worst = 0.0
@@ -147,7 +137,7 @@ def contact_correct(u: ndarray, v: ndarray, a: ndarray, cminv: ndarray, dt: floa
         if -g > worst:
             worst = -g
     if worst == 0.0:
-        return 0
+        return np.zeros(2)
     tol = ctol * worst
     c = dt * dt * (beta1 + 0.5)
     sweeps = 0
@@ -184,7 +174,9 @@ def contact_correct(u: ndarray, v: ndarray, a: ndarray, cminv: ndarray, dt: floa
         da = fc[i] * cminv[k]
         a[i] += da
         v[i] += beta1 * dt * da
-    return sweeps
+    out = np.ones(2)
+    out[0] = sweeps
+    return out
 
 
 def _compile(py_func, name: str, parallel: bool):

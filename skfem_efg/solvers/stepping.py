@@ -98,7 +98,7 @@ class Stepper:
         done = kernel(s.indptr_u, s.indices_u, s.K.data, st.u, st.v, st.a, s.load_buffer, s.minv,
                       s.dt, s.beta1, s.prescribed, self.kind, self.amp, self.motion, inc, val,
                       s.mP, reactions, s.load_support, fls, s.check_every, st.step, self.out,
-                      rows, *s.contact_arrays)
+                      rows, s.contact_arrays)
         if timed:
             self.choice.took(time.perf_counter() - t0, done)
         st.work = float(self.out[0])
