@@ -3,6 +3,8 @@ gradually (Freund's running crack, problems.freund.running_crack)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from skfem_efg.problems.freund import running_crack
@@ -46,10 +48,73 @@ def release_table() -> Block:
         "is K_I / (k(v)·K_I(t, 0)) at every check from c_d t' = 3 to H − h."])
 
 
+#: the beam run of the stress-law comparison: John & Shah's ¾-in notch,
+#: Fleming enrichment with HRZ lumping, the seed's 300-step updates
+BEAM_KW = {"gamma": 0.734, "speed": "stress", "n_c": 300, "notch": 0.75 * 0.0254,
+           "model_options": {"enrich": "fleming", "lumping": "hrz"}}
+BEAM_PLOT = "docs/img/beam_stress_release.png"
+
+
+def _events(h: dict, k: int) -> list[str]:
+    """A tip's starts and arrests: time (µs), K_eq/K_Ic read there, y (mm)."""
+    from skfem_efg.problems import beam
+
+    on = h["running"][:, k] > 0
+    out = []
+    for i in np.nonzero(on[1:] != on[:-1])[0] + 1:
+        keq = h["Keq"][i, k] / beam.K_IC
+        read = "stopped" if not np.isfinite(keq) else f"K_eq {keq:.2f} K_Ic"
+        out.append(f"{'starts' if on[i] else 'arrests'} {h['t'][i] * 1e6:.0f} µs ({read}, "
+                   f"y = {h['y'][i, k] * 1e3:.0f} mm)")
+    return out
+
+
+def beam_release() -> Block:
+    """The beam with the stress-driven speed, released at once and
+    gradually: each tip's starts and arrests and how far it grew; writes
+    the K_eq histories to docs/img/beam_stress_release.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from skfem_efg.problems import beam
+
+    rows, runs = [], {}
+    for release in ("sudden", "gradual"):
+        r = beam.run(release=release, **BEAM_KW)
+        runs[release] = r
+        for k, (name, _) in enumerate(r["tips"]):
+            rows.append([release, name, "; ".join(_events(r["sif"], k)),
+                         f"{r['grown'][name] * 1e3:.1f} mm"])
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
+    for ax, (k, name) in zip(axes, enumerate(("midspan", "notch"))):
+        for release, style in (("sudden", "-"), ("gradual", "--")):
+            h = runs[release]["sif"]
+            ax.plot(h["t"] * 1e6, h["Keq"][:, k] / beam.K_IC, style, label=release)
+            on = h["running"][:, k] > 0
+            ax.plot(h["t"][on] * 1e6, h["Keq"][on, k] / beam.K_IC, "." if release == "sudden"
+                    else "x", ms=3, color=ax.lines[-1].get_color())
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.set_ylabel(f"{name}: K_eq / K_Ic")
+        ax.set_ylim(-0.2, 2.5)
+        ax.legend(loc="upper left", fontsize=8)
+    axes[-1].set_xlabel("t (µs); markers: the tip runs")
+    axes[0].set_title("beam, γ = 0.734, stress-driven speed, ¾-in notch, Fleming")
+    fig.tight_layout()
+    fig.savefig(Path(__file__).resolve().parents[2] / BEAM_PLOT, dpi=110)
+    plt.close(fig)
+    return Block(rows, notes=[f"The K_eq histories: ![the beam's K_eq, sudden and gradual "
+                              f"release](img/{BEAM_PLOT.rsplit('/', 1)[1]})"])
+
+
 TABLES = [
     Table("fracture-release", PAGE,
           ("case", "release", "advance per update (h)", "checks", "K_I / k(v)K_I(t, 0)",
            "worst |error| %", "run time (s)"),
           release_table, fast=False, timing_columns=(6,),
           what="Freund's running crack: K_I after sudden and gradual release of each advance"),
+    Table("fracture-beam-release", PAGE, ("release", "tip", "starts and arrests", "grew"),
+          beam_release, fast=False,
+          what="the beam, γ = 0.734, stress-driven speed: starts and arrests, sudden or gradual"),
 ]
