@@ -141,6 +141,8 @@ def _fan_rule(v: ndarray, pieces: list, n: int):
             continue  # a piece through v: no area
         pts.append((v[None, None] + s[:, None, None] * rel[None]).reshape(-1, 2))
         wts.append((ws[:, None] * s[:, None] * (ws * jac)[None]).ravel())
+    if not pts:  # every piece runs through v: the region has no area
+        return np.zeros((0, 2)), np.zeros(0)
     return np.concatenate(pts), np.concatenate(wts)
 
 
