@@ -183,7 +183,7 @@ def test_a_run_failing_after_writing_marks_its_folder(tmp_path, capsys, monkeypa
     def fail(*args, **kw):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(run_module, "_write_csv", fail)
+    monkeypatch.setattr(run_module, "write_csv", fail)
     assert main(["run", str(path), "-o", str(out), "-q"]) == 1
     assert "the run failed: disk full" in capsys.readouterr().err
     text = (out / FAILED).read_text()
