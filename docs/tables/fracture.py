@@ -245,8 +245,8 @@ def _scene_run(name: str):
 
 
 def shear_wall_two() -> Block:
-    """Experiment II (the shear_wall_2_scan and shear_wall_2 scenes): when
-    each pre-crack's K_I first reaches K_Ic, its peak; then the growth."""
+    """Experiment II's pre-crack scan (the shear_wall_2_scan scene): when
+    each pre-crack's K_I first reaches K_Ic, and its peak."""
     from skfem_efg.problems import shear_wall as sw
 
     scan = _scene_run("shear_wall_2_scan").summary["sifs"]
@@ -255,6 +255,24 @@ def shear_wall_two() -> Block:
         t = tip["reaches_K_Ic_s"]
         rows.append([name.removesuffix("_end"), "never" if t is None else f"{t * 1e3:.3f} ms",
                      f"{tip['peak_KI'] / sw.K_IC:.2f}"])
+    return Block(rows)
+
+
+def _short_reason(why: str) -> str:
+    """A tip's stop reason without its coordinates and details."""
+    if "reaches crack" in why:
+        return "its J-domain met another crack"
+    if "leaves the body" in why:
+        return "its J-domain left the body"
+    return why.split(" near ")[0].split(" (")[0]
+
+
+def shear_wall_two_growth() -> Block:
+    """Experiment II's growth (the shear_wall_2 scene): per tip how far, at
+    which chord angle, from when; the vertical tip's K when it starts and
+    its lowest K_I while running."""
+    from skfem_efg.problems import shear_wall as sw
+
     run = _scene_run("shear_wall_2")
     grow = run.summary["growth"]["tips"]
     h = run.result.histories["growth"]
@@ -262,19 +280,16 @@ def shear_wall_two() -> Block:
     on = np.nonzero(h["running"][:, k] > 0)[0]
     first = (h["KI"][on[0], k] / sw.K_IC, h["KII"][on[0], k] / sw.K_IC)
     low = np.argmin(h["KI"][on, k])
-    parts = []
+    rows = []
     for name, tip in grow.items():
         angle = tip["chord_angle_deg"]
-        part = (f"{name.replace('_', ' ')} tip {tip['grew_m'] * 1e3:.0f} mm"
-                + (f" at {angle:.0f}°" if angle is not None else "")
-                + (f", from {tip['starts_s'] * 1e3:.3f} ms" if tip["starts_s"] else ""))
-        parts.append(part + (" (stopped: its J-domain met another crack)"
-                             if "reaches crack" in tip["stopped"] else ""))
-    return Block(rows, notes=["Growth to 0.4 ms (chord angle from the x axis): "
-                              + "; ".join(parts) + ". The vertical tip at its first "
-                              f"running record: K_I = {first[0]:.2f}, K_II = {first[1]:.2f} "
-                              f"K_Ic; its lowest K_I while running: "
-                              f"{h['KI'][on[low], k] / sw.K_IC:.2f} K_Ic at "
+        rows.append([name.replace("_", " "), f"{tip['grew_m'] * 1e3:.0f} mm",
+                     "" if angle is None else f"{angle:.0f}°",
+                     f"{tip['starts_s'] * 1e3:.3f} ms" if tip["starts_s"] else "never",
+                     _short_reason(tip["stopped"])])
+    return Block(rows, notes=[f"The vertical tip at its first running record: K_I = "
+                              f"{first[0]:.2f}, K_II = {first[1]:.2f} K_Ic; its lowest K_I "
+                              f"while running: {h['KI'][on[low], k] / sw.K_IC:.2f} K_Ic at "
                               f"{h['t'][on[low]] * 1e3:.3f} ms."])
 
 
@@ -282,7 +297,11 @@ TABLES = [
     Table("fracture-shear-wall-2", PAGE,
           ("pre-crack", "K_I first reaches K_Ic", "peak K_I / K_Ic (to 0.3 ms)"),
           shear_wall_two, fast=True,
-          what="shear wall, Experiment II: pre-crack scan and growth (the scenes)"),
+          what="shear wall, Experiment II: pre-crack scan (the shear_wall_2_scan scene)"),
+    Table("fracture-shear-wall-2-growth", PAGE,
+          ("tip", "grew (to 0.4 ms)", "chord angle", "starts", "stopped"),
+          shear_wall_two_growth, fast=False,
+          what="shear wall, Experiment II: growth (the shear_wall_2 scene)"),
     Table("fracture-interaction-checks", PAGE,
           ("check (tests/test_dynamic_fracture.py)", "result"), lambda: interaction_checks(),
           fast=True, what="dynamic interaction integral: moving fields and K of exact fields"),
