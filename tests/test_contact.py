@@ -189,3 +189,46 @@ def test_bad_contact_input():
     fe = Model(model.mesh, UNIT, efg=lambda x: x[0] > 1.0)
     with pytest.raises(ValueError, match="outside the EFG part"):
         face_contact(fe, cracks=[Crack(np.array([[0.2, 1.0], [0.6, 1.0]]), name="d")])
+
+
+def test_the_faces_term_on_a_uniform_field():
+    """u_y = −0.8 y/E' across the closed crack (a uniform compression; every
+    gap 0 to round-off): without the faces' term K_I reads −0.34, −0.48,
+    −0.59 for d = 2h, 4h, 6h; with it |K_I| ≤ 0.0012 (measured
+    2026-12-24: 1.2e-3, 2.5e-5, 3.6e-4), asserted ≤ 0.002."""
+    model, _ = _plate()
+    c = face_contact(model)
+    u = np.zeros(model.N)
+    u[1::2] = -0.8 * model.mesh.p[1] / UNIT.E_prime
+    assert np.abs(c.gaps(u)).max() < 1e-8
+    faces = c.closed_pieces(np.ones(c.n))
+    for d, plain in ((0.1, -0.34), (0.2, -0.48), (0.3, -0.59)):
+        K0 = stress_intensity(model, u, model.cracks[0], "end", d)[0]
+        K = stress_intensity(model, u, model.cracks[0], "end", d, faces=faces)[0]
+        assert abs(K0 - plain) < 0.01 and abs(K) < 0.002, (d, K0, K)
+
+
+def test_checkpoint_resumes_a_growing_crack_with_contact(tmp_path):
+    """The 45° crack under compression, killed after 300 steps (growing, its
+    faces closed), resumed to 420: state and K history equal an
+    uninterrupted run bitwise (the contact points follow the restored
+    cracks)."""
+    def run(steps, path=None):
+        model, f = _plate(crack=((0.77, 0.77), (1.23, 1.23)))
+        s = Explicit.from_model(model, beta1=0.99, loads=[Load(-f, RampHold(3.0))],
+                                contact=face_contact(model))
+        g = CrackGrowth(model, 0.12, speed=0.2 * UNIT.c_R, n_c=4, L_n=4, d=0.15,
+                        segment=10.0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = s.run(steps=steps, driver=g, checkpoint=path, checkpoint_every=100,
+                        progress=False)
+        return res, g
+
+    ref, g_ref = run(420)
+    assert g_ref.tips[1].length > 0
+    path = tmp_path / "grow.npz"
+    run(300, path)
+    res, g = run(420, path)
+    np.testing.assert_array_equal(res.state.u, ref.state.u)
+    np.testing.assert_array_equal(res.histories["growth"]["KI"], ref.histories["growth"]["KI"])
