@@ -40,8 +40,10 @@ from scipy.sparse import csr_matrix
 
 from ..geometry import Crack, segments_cross
 from ..partition import EFG, find_cells
+from .contact import face_contact, touching_faces
 from .criterion import equivalent_k, kink_angle
 from .interaction import SEED_D_SPACINGS, spacing_at, stress_intensity
+from .release import Release, check_release
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -99,6 +101,13 @@ class CrackGrowth:
     tips : [(crack name, "start"|"end"), ...] that may grow; default every tip.
     max_speed : cap of the stress law as a fraction of c_R (default 0.9).
     sif_every : steps between SIF records (multiple of n_c; default L_n).
+    release : "sudden" (an advance's change of K and m at once, K read
+        right after the advance) or "gradual" (the change applied linearly
+        over the n_c steps that follow, :mod:`.release`; K read when the
+        release is complete, before the next advance).
+    release_stages : stages S of a gradual release (S divides n_c; the
+        driver acts every n_c/S steps); default the largest divisor of n_c
+        not above 10.
 
     Examples
     --------
@@ -118,7 +127,8 @@ class CrackGrowth:
                  n_c: int = 300, L_n: int = 1500, d: float | None = None,
                  region: Sequence[float] | None = None, segment: float | None = None,
                  tips: Sequence[tuple[str, str]] | None = None, max_speed: float = 0.9,
-                 sif_every: int | None = None):
+                 sif_every: int | None = None, release: str = "sudden",
+                 release_stages: int | None = None):
         if model.discontinuities is None or not model.discontinuities.cracks:
             raise ValueError("CrackGrowth needs a model with cracks")
         if not (np.isfinite(K_Ic) and K_Ic > 0):
@@ -148,7 +158,9 @@ class CrackGrowth:
         self.speed = speed
         self.max_speed = float(max_speed)
         self.n_c, self.L_n, self.sif_every = int(n_c), int(L_n), int(sif_every)
-        self.every = self.n_c
+        self.release, self.release_stages = check_release(release, release_stages, self.n_c)
+        self.every = self.n_c // self.release_stages
+        self._release: Release | None = None
         if d is not None and not (np.isfinite(d) and d > 0):
             raise ValueError(f"d must be positive, got {d}")
         self.d = d
@@ -219,10 +231,21 @@ class CrackGrowth:
     def after_step(self, solver: Explicit, state: State) -> None:
         """Every n_c steps: advance the running tips, patch the model's
         cracks and the solver's K and m; every L_n (and ``sif_every``)
-        steps: K_I, K_II and the criterion."""
+        steps: K_I, K_II and the criterion. With a gradual release, every
+        n_c/S steps: the next stage of the last advance's release; at n_c
+        steps the release completes, K is read, then the tips advance."""
         self._solver = solver
-        if state.step == 0 or state.step % self.n_c:
+        if state.step == 0:
             return
+        stage = state.step % self.n_c // self.every
+        if self.release == "gradual":
+            self._release_stage(solver, stage if stage else self.release_stages)
+        if state.step % self.n_c:
+            return
+        check = state.step % self.L_n == 0
+        evaluate = check or state.step % self.sif_every == 0
+        if evaluate and self.release == "gradual":
+            self._evaluate(state, check)
         before = [copy.copy(t) for t in self.tips]
         moved = self._advance(state.t - self._t_last)
         self._t_last = state.t
@@ -230,21 +253,44 @@ class CrackGrowth:
             t0 = time.perf_counter()
             self._update(solver, moved, before)
             self.timing["updates"] += time.perf_counter() - t0
-        check = state.step % self.L_n == 0
-        if check or state.step % self.sif_every == 0:
+        if evaluate and self.release == "sudden":
             self._evaluate(state, check)
+
+    def _release_stage(self, solver: Explicit, stage: int) -> None:
+        """Stage ``stage`` of the pending release into the solver's K and m
+        (in place); the release ends at its last stage."""
+        plan = self._release
+        if plan is None:
+            return
+        t0 = time.perf_counter()
+        plan.apply(solver.K, solver.m, stage)
+        solver.update_masses(plan.mpos)
+        if stage >= plan.stages:
+            self._release = None
+        self.timing["updates"] += time.perf_counter() - t0
 
     def _update(self, solver: Explicit, cracks: list, before: list) -> None:
         """The one exchange of K and m: the model takes the advanced cracks
         and patches the solver's K and m in place, and the solver takes
         them back. When the model refuses (it is then left as it was), the
         tips that moved go back to ``before`` and stop."""
+        gradual = self.release == "gradual"
+        if gradual:
+            K0 = solver.K
+            old, m_old = (K0.data.copy(), K0.indptr, K0.indices), solver.m.copy()
         try:
             K, m, _ = self.model.update_cracks(cracks, solver.K, solver.m, inplace=True)
         except ValueError as err:
             self._undo_advance(before, err)
         else:
+            if gradual:
+                K = K.tocsr()
+                self._release = Release(old, m_old, K, m, self.release_stages)
+                self._release.apply(K, m, 0)
             solver.update_matrices(K, m)
+            if solver.contact is not None:  # the faces' points follow the cracks
+                solver.update_contact(face_contact(self.model,
+                                                   per_spacing=solver.contact.per_spacing))
             self.updates += 1
 
     # ------------------------------------------------------------------
@@ -332,6 +378,7 @@ class CrackGrowth:
     def _evaluate(self, state, check: bool) -> None:
         t0 = time.perf_counter()
         cracks = self.model.cracks
+        faces = touching_faces(self._solver)
         row = [state.t]
         for tip in self.tips:
             c = self._crack(tip.crack)
@@ -342,12 +389,17 @@ class CrackGrowth:
                     KI, KII = stress_intensity(self.model, state.u, c, tip.which,
                                                self.d, others=cracks,
                                                velocity=state.v, acceleration=state.a,
-                                               speed=tip.speed if tip.running else 0.0)
+                                               speed=tip.speed if tip.running else 0.0,
+                                               faces=faces)
                 except ValueError as err:
                     self._stop(tip, f"its J-domain no longer fits ({err})", xy)
-            Keq = equivalent_k(KI, KII) if np.isfinite(KI) else np.nan
+            if faces is not None and KI < 0:  # closed faces: judged on K_II alone
+                KI_c = 0.0
+            else:
+                KI_c = KI
+            Keq = equivalent_k(KI_c, KII) if np.isfinite(KI) else np.nan
             if check and not tip.stopped and np.isfinite(Keq):
-                self._criterion(tip, KI, KII, Keq, xy, dvec)
+                self._criterion(tip, KI_c, KII, Keq, xy, dvec)
             row += [KI, KII, Keq, tip.speed, xy[0], xy[1], float(tip.running)]
         self._rows.append(row)
         self.timing["sifs"] += time.perf_counter() - t0
@@ -395,7 +447,8 @@ class CrackGrowth:
         opts = self.model.options
         return {"K_Ic": self.K_Ic, "speed": self.speed, "n_c": self.n_c, "L_n": self.L_n,
                 "sif_every": self.sif_every, "d": self.d, "segment": self.segment,
-                "max_speed": self.max_speed,
+                "max_speed": self.max_speed, "release": self.release,
+                "release_stages": self.release_stages,
                 "region": None if self.region is None else self.region.tolist(),
                 "tips": [[t.crack, t.which] for t in self.tips],
                 "cracks": [[c.name, c.tips] for c in self.model.cracks],
@@ -417,6 +470,8 @@ class CrackGrowth:
                                       dtype=float),
                "tip_stopped": np.array([t.stopped for t in self.tips]),
                "updates": np.array([self.updates])}
+        if self._release is not None:
+            out.update(self._release.get_state())
         if solver is not None:
             out.update(K_data=solver.K.data, K_indices=solver.K.indices,
                        K_indptr=solver.K.indptr, m=solver.m)
@@ -437,6 +492,11 @@ class CrackGrowth:
         self._rows = [list(r) for r in state["rows"]]
         self._t_last = float(state["t_last"][0])
         self.updates = int(state["updates"][0])
+        self._release = Release.from_state(state)
+        solver = self._solver
+        if solver is not None and solver.contact is not None:
+            solver.update_contact(face_contact(self.model,
+                                               per_spacing=solver.contact.per_spacing))
         if "K_data" in state and self._solver is not None:
             N = self._solver.N
             K = csr_matrix((state["K_data"], state["K_indices"], state["K_indptr"]),

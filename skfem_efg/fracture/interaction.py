@@ -28,7 +28,7 @@ from numpy import ndarray
 
 from ..bases.nodes import nodal_spacing
 from ..partition import find_cells
-from .fields import speed_factors
+from .fields import moving_crack_fields, speed_factors, williams_gradient
 from .jdomain import (
     SLOW,
     DomainPoints,
@@ -130,6 +130,58 @@ def interaction_integrals(dom: Domain, smp: Samples, material: Elastic,
     the samples only the static terms remain. ``material`` is the tip's:
     the domain must be homogeneous (:class:`~.jdomain.IntegralGeometry`)."""
     return IntegralGeometry(dom, smp.x, smp.w, material, speed).integrals(smp)
+
+
+#: Gauss points per contact piece of the faces' term (in √r)
+FACE_GAUSS = 8
+
+
+def face_integrals(dom: Domain, faces: tuple, material: Elastic, stress,
+                   speed: float = 0.0) -> ndarray:
+    """The crack faces' part of (I⁽¹⁾, I⁽²⁾) where they touch: the domain
+    form's −∫_faces t·u^a_,1 q ds on both faces, t = σ·m the traction of
+    the field itself (m = ∓n the outward normal of the + and − side, σ
+    from ``stress(x)`` at x ± εn). ``faces`` = (ends (k, 2, 2) of the face
+    pieces that touch, unit normals (k, 2) pointing to the + side); each
+    piece with ``FACE_GAUSS`` points in √r (r from the tip: u^a_,1 ~
+    1/√r). (The auxiliary faces carry no traction.)"""
+    ends, nrm = (np.asarray(a, dtype=float) for a in faces)
+    out = np.zeros(2)
+    if not ends.shape[0]:
+        return out
+    g, gw = np.polynomial.legendre.leggauss(FACE_GAUSS)
+    g, gw = 0.5 * (g + 1.0), 0.5 * gw
+    r_end = np.hypot(*(ends - dom.tip).transpose(2, 0, 1))  # (k, 2)
+    near = np.argmin(r_end, axis=1)
+    k = np.arange(ends.shape[0])
+    e0, e1 = ends[k, near], ends[k, 1 - near]
+    length = np.hypot(*(e1 - e0).T)
+    # s along the piece from e0; √r-spaced points when the piece points at
+    # the tip (r ≈ s + r0), else plain Gauss
+    r0 = r_end.min(axis=1)
+    rho = np.sqrt(r0)[:, None] + (np.sqrt(r0 + length) - np.sqrt(r0))[:, None] * g[None]
+    sl = rho ** 2 - r0[:, None]
+    ds = 2 * rho * (np.sqrt(r0 + length) - np.sqrt(r0))[:, None] * gw[None]
+    pts = e0[:, None] + (sl / np.maximum(length, 1e-300)[:, None])[..., None] * (e1 - e0)[:, None]
+    eps = 1e-6 * dom.d
+    nn = np.repeat(nrm.T, FACE_GAUSS, axis=1)
+    for sign in (1.0, -1.0):
+        xs = (pts + sign * eps * nrm[:, None]).reshape(-1, 2).T
+        xl = dom.local(xs)
+        qv, _ = dom.q(xl)
+        if speed > SLOW * material.c_s:
+            _, Ga_all, _ = moving_crack_fields(xl[0], xl[1], speed, material)
+            grads = [Ga_all[0], Ga_all[1]]
+        else:
+            rr, th = np.hypot(xl[0], xl[1]), np.arctan2(xl[1], xl[0])
+            grads = [williams_gradient(rr, th, KI, KII, material.mu, material.kappa)
+                     for KI, KII in ((1.0, 0.0), (0.0, 1.0))]
+        sv = stress(xs)
+        tg = -sign * np.array([sv[0] * nn[0] + sv[2] * nn[1], sv[2] * nn[0] + sv[1] * nn[1]])
+        tl = (dom.rotation @ tg) * (ds.ravel() * (qv != 0))
+        for mode, Ga in enumerate(grads):
+            out[mode] -= float(np.sum(qv * (tl[0] * Ga[0, 0] + tl[1] * Ga[1, 0])))
+    return out
 
 
 def sif_from_integrals(I: ndarray, material: Elastic, speed: float = 0.0) -> tuple[float, float]:
@@ -258,7 +310,7 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
                      d: float | None = None, others: Sequence[Crack] = (),
                      velocity: ndarray | None = None,
                      acceleration: ndarray | None = None,
-                     speed: float = 0.0) -> tuple[float, float]:
+                     speed: float = 0.0, faces: tuple | None = None) -> tuple[float, float]:
     """(K_I, K_II) at one tip of ``crack`` from the interaction integral on
     the seed's square of half side d (m; default :func:`default_domain`:
     3 nodal spacings at the tip, less where there is less room). Static
@@ -268,7 +320,9 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     ``crack`` is not one of ``model.cracks`` (:func:`model_crack`), or the
     square holds no integration point, leaves the body, enters a cavity,
     reaches another crack (of the model or ``others``) or spans two
-    materials."""
+    materials. ``faces``: the face pieces that touch, (ends (k, 2, 2),
+    normals (k, 2)) as :meth:`~skfem_efg.solvers.contact.Contact.closed_pieces`
+    gives them (:func:`face_integrals`; a closed crack then reads K_I ≈ 0)."""
     if (velocity is None) != (acceleration is None):
         raise ValueError("give both velocity and acceleration (a dynamic state) or neither")
     if not (np.isfinite(speed) and speed >= 0):
@@ -280,8 +334,11 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
     own = model_crack(model, crack)
     tip = _tip_domain(model, crack, own, which, d, others)
-    return sif_from_integrals(tip.integrals(u, velocity, acceleration, speed), tip.material,
-                              speed)
+    I = tip.integrals(u, velocity, acceleration, speed)
+    if faces is not None:
+        I = I + face_integrals(tip.dom, faces, tip.material, lambda x: model.stress(u, x),
+                               speed)
+    return sif_from_integrals(I, tip.material, speed)
 
 
 class _TipDomain:

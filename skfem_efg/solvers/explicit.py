@@ -35,7 +35,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy import ndarray
 from scipy.sparse import csr_matrix, spmatrix
-from tqdm import tqdm
 
 from .checkpoint import (
     checkpoint_path,
@@ -45,6 +44,7 @@ from .checkpoint import (
     save_checkpoint,
     state_fingerprint,
 )
+from .contact import Contact, no_contact
 from .errors import BlowUpError, LumpedMassError, TimeStepError
 from .kernel_choice import KernelChoice
 from .loads import Load, Motion, Support, check_load, check_motion
@@ -52,6 +52,7 @@ from .protocols import Driver, Recorder, check_plugins
 from .state import State
 from .stepping import Stepper
 from .stepsize import courant_dt, estimate_omega_max, stable_limit
+from .watch import Progress, Watch
 
 if TYPE_CHECKING:
     from ..model import Model
@@ -95,8 +96,8 @@ class Explicit:
         dt above the limit raises :class:`TimeStepError` unless ``force=True``.
     beta1 : Newmark γ in [0.5, 1).
     loads, motions : :class:`Load` and :class:`Motion` lists.
-    omega_max : largest frequency (rad/s), if known (else estimated by
-        Lanczos).
+    omega_max : largest frequency (rad/s) of M⁻¹K, if known (else
+        estimated by Lanczos).
     check_every : steps between non-finite checks (in the step kernel; a run
         also checks, and keeps a last-good copy, after every kernel call).
     energy_every : steps between energy evaluations and balance checks.
@@ -106,6 +107,9 @@ class Explicit:
         the run's own steps and keep the faster, again when the machine's
         load changes; :mod:`.kernel_choice`), "serial" or "parallel". The
         kernels give bit-identical results.
+    contact : :class:`~.contact.Contact` points of crack faces (a kinematic
+        constraint on their normal gap at every step; the step limit does
+        not change); None: the faces pass through each other.
 
     Examples
     --------
@@ -121,7 +125,7 @@ class Explicit:
                  beta1: float = 0.5, loads: Sequence[Load] = (), motions: Sequence[Motion] = (),
                  omega_max: float | None = None, safety: float = 0.9, force: bool = False,
                  check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0,
-                 threads: str = "auto"):
+                 threads: str = "auto", contact: Contact | None = None):
         # the numba boundary: the step kernels load with the first integrator,
         # so importing this module (or a static, pure-FE run) never imports numba
         from . import kernels
@@ -156,9 +160,11 @@ class Explicit:
         self.free = np.nonzero(free)[0]
         self.minv = np.zeros(N)
         self.minv[self.prescribed] = 1.0  # a holds the residual there (reactions)
+        self.contact = None
         self._set_matrices(K, m)
         self.omega_max = (estimate_omega_max(K, m, self.free) if omega_max is None
                           else float(omega_max))
+        self._set_contact(contact)
         self.dt_limit = stable_limit(self.omega_max, self.beta1)
         self.dt = self._time_step(safety * self.dt_limit if dt is None else dt, force)
         self.load_support = (np.unique(np.concatenate([np.nonzero(ld.vector)[0]
@@ -170,6 +176,30 @@ class Explicit:
         self.stepper = Stepper(self, self.kernel_choice)
 
     # ------------------------------------------------------------------
+    def _set_contact(self, contact: Contact | None) -> None:
+        """Take the contact points (None: none; :mod:`.contact`)."""
+        if contact is not None and contact.B.shape[1] != self.N:
+            raise ValueError(f"the contact gap operator has {contact.B.shape[1]} columns, "
+                             f"the problem {self.N} DOFs")
+        self.contact = contact
+        if contact is None:
+            self.contact_arrays = no_contact(self.N)
+        else:
+            free_minv = np.zeros(self.N)
+            free_minv[self.free] = self.minv[self.free]
+            self.contact_arrays = contact.kernel_arrays(free_minv)
+
+    def contact_forces(self) -> ndarray:
+        """(n,) the contact forces λ (N per unit thickness, ≥ 0) of the last
+        step at each contact point (0 where open); empty without contact."""
+        return self.contact_arrays[9].copy()
+
+    def update_contact(self, contact: Contact) -> None:
+        """New contact points (a crack grew); the step limit is unchanged."""
+        if self.contact is None:
+            raise ValueError("this integrator was built without contact")
+        self._set_contact(contact)
+
     def _set_matrices(self, K: csr_matrix, m: ndarray) -> None:
         self.K = K
         # unsigned views: numba then skips negative-index wraparound in the
@@ -180,6 +210,8 @@ class Explicit:
         self.m = m
         self.minv[self.free] = 1.0 / m[self.free]
         self.mP = m[self.prescribed]
+        if self.contact is not None:  # A = B M⁻¹Bᵀ follows the mass
+            self._set_contact(self.contact)
 
     def _time_step(self, dt: float, force: bool) -> float:
         """``dt`` checked against the stability limit (TimeStepError; a
@@ -261,6 +293,24 @@ class Explicit:
             raise LumpedMassError(bad)
         self._set_matrices(K, m)
 
+    def update_masses(self, dofs: ndarray) -> None:
+        """The lumped mass ``self.m`` was changed in place at ``dofs`` (and
+        K's values in ``self.K.data``, same pattern), e.g. by a gradual
+        crack release: 1/m there is refreshed; m must stay positive and
+        finite on free DOFs."""
+        dofs = np.asarray(dofs, dtype=np.int64)
+        if not dofs.size:
+            return
+        free = np.intersect1d(dofs, self.free, assume_unique=True)
+        m = self.m[free]
+        ok = np.isfinite(m) & (m > 0)
+        if not ok.all():
+            raise LumpedMassError(free[~ok], m[~ok])
+        self.minv[free] = 1.0 / m
+        self.mP = self.m[self.prescribed]
+        if self.contact is not None:
+            self._set_contact(self.contact)
+
     def fingerprint(self) -> dict:
         """What defines the run, part by part (hashes of K, m, loads and
         motions; dt and β₁): a checkpoint only resumes the same problem and
@@ -310,8 +360,8 @@ class Explicit:
         path = None if checkpoint is None else checkpoint_path(checkpoint)
         self.fingerprint()  # frozen on the matrices the run starts from
         st, start = self._begin(state, path if resume else None, recorders, driver, steps)
-        watch = _Watch(self, st, steps)
-        bar = _Progress(steps, st.step, sys.stderr.isatty() if progress is None else progress)
+        watch = Watch(self, st, steps)
+        bar = Progress(steps, st.step, sys.stderr.isatty() if progress is None else progress)
         clock, first = time.perf_counter, st.step
         spent = np.zeros(5)  # steps, checks, driver, recorders, checkpoints (s)
         try:
@@ -408,63 +458,6 @@ def _record_reactions(rec: Recorder, block: tuple) -> None:
     j = np.nonzero((first + 1 + np.arange(len(times))) % rec.every == 0)[0]
     if j.size:
         rec.record_reactions(np.asarray(times)[j], rows[j])
-
-
-class _Watch:
-    """The blow-up checks of a run: non-finite u or v every ``check_every``
-    steps (in the kernel) and after every block of steps (so before each
-    checkpoint: never save NaN); the energy bound every ``energy_every``
-    steps and at the end. Keeps the state after the last block that passed
-    as the last good state for :class:`BlowUpError`."""
-
-    def __init__(self, solver: Explicit, st: State, steps: int):
-        e0 = solver.energies(st)
-        self.scale = abs(e0["kinetic"]) + abs(e0["strain"])
-        self.good = st.copy()
-        self.solver = solver
-        self.steps = steps
-
-    def check(self, st: State, stopped: bool) -> None:
-        """After a block of steps: u and v finite (``stopped``: the kernel
-        found them not at a check), the energy bound at its steps and at
-        the end; the state is then the last good one."""
-        s, n = self.solver, st.step
-        last = n == self.steps
-        if stopped or not (np.all(np.isfinite(st.u)) and np.all(np.isfinite(st.v))):
-            raise BlowUpError(
-                f"non-finite displacement or velocity at step {n} (t = {st.t:.6g} s)"
-                f"; the last good state is step {self.good.step}", n, st.t, self.good)
-        if n % s.energy_every == 0 or last:
-            en = s.energies(st)
-            bound = s.energy_tol * (abs(st.work) + self.scale) + 1e-300
-            if en["kinetic"] + en["strain"] > bound:
-                raise BlowUpError(
-                    f"energy {en['kinetic'] + en['strain']:.4g} exceeds {bound:.4g} "
-                    f"({s.energy_tol:g} × (|external work| + initial energy)) at step "
-                    f"{n} (t = {st.t:.6g} s); the last good state is step {self.good.step}",
-                    n, st.t, self.good)
-        self.good = st.copy()
-
-
-class _Progress:
-    """A tqdm bar over the steps, redrawn at most every 0.2 s."""
-
-    def __init__(self, steps: int, initial: int, on: bool):
-        self.on = on
-        self.steps = steps
-        self.bar = tqdm(total=steps, initial=initial, disable=not on, unit="step",
-                        dynamic_ncols=True)
-        self.last = time.perf_counter()
-
-    def show(self, st: State) -> None:
-        now = time.perf_counter()
-        if self.on and (now - self.last > 0.2 or st.step == self.steps):
-            self.bar.n = st.step
-            self.bar.set_postfix_str(f"t = {st.t:.4g} s", refresh=True)
-            self.last = now
-
-    def close(self) -> None:
-        self.bar.close()
 
 
 @dataclass

@@ -26,7 +26,8 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
                  a: ndarray, f: ndarray, minv: ndarray, dt: float, beta1: float, P: ndarray,
                  kind: ndarray, amp: ndarray, motion: ndarray, inc: ndarray, val: ndarray,
                  mP: ndarray, reactions: ndarray, ls: ndarray, fls: ndarray,
-                 check_every: int, step0: int, out: ndarray, rows: ndarray) -> int:
+                 check_every: int, step0: int, out: ndarray, rows: ndarray,
+                 contact: tuple) -> int:
     """``inc.shape[0]`` explicit Newmark steps in place; returns the steps
     done (fewer when u or v turned non-finite at a check).
 
@@ -43,7 +44,7 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
     ``fls[j]`` at the step's start, ``fls[j + 1]`` at its end (``f`` holds
     it). u, v are checked finite whenever ``step0`` + steps done is a
     multiple of ``check_every``. ``out[0]`` accumulates the work (J);
-    ``rows[j]`` gets step j's reactions."""
+    ``rows[j]`` gets step j's reactions; then :func:`contact_correct`."""
     n = inc.shape[0]
     h = 0.5 * dt * dt
     c0 = dt * (1.0 - beta1)
@@ -98,11 +99,84 @@ def steps_kernel(indptr: ndarray, indices: ndarray, data: ndarray, u: ndarray, v
             reactions[k] = R1
             rows[j, k] = R1
         out[0] += work
+        if contact[9].size:  # out[1]: sweeps; out[2]: steps with a closed point
+            out[1:] += contact_correct(u, v, a, dt, beta1, contact)
         if (step0 + j + 1) % check_every == 0:
             for i in range(u.size):
                 if not (np.isfinite(u[i]) and np.isfinite(v[i])):
                     return j + 1
     return n
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def contact_correct(u: ndarray, v: ndarray, a: ndarray, dt: float, beta1: float,
+                    contact: tuple) -> ndarray:
+    """The kinematic contact correction at the end of a step (u, v, a at
+    t_{n+1}, free DOFs): the gaps g* = B u*_{n+2} of the next predictor
+    u* = u + Δt v + ½Δt² a; where some g* < 0, contact forces λ ≥ 0 with
+    g* + c A λ ≥ 0, λ (g* + c A λ) = 0, c = Δt²(β₁ + ½) (projected
+    Gauss–Seidel from λ = 0, until no sweep changes a gap by more than
+    ``ctol`` × the worst predicted overlap), applied as
+    a += M⁻¹Bᵀλ, v += β₁Δt M⁻¹Bᵀλ: the next predictor then closes the
+    gaps. ``contact``: the gap operator B (CSR ``cptr, cidx, cdat``, one
+    row a point), A = B M⁻¹Bᵀ (``aptr, aidx, adat``), the DOFs of B and
+    their 1/m (0 where prescribed), buffers (N,), λ and g* (points,), the
+    tolerance and the sweeps' limit. Returns (sweeps, 1) or (0, 0) when
+    every point is open (then nothing changes)."""
+    cptr, cidx, cdat, aptr, aidx, adat, cdofs, cminv, fc, lam, gs, ctol, csweeps = contact
+    n = lam.size
+    h = 0.5 * dt * dt
+    worst = 0.0
+    for k in range(n):
+        g = 0.0
+        for q in range(cptr[k], cptr[k + 1]):
+            i = cidx[q]
+            g += cdat[q] * (u[i] + dt * v[i] + h * a[i])
+        gs[k] = g
+        lam[k] = 0.0
+        if -g > worst:
+            worst = -g
+    if worst == 0.0:
+        return np.zeros(2)
+    tol = ctol * worst
+    c = dt * dt * (beta1 + 0.5)
+    sweeps = 0
+    for _ in range(csweeps):
+        sweeps += 1
+        change = 0.0
+        for k in range(n):
+            r = gs[k]
+            diag = 0.0
+            for q in range(aptr[k], aptr[k + 1]):
+                j = aidx[q]
+                r += c * adat[q] * lam[j]
+                if j == k:
+                    diag = c * adat[q]
+            if diag <= 0.0:
+                continue
+            new = lam[k] - r / diag
+            if new < 0.0:
+                new = 0.0
+            d = abs(new - lam[k]) * diag
+            if d > change:
+                change = d
+            lam[k] = new
+        if change <= tol:
+            break
+    for k in range(cdofs.size):
+        fc[cdofs[k]] = 0.0
+    for k in range(n):
+        if lam[k] > 0.0:
+            for q in range(cptr[k], cptr[k + 1]):
+                fc[cidx[q]] += cdat[q] * lam[k]
+    for k in range(cdofs.size):
+        i = cdofs[k]
+        da = fc[i] * cminv[k]
+        a[i] += da
+        v[i] += beta1 * dt * da
+    out = np.ones(2)
+    out[0] = sweeps
+    return out
 
 
 def _compile(py_func, name: str, parallel: bool):

@@ -48,7 +48,7 @@ class Stepper:
                     if motions else np.zeros(0))
         self.motion = (np.repeat(np.arange(len(motions), dtype=np.int64), sizes)
                        if motions else np.zeros(0, dtype=np.int64))
-        self.out = np.zeros(1)
+        self.out = np.zeros(3)  # work (J), contact sweeps, steps with contact
         #: the last block: its first step's number − 1, the step end times
         #: and the reactions (steps, n_prescribed)
         self.block: tuple[int, list, ndarray] = (0, [], np.zeros((0, self.kind.size)))
@@ -98,7 +98,7 @@ class Stepper:
         done = kernel(s.indptr_u, s.indices_u, s.K.data, st.u, st.v, st.a, s.load_buffer, s.minv,
                       s.dt, s.beta1, s.prescribed, self.kind, self.amp, self.motion, inc, val,
                       s.mP, reactions, s.load_support, fls, s.check_every, st.step, self.out,
-                      rows)
+                      rows, s.contact_arrays)
         if timed:
             self.choice.took(time.perf_counter() - t0, done)
         st.work = float(self.out[0])
