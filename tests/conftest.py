@@ -37,3 +37,19 @@ def write_scene(tmp_path, name, edit=None):
     path = tmp_path / f"{name}.toml"
     path.write_text(dumps(data))
     return path
+
+
+def assert_growth_resumes(run, steps: int, killed: int, path) -> tuple:
+    """``run(steps, path)`` → (Result, CrackGrowth) of a growth run:
+    killed after ``killed`` steps and resumed from the checkpoint at
+    ``path`` to ``steps``, its state, paths and K history equal an
+    uninterrupted run's bitwise. Returns the uninterrupted (Result,
+    CrackGrowth)."""
+    ref, g_ref = run(steps, None)
+    run(killed, path)
+    res, g = run(steps, path)
+    np.testing.assert_array_equal(res.state.u, ref.state.u)
+    for name, p in g_ref.paths().items():
+        np.testing.assert_array_equal(g.paths()[name], p)
+    np.testing.assert_array_equal(res.histories["growth"]["KI"], ref.histories["growth"]["KI"])
+    return ref, g_ref

@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 import pytest
 import skfem
+from conftest import assert_growth_resumes
 
 from skfem_efg import Elastic, Model
 from skfem_efg.fracture.contact import face_contact, touching_faces
@@ -225,10 +226,5 @@ def test_checkpoint_resumes_a_growing_crack_with_contact(tmp_path):
                         progress=False)
         return res, g
 
-    ref, g_ref = run(420)
+    _, g_ref = assert_growth_resumes(run, 420, 300, tmp_path / "grow.npz")
     assert g_ref.tips[1].length > 0
-    path = tmp_path / "grow.npz"
-    run(300, path)
-    res, g = run(420, path)
-    np.testing.assert_array_equal(res.state.u, ref.state.u)
-    np.testing.assert_array_equal(res.histories["growth"]["KI"], ref.histories["growth"]["KI"])

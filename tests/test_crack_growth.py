@@ -3,6 +3,7 @@ Freund's moving crack, stops, checkpoints and bad input."""
 
 import numpy as np
 import pytest
+from conftest import assert_growth_resumes
 
 from skfem_efg import Elastic, Model
 from skfem_efg.fracture.growth import CrackGrowth
@@ -92,14 +93,8 @@ def test_checkpoint_resumes_a_growing_crack(tmp_path):
         res = solver.run(steps=steps, driver=g, checkpoint=path, checkpoint_every=30)
         return res, g
 
-    ref, g_ref = run(90)
+    _, g_ref = assert_growth_resumes(run, 90, 60, tmp_path / "grow.npz")
     assert g_ref.tips[0].length > 0
-    path = tmp_path / "grow.npz"
-    run(60, path)
-    res, g = run(90, path)
-    np.testing.assert_array_equal(res.state.u, ref.state.u)
-    np.testing.assert_array_equal(g.paths()["c"], g_ref.paths()["c"])
-    np.testing.assert_array_equal(res.histories["growth"]["KI"], ref.histories["growth"]["KI"])
 
 
 def test_a_tip_stops_at_the_edge_of_its_region():

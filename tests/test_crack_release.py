@@ -4,6 +4,7 @@ each advance, checkpoints and bad input."""
 
 import numpy as np
 import pytest
+from conftest import assert_growth_resumes
 from scipy.sparse import csr_matrix
 
 from skfem_efg import Elastic
@@ -112,14 +113,8 @@ def test_checkpoint_resumes_in_the_middle_of_a_release(tmp_path):
         res = solver.run(steps=steps, driver=g, checkpoint=path, checkpoint_every=21)
         return res, g
 
-    ref, g_ref = run(90)
+    _, g_ref = assert_growth_resumes(run, 90, 63, tmp_path / "grow.npz")
     assert g_ref.tips[0].length > 0 and g_ref.updates >= 3
-    path = tmp_path / "grow.npz"
-    run(63, path)
-    res, g = run(90, path)
-    np.testing.assert_array_equal(res.state.u, ref.state.u)
-    np.testing.assert_array_equal(g.paths()["c"], g_ref.paths()["c"])
-    np.testing.assert_array_equal(res.histories["growth"]["KI"], ref.histories["growth"]["KI"])
 
 
 def test_bad_release_input():
