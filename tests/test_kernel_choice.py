@@ -120,7 +120,7 @@ def test_a_run_reports_its_time_split(capsys):
 
     from skfem_efg.solvers.explicit import TIMING
 
-    n = 20_000  # a chain of springs: steps long enough to dominate the checks
+    n = 20_000  # a chain of springs
     K = diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1], format="csr")
     s = Explicit(K, np.ones(n), dt=0.5, omega_max=2.0, threads="serial")
     s.run(steps=5)  # load the kernel
@@ -130,7 +130,8 @@ def test_a_run_reports_its_time_split(capsys):
     t = r.timing
     assert t["steps_run"] == 2000 and t["kernel"]["kernel"] == "serial"
     assert all(t[p] >= 0 for p in TIMING) and sum(t[p] for p in TIMING) <= wall
-    assert t["steps"] > 0.5 * sum(t[p] for p in TIMING)
+    assert t["steps"] > 0 and t["checks"] > 0  # shares are a benchmark's, not a test's:
+    # on a loaded machine the checks' Python can take as long as the steps
     err = capsys.readouterr().err
     assert "2000 steps in" in err and "serial kernel" in err
 
