@@ -228,3 +228,20 @@ def test_checkpoint_resumes_a_growing_crack_with_contact(tmp_path):
 
     _, g_ref = assert_growth_resumes(run, 420, 300, tmp_path / "grow.npz")
     assert g_ref.tips[1].length > 0
+
+
+@pytest.mark.parametrize("solver, cracks, what", [
+    ({"type": "static", "contact": True}, True, "explicit runs only"),
+    ({"type": "explicit", "t_end": 1.0, "contact": True}, False, "no cracks"),
+])
+def test_bad_contact_keys_of_a_scene(solver, cracks, what):
+    from skfem_efg.scenes.schema import SceneError, validate
+
+    scene = {"mesh": {"x": [0, 1, 2], "y": [0, 1]}, "material": {"E": 1.0, "nu": 0.3},
+             "partition": {"efg": "all"}, "solver": solver}
+    if cracks:
+        scene["cracks"] = [{"points": [[0, 0.5], [1, 0.5]], "tips": "end"}]
+    with pytest.raises(SceneError) as err:
+        validate(scene)
+    assert any(p == "solver.contact" and what in msg for p, msg in err.value.errors), \
+        err.value.errors
