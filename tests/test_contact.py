@@ -56,9 +56,9 @@ def _K(model, s, st):
 def test_a_crack_closed_by_compression_transmits_the_plate_s_stress():
     """Compression ramped over 3 time units, read at 6: with contact σ_yy at
     the four points away from the tips is within 2 % of the uncracked
-    plate's (measured 2026-12-24: 0.36 %), |K_I| ≤ 1 % of the open crack's
+    plate's (measured 2026-12-25: 0.36 %), |K_I| ≤ 1 % of the open crack's
     under the same tension (0.40 %) and the faces overlap by at most
-    3.5e-6 of the open crack's largest opening (2.3e-6, measured at 10
+    3.2e-6 of the open crack's largest opening (2.1e-6, measured at 10
     points per spacing); without contact σ_yy is 26–54 % off, K_I = −K_I
     of the open crack and the faces overlap by 10 % of that opening."""
     ref_model, _, ref = _run(crack=None)
@@ -72,7 +72,7 @@ def test_a_crack_closed_by_compression_transmits_the_plate_s_stress():
     K = _K(model, s, st)
     assert np.all(np.abs(K / K_open) < 0.01), K / K_open
     overlap = -face_contact(model, per_spacing=10).gaps(st.u).min()
-    assert overlap < 3.5e-6 * opening, overlap / opening
+    assert overlap < 3.2e-6 * opening, overlap / opening
     free, sf, stf = _run(contact=False)
     assert np.abs(free.stress(stf.u, AWAY)[1] / s_ref - 1).max() > 0.2
     assert np.all(_K(free, sf, stf) / K_open < -0.9)

@@ -63,10 +63,10 @@ def _guide_first(out: str):
 
 def _guide_sif(out: str):
     """The guide's SENT block (Fleming, 20 cells across, d = 6h) against
-    Tada's K_I = 3.54578 at a/W = 0.5: measured 2026-12-17 3.5347
-    (−0.31 %), held at 1.5× that."""
+    Tada's K_I = 3.54578 at a/W = 0.5: measured 2026-12-24 3.5350
+    (−0.30 %), held at 1.5× that."""
     KI = _numbers(out)[0]
-    assert KI == pytest.approx(3.54578, rel=1.5 * 3.1e-3)  # Tada's K_I at a/W = 0.5
+    assert KI == pytest.approx(3.54578, rel=1.5 * 3.0e-3)  # Tada's K_I at a/W = 0.5
 
 
 def _guide_growth(out: str):

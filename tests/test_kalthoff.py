@@ -46,12 +46,12 @@ def _check(r, mode, angle, start, band=ANGLE_BAND):
 
 
 def test_kalthoff_31():
-    """31² nodes, 90 µs, the seed's pre-kink, measured 2026-12-17: average
-    angle (chord notch tip → final tip) 77.3° (73.7° before the tip rule;
-    seed 72.1° on 31², experiment 70°), the tip starts at 21.2 µs in mode
-    I (K_I 64, K_II 6.9 MPa√m at the check before; |K_II| < K_I/3
-    asserted)."""
-    _check(kalthoff.run(n=31), "I", 77.31, 21.22e-6)
+    """31² nodes, 90 µs, the seed's pre-kink, measured 2026-12-24: average
+    angle (chord notch tip → final tip) 74.8° (77.3° with 4 × 4 points a
+    triangle in the tip rule, 73.7° before the tip rule; seed 72.1° on
+    31², experiment 70°), the tip starts at 21.2 µs in mode I (K_I 64,
+    K_II 7.1 MPa√m at the check before; |K_II| < K_I/3 asserted)."""
+    _check(kalthoff.run(n=31), "I", 74.77, 21.22e-6)
 
 
 def test_kalthoff_31_bare_notch():

@@ -39,31 +39,31 @@ def read_csv(path):
 def test_sent_scene_against_tada(tmp_path, capsys):
     """The SENT scene (a/W = 0.5, 20 cells across, Fleming): K_I against
     Tada's published F(0.5) = 2.8291 (independent; the converged F* is
-    0.16 % below the polynomial). README and docs/gallery.md: −0.31 %;
-    measured 2026-12-17 −0.313 %, held at 1.5× that."""
+    0.16 % below the polynomial). README and docs/gallery.md: −0.30 %;
+    measured 2026-12-24 −0.304 %, held at 1.5× that."""
     path = write_scene(tmp_path, "sent")
     assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
     (rep,) = read_csv(tmp_path / "out" / "report.csv")
     assert rep["reference_name"] == "Tada"
     assert float(rep["reference"]) == pytest.approx(np.sqrt(np.pi / 2) * 2.8291, rel=1e-5)
-    assert abs(float(rep["relative_error"])) <= 1.5 * 3.13e-3
+    assert abs(float(rep["relative_error"])) <= 1.5 * 3.04e-3
     log = capsys.readouterr().out
     # regression guard, not verification: the line docs/index.md quotes, as
     # printed on 2026-12-17 (the Tada bound above is the verification)
-    assert "K_I: 3.53468 (Tada 3.54578, -0.313%)" in log
+    assert "K_I: 3.53499 (Tada 3.54578, -0.304%)" in log
     guide = (ROOT / "docs" / "index.md").read_text()
-    assert "run sent.toml                  # K_I: 3.53468 (Tada 3.54578, -0.313%)" in guide
+    assert "run sent.toml                  # K_I: 3.53499 (Tada 3.54578, -0.304%)" in guide
 
 
 def test_sent_scene_at_40_cells_against_tada(tmp_path, capsys):
     """docs/gallery.md: the SENT scene with 40 cells across (the guide's
-    ``--set geometry.nx=40 --set geometry.ny=81``) is −0.14 % from Tada;
-    measured 2026-12-17 −0.144 %, held at 1.5× that."""
+    ``--set geometry.nx=40 --set geometry.ny=81``) is −0.15 % from Tada;
+    measured 2026-12-24 −0.146 %, held at 1.5× that."""
     path = write_scene(tmp_path, "sent")
     assert main(["run", str(path), "-o", str(tmp_path / "out"), "--no-progress",
                  "--set", "geometry.nx=40", "--set", "geometry.ny=81"]) == 0
     (rep,) = read_csv(tmp_path / "out" / "report.csv")
-    assert abs(float(rep["relative_error"])) <= 1.5 * 1.44e-3
+    assert abs(float(rep["relative_error"])) <= 1.5 * 1.46e-3
     root = ET.parse(tmp_path / "out" / "sent.pvd").getroot()
     parts = [d.get("part") for d in root.iter("DataSet")]
     assert parts == ["0", "1"]  # the body and the crack

@@ -130,15 +130,15 @@ def test_shear_wall_scene_reproduces_experiment_one(tmp_path, capsys):
 
 def test_freund_scene_reproduces_the_plate(tmp_path, capsys):
     """freund --quick = problems.freund.freund_plate(h=0.2, d = 3h): K_I at
-    every record, and within 0.54 % of Freund's exact K_I from c_d(t − t₀) =
-    5d to the window's end (measured 0.36 %)."""
+    every record, and within 0.45 % of Freund's exact K_I from c_d(t − t₀) =
+    5d to the window's end (measured 2026-12-25: 0.30 %)."""
     from skfem_efg.problems import freund
 
     f = _run_quick("freund", tmp_path, capsys)
     r = freund.freund_plate(h=0.2, d_factors=(3.0,))
     KI = _column(f["sif"], "c_end_KI")
     _close(KI, r["KI"][:, 0])
-    assert freund.worst_errors(r, (5 * 0.6,))[0] < 0.0054
+    assert freund.worst_errors(r, (5 * 0.6,))[0] < 0.0045
 
 
 def test_experiment_two_scenes_run(tmp_path, capsys):

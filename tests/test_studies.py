@@ -358,29 +358,29 @@ def test_beam_scene_in_a_study(tmp_path):
     assert {"notch_peak_K_I", "midspan_peak_K_I", "time_updates_s"} <= set(table[0])
 
 
-#: docs/studies.md, table studies-sent-series (measured 2026-12-17): F/F* − 1
+#: docs/studies.md, table studies-sent-series (measured 2026-12-24): F/F* − 1
 #: and F/F_Tada − 1 of each run of examples/parameter_study.py's full study.
 SENT_SERIES = {
-    ("d", 0.5): (-0.0403, -0.0418), ("d", 1.0): (-0.0014, -0.0030),
-    ("d", 1.5): (-0.0275, -0.0290), ("d", 3.0): (-0.0348, -0.0363),
-    ("dmax", 2.0): (-0.0201, -0.0217), ("dmax", 2.5): (-0.0169, -0.0185),
-    ("dmax", 4.5): (-0.0394, -0.0409),
-    ("enrich", "sqrt-r"): (-0.0330, -0.0346), ("enrich", "fleming"): (-0.0041, -0.0057),
-    ("nx", 10): (-0.0679, -0.0694), ("nx", 40): (-0.0093, -0.0108),
-    ("nx", 60): (-0.0026, -0.0042),
+    ("d", 0.5): (-0.0436, -0.0451), ("d", 1.0): (-0.0032, -0.0048),
+    ("d", 1.5): (-0.0268, -0.0283), ("d", 3.0): (-0.0350, -0.0366),
+    ("dmax", 2.0): (-0.0188, -0.0204), ("dmax", 2.5): (-0.0172, -0.0187),
+    ("dmax", 4.5): (-0.0385, -0.0400),
+    ("enrich", "sqrt-r"): (-0.0324, -0.0340), ("enrich", "fleming"): (-0.0044, -0.0060),
+    ("nx", 10): (-0.0677, -0.0692), ("nx", 40): (-0.0084, -0.0099),
+    ("nx", 60): (-0.0016, -0.0031),
 }
 
 
 @pytest.mark.slow
 def test_sent_series_of_the_study_page(tmp_path):
     """Every K error of docs/studies.md's table (the example's twelve runs
-    around Sim-03; values in SENT_SERIES, measured 2026-12-17) at 1.5× what
+    around Sim-03; values in SENT_SERIES, measured 2026-12-24) at 1.5× what
     it measures, against F* = 2.8246 (converged FE, REFERENCES §7) and
     Tada's published F(0.5) = 2.8291 (both independent of this code): e.g.
-    Sim-03 −2.75 % / −2.90 %, Fleming −0.41 % / −0.57 %, 60 cells −0.26 % /
-    −0.42 %. The page's prose: the linear basis's error falls with the node
-    density (10 → 20 → 40 → 60 cells) and Fleming is within 0.57 % of both
-    references on the 20-cell grid (held at 0.86 %)."""
+    Sim-03 −2.68 % / −2.83 %, Fleming −0.44 % / −0.60 %, 60 cells −0.16 % /
+    −0.31 %. The page's prose: the linear basis's error falls with the node
+    density (10 → 20 → 40 → 60 cells) and Fleming is within 0.60 % of both
+    references on the 20-cell grid (held at 0.90 %)."""
     from skfem_efg.problems.edge_crack import sent_scene
 
     sys.path.insert(0, str(ROOT / "examples"))
@@ -406,4 +406,4 @@ def test_sent_series_of_the_study_page(tmp_path):
               abs(got[("nx", 40)]["error_ref"]), abs(got[("nx", 60)]["error_ref"])]
     assert linear == sorted(linear, reverse=True)
     fl = got[("enrich", "fleming")]
-    assert max(abs(fl["error_ref"]), abs(fl["error_tada"])) <= 1.5 * 0.0057
+    assert max(abs(fl["error_ref"]), abs(fl["error_tada"])) <= 1.5 * 0.0060

@@ -131,18 +131,19 @@ WORST = [(0.98, 0.5), (0.0, 0.8), (0.9, 0.2), (0.5, 0.6)]
 
 
 def test_williams_patch_near_a_node_row():
-    """The case the tip rule does not mend: the crack along a node row or
-    a small fraction of a spacing off it (Fleming, 20², the defaults).
-    Measured 2026-12-17 at the tip 0.2 along its cell: K_II −1.38 % on
-    the row, −0.92 % at 0.02 of a spacing off it (K_I −0.35, +0.19 %):
-    the diffracted weights of nodes on or next to the crack line rise
-    steeply across the cell beside them, which plain 4 × 4 points (on the
-    row) and 6 × 6 points a triangle (next to it) do not resolve.
-    Regression guard at 1.5×; docs/theory.md says so."""
+    """The crack along a node row or a small fraction of a spacing off it
+    (Fleming, 20², the defaults): cells with the crack along an edge count
+    as cut and the tip/cut rule takes 8 × 8 points a triangle, which
+    resolves the steep rise of the diffracted weights of nodes on or next
+    to the crack line. Measured 2026-12-24 at the tip 0.2 along its cell:
+    K_I / K_II +0.02 / +0.02 % on the row, +0.21 / −0.21 % at 0.02 of a
+    spacing off it (with 4 × 4 points on the row and 6 × 6 a triangle
+    beside it: −0.35 / −1.38 % and +0.19 / −0.92 %); held at 1.5× the
+    measured or 0.1 %, whichever is larger."""
     e1, e2 = williams_patch(20, tip=(0.2, 0.0), enrich="fleming")
-    assert abs(e1) < 1.5 * 0.0035 and abs(e2) < 1.5 * 0.0138, (e1, e2)
+    assert abs(e1) < 0.001 and abs(e2) < 0.001, (e1, e2)
     e1, e2 = williams_patch(20, tip=(0.2, 0.02), enrich="fleming")
-    assert abs(e1) < 1.5 * 0.0019 and abs(e2) < 1.5 * 0.0092, (e1, e2)
+    assert abs(e1) < 1.5 * 0.0021 and abs(e2) < 1.5 * 0.0021, (e1, e2)
 
 
 @pytest.mark.parametrize("tip", WORST)

@@ -137,9 +137,10 @@ def _duffy_all(tris: ndarray, n: int):
 #: a tip within this many cell sizes of a cell's box gets its cell the tip rule
 TIP_REACH = 1.0
 #: Gauss points per direction on each triangle of a cut cell or a cell round
-#: a tip, at least (4 leave K 0.3–0.5 % off on the Williams patch where 6
-#: reach 0.2–0.3 %: docs/theory.md)
-TIP_GAUSS = 6
+#: a tip, at least (on the Williams patch with the crack within 0.1 of a
+#: spacing of a node row, K_II is 0.9 % off with 6, 0.3 % with 8:
+#: docs/theory.md)
+TIP_GAUSS = 8
 
 
 @contextmanager
@@ -274,8 +275,13 @@ def near_rows(poly: ndarray, table: ndarray, slo: ndarray, shi: ndarray) -> ndar
 
 
 def _is_cut(poly: ndarray, rows: ndarray) -> bool:
-    """Whether a crack segment of ``rows`` meets the interior of the cell
-    polygon (4, 2) in mesh order, or a tip lies on its boundary."""
+    """Whether a crack segment of ``rows`` meets the cell polygon (4, 2) in
+    mesh order over a positive length, through its interior or along an
+    edge, or a tip lies on its boundary. A crack along an edge counts: the
+    edge's nodes lie on the crack and belong to one face, and their
+    diffracted weights rise from 0 at the node across the cell beside it
+    over a fraction of a spacing, which 4 × 4 Gauss points miss (K_II 1.4 %
+    off on the Williams patch with the crack along a node row)."""
     poly = _ccw(poly)
     h = np.ptp(poly, axis=0).max()
     if any(row[6 + e] and _on_boundary(poly, row[2 * e:2 * e + 2], 1e-12 * h)
@@ -284,10 +290,7 @@ def _is_cut(poly: ndarray, rows: ndarray) -> bool:
     for row in rows:
         a, b = row[0:2], row[2:4]
         hit = _clip_segment(poly, a, b)
-        if hit is None or (hit[1] - hit[0]) * np.hypot(*(b - a)) <= 1e-9 * h:
-            continue
-        mid = a + 0.5 * (hit[0] + hit[1]) * (b - a)
-        if _strictly_inside(poly, mid, 1e-12 * h * h):  # not just along an edge
+        if hit is not None and (hit[1] - hit[0]) * np.hypot(*(b - a)) > 1e-9 * h:
             return True
     return False
 

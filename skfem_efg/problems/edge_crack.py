@@ -27,7 +27,7 @@ F_STAR = 2.8246
 #: converged F of this plate (total height 2W) at a/W: Fleming enrichment,
 #: the library's defaults, Richardson from 40, 80 and 160 cells across
 #: (docs/theory.md, table theory-sent-references, which a test compares)
-F_CONVERGED = {0.1: 1.19162, 0.3: 1.66418, 0.5: 2.83060, 0.7: 6.36580}
+F_CONVERGED = {0.1: 1.19163, 0.3: 1.66418, 0.5: 2.83058, 0.7: 6.36572}
 
 
 def tada_sent_factor(alpha: float) -> float:
