@@ -83,7 +83,7 @@ def test_beam_scene_reproduces_the_beam(tmp_path, capsys):
 def test_kalthoff_scene_reproduces_the_plate(tmp_path, capsys):
     """kalthoff --quick = problems.kalthoff.run(n=31, t_end=60 µs) (the
     example's --quick): SIF history and path; the chord from the notch tip
-    at 78.3°."""
+    at 71.7° (measured 2026-12-25)."""
     from skfem_efg.problems import kalthoff
 
     f = _run_quick("kalthoff", tmp_path, capsys)
