@@ -39,6 +39,7 @@ MODULES = [
     ("Renders", "skfem_efg.output.render"),
     ("Plots", "skfem_efg.output.plots"),
     ("Scene schema", "skfem_efg.scenes.schema"),
+    ("Scene value kinds", "skfem_efg.scenes.kinds"),
     ("Scene runs", "skfem_efg.scenes.run"),
     ("Scene overrides", "skfem_efg.scenes.overrides"),
     ("Built-in scenes", "skfem_efg.scenes.builtin"),
@@ -157,7 +158,7 @@ def _kind(key) -> str:
 
 
 def _default(key) -> str:
-    from skfem_efg.scenes.schema import REQUIRED
+    from skfem_efg.scenes.kinds import REQUIRED
 
     if key.default is REQUIRED:
         return "**required**"
@@ -173,7 +174,8 @@ def _default(key) -> str:
 
 def scenes() -> str:
     from skfem_efg.scenes import builtin
-    from skfem_efg.scenes.schema import SCHEMA, Key, Many, Table, Unsupported
+    from skfem_efg.scenes.kinds import Key, Many, Table, Unsupported
+    from skfem_efg.scenes.schema import SCHEMA
 
     lines = ["# Scene files", "",
              "Generated from the schema by `python docs/gen_reference.py` (do not edit).", "",
