@@ -101,10 +101,9 @@ def face_contact(model: Model, cracks: Sequence[Crack] | None = None,
     m = x.shape[0]
     B = (W @ (diags(n[:, 0]) @ P[:m] + diags(n[:, 1]) @ P[m:])).tocsr()
     B.eliminate_zeros()
-    mass = np.asarray(W.sum(axis=1)).ravel()
     normals = W @ n
     normals /= np.hypot(normals[:, 0], normals[:, 1])[:, None]
-    return Contact(B, points=nodes, normals=normals, lengths=mass, per_spacing=per_spacing,
+    return Contact(B, points=nodes, normals=normals, per_spacing=per_spacing,
                    elements=elements)
 
 

@@ -40,7 +40,6 @@ class Contact:
     B : (n, N) gap operator (normal opening at each point per unit u).
     points, normals : (n, 2) positions (m) and unit normals (the gap's
         direction), for output and the faces' term of the J-integral;
-        lengths : (n,) the face length each point stands for (m);
         elements : (m, 2) pairs of points that bound a face piece.
     tol : relative tolerance of the contact solve; sweeps : its limit.
     per_spacing : points per nodal spacing (how a crack update rebuilds it).
@@ -49,7 +48,6 @@ class Contact:
     B: csr_matrix
     points: ndarray | None = None
     normals: ndarray | None = None
-    lengths: ndarray | None = None
     tol: float = TOL
     sweeps: int = SWEEPS
     per_spacing: float = 1.0
