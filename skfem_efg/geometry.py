@@ -57,7 +57,6 @@ class Crack:
             raise ValueError(f"crack {self.name!r}: segment {short[0]} has zero length "
                              f"(vertices {short[0]} and {short[0] + 1} coincide)")
         object.__setattr__(self, "points", p)
-        k = p.shape[0] - 1
         cross = seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0]
         dot = np.sum(seg[:-1] * seg[1:], axis=1)
         square = np.maximum(length[:-1], length[1:]) ** 2
@@ -67,11 +66,10 @@ class Crack:
             raise ValueError(f"crack {self.name!r} folds back on itself at vertex {i + 1} "
                              f"{tuple(float(v) for v in p[i + 1])}: segments {i} and {i + 1} "
                              f"overlap")
-        for i in range(k - 2):  # each segment against the ones after its neighbour
-            hit = np.nonzero(segments_cross_many(p[i], p[i + 1], p[i + 2:k], p[i + 3:]))[0]
-            if hit.size:
-                raise ValueError(f"crack {self.name!r} intersects itself (segments {i} "
-                                 f"and {i + 2 + int(hit[0])})")
+        hit = _first_crossing(p)  # each segment against the ones after its neighbour
+        if hit is not None:
+            raise ValueError(f"crack {self.name!r} intersects itself (segments {hit[0]} "
+                             f"and {hit[1]})")
 
     @property
     def segments(self) -> ndarray:
@@ -107,34 +105,49 @@ def segments_cross(a: ndarray, b: ndarray, c: ndarray, d: ndarray) -> bool:
 
 
 def segments_cross_many(a: ndarray, b: ndarray, c: ndarray, d: ndarray) -> ndarray:
-    """:func:`segments_cross` of the segment ab (2,) with each segment
-    c[j]d[j] (c, d: (n, 2)): (n,) bool."""
-    a, b = (np.asarray(v, dtype=float) for v in (a, b))
-    c, d = (np.asarray(v, dtype=float) for v in (c, d))
+    """:func:`segments_cross` of segments ab and cd whose end points (…, 2)
+    broadcast against each other: one ab (2,) against each c[j]d[j]
+    ((n, 2)) gives (n,), a[:, None] against c[None] every pair; bool."""
+    a, b, c, d = (np.asarray(v, dtype=float) for v in (a, b, c, d))
 
     def orient(p, q, r):
         return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - \
             (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0])
 
-    tol = 1e-12 * np.maximum(np.sum((b - a) ** 2), np.sum((d - c) ** 2, axis=1))
+    tol = 1e-12 * np.maximum(np.sum((b - a) ** 2, axis=-1), np.sum((d - c) ** 2, axis=-1))
     o = [orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)]
     o = [np.where(np.abs(v) <= tol, 0.0, v) for v in o]
-    eps = np.sqrt(tol)
+    eps = np.sqrt(tol)[..., None]
 
     def within(p, q, r):  # r, collinear with pq, lies on the closed segment
-        p, q, r = (np.broadcast_to(v, c.shape) for v in (p, q, r))
-        lo, hi = np.minimum(p, q) - eps[:, None], np.maximum(p, q) + eps[:, None]
-        return np.all((lo <= r) & (r <= hi), axis=1)
+        lo, hi = np.minimum(p, q) - eps, np.maximum(p, q) + eps
+        return np.all((lo <= r) & (r <= hi), axis=-1)
 
     return (((o[0] * o[1] < 0) & (o[2] * o[3] < 0))
             | ((o[0] == 0) & within(a, b, c)) | ((o[1] == 0) & within(a, b, d))
             | ((o[2] == 0) & within(c, d, a)) | ((o[3] == 0) & within(c, d, b)))
 
 
+def _first_crossing(p: ndarray, rows: int = 256) -> tuple[int, int] | None:
+    """The first pair (i, j), j ≥ i + 2, of crossing segments of the
+    polyline p (k + 1, 2) in row order, or None; ``rows`` segments against
+    all at a time (memory O(rows · k))."""
+    a, b = p[:-1], p[1:]
+    k = a.shape[0]
+    for i0 in range(0, max(k - 2, 0), rows):
+        i1 = min(i0 + rows, k - 2)
+        hit = segments_cross_many(a[i0:i1, None], b[i0:i1, None], a[None], b[None])
+        hit &= np.arange(k)[None, :] >= np.arange(i0, i1)[:, None] + 2
+        if hit.any():
+            i, j = np.argwhere(hit)[0]
+            return i0 + int(i), int(j)
+    return None
+
+
 def cracks_overlap(c1: Crack, c2: Crack) -> bool:
     """Whether two cracks share a point."""
-    q = c2.points
-    return any(segments_cross_many(a, b, q[:-1], q[1:]).any() for a, b in c1.segments)
+    p, q = c1.points, c2.points
+    return bool(segments_cross_many(p[:-1, None], p[1:, None], q[None, :-1], q[None, 1:]).any())
 
 
 # --------------------------------------------------------------------------

@@ -52,6 +52,20 @@ def test_segment_crossings_one_against_many():
     Crack(zig)
     with pytest.raises(ValueError, match=r"segments 3 and 201"):
         Crack(back)
+    # every pair at once (broadcast) equals one against many, row by row
+    S0, S1 = back[:-1], back[1:]
+    every = geometry.segments_cross_many(S0[:, None], S1[:, None], S0[None], S1[None])
+    assert every.shape == (S0.shape[0], S0.shape[0])
+    for i in (0, 3, 100, 201):
+        assert every[i].tolist() == geometry.segments_cross_many(S0[i], S1[i], S0, S1).tolist()
+    assert np.array_equal(every, every.T) and every[3, 201]
+    # a long zigzag (3000 segments) is checked in row blocks: the first
+    # crossing pair in row order is named
+    x = np.arange(3001) * 0.01
+    long = np.column_stack([x, 0.005 * (np.arange(3001) % 2)])
+    Crack(long)
+    with pytest.raises(ValueError, match=r"segments 1500 and 3002"):
+        Crack(np.vstack([long, [[x[-1], 1.0], [x[1500] + 0.002, 1.0], [x[1500] + 0.002, -1.0]]]))
 
 
 def test_visibility_rules():
@@ -592,3 +606,62 @@ def test_diffraction_power_is_a_model_option():
     assert model.discontinuities.power == 4.0
     with pytest.raises(ValueError, match="diffraction power"):
         sent(10, "fleming", diffraction_power=0.5)
+
+
+def test_crack_factors_prune_only_segments_that_cannot_block():
+    """crack_factors tests a pair (node, point) only against the segments
+    whose box meets that of the node and its group's points and whose line
+    separates them (visibility.node_segments): on a zig-zag crack of 40
+    short segments with both tips inside, points on its vertices and lines
+    among random ones, the factors equal those of every listed segment
+    tested (pair_factor) bit for bit, with diffraction and visibility."""
+    from numba import njit
+
+    from skfem_efg.bases.visibility import (
+        crack_factors,
+        listed_segments,
+        pair_factor,
+        segment_sides,
+    )
+    from skfem_efg.geometry import crack_segment_table
+
+    @njit(cache=False)
+    def brute(nodes_x, xq, nbr, table, over, lam, diffraction, out):
+        ng, nq = xq.shape[0], xq.shape[1]
+        for g in range(ng):
+            ids = np.empty(table.shape[0], dtype=np.int64)
+            ns = listed_segments(over, g, ids)
+            if ns == 0:
+                continue
+            sn = np.empty((nbr.shape[1], ns), dtype=np.int8)
+            sp = np.empty((nq, ns), dtype=np.int8)
+            nk = segment_sides(nodes_x, xq, nbr, table, ids, ns, g, sn, sp)
+            for k in range(nk):
+                i = nbr[g, k]
+                for q in range(nq):
+                    f, fx, fy = pair_factor(nodes_x[i, 0], nodes_x[i, 1], xq[g, q, 0], xq[g, q, 1],
+                                            table, ids, ns, sn, sp, k, q, diffraction, lam)
+                    out[0, g, k, q], out[1, g, k, q], out[2, g, k, q] = f, fx, fy
+
+    rng = np.random.default_rng(3)
+    x = np.linspace(0.2, 0.8, 41)
+    pts = np.column_stack([x, 0.5 + 0.03 * (-1.0) ** np.arange(41)])
+    table = crack_segment_table([Crack(pts, tips="both")])
+    nodes = np.array(np.meshgrid(np.linspace(0, 1, 21), np.linspace(0, 1, 21))).reshape(2, -1).T
+    ng, nq, nmax = 30, 24, 40
+    centres = rng.uniform(0.15, 0.85, (ng, 2))
+    xq = centres[:, None, :] + rng.uniform(-0.04, 0.04, (ng, nq, 2))
+    xq[:5, :3] = pts[rng.integers(0, 41, (5, 3))]  # on vertices
+    s = rng.uniform(size=(5, 3, 1))
+    xq[5:10, :3] = pts[10:13] + s * (pts[11:14] - pts[10:13])  # on segments
+    d = np.linalg.norm(nodes[None] - centres[:, None], axis=2)
+    nbr = np.argsort(d, axis=1)[:, :nmax].astype(np.int64)
+    nbr[::4, -5:] = -1  # groups with fewer nodes
+    over = np.ones((ng, table.shape[0]), dtype=np.bool_)
+    for diffraction, lam in ((True, 2.0), (True, 1.5), (False, 1.0)):
+        got = crack_factors(nodes, xq, nbr, table, over, lam, diffraction)
+        want = np.zeros_like(got)
+        want[0] = 1.0
+        brute(nodes, xq, nbr, table, over, lam, diffraction, want)
+        assert np.array_equal(got, want), (diffraction, lam)
+        assert 0 < np.count_nonzero(got[0] != 1.0) < got[0].size  # blocked and free pairs

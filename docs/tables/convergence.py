@@ -1,5 +1,5 @@
 """docs/fracture.md: how the seed's scenes converge and where they change
-outcome: the Kalthoff–Winkler angle against the grid (31² … 151², with a
+outcome: the Kalthoff–Winkler angle against the grid (31² … 203², with a
 Richardson-style estimate) and the beam's notch → midspan transition
 against γ (a Dask study)."""
 
@@ -18,12 +18,15 @@ IMG = Path(__file__).resolve().parents[2] / "docs" / "img"
 
 # -- the Kalthoff–Winkler plate (slow: 151² takes minutes) -------------------
 
-KALTHOFF_SEED = {31: "72.1°", 76: "75.2°", 100: "76.6° (101²)", 151: "75.4°", 201: ""}
+KALTHOFF_SEED = {31: "72.1°", 76: "75.2°", 100: "76.6° (101²)", 151: "75.4°", 203: ""}
 KALTHOFF_LABEL = {100: "100² (the seed's 101² puts the notch on a node row)"}
-#: the grids of the table; 201² (about 10 minutes a run, 7 GB) is not in it yet
+#: the grids of the table fracture-kalthoff
 KALTHOFF_GRIDS = (31, 76, 100, 151)
+#: the finer grids of the table fracture-kalthoff-fine (each run tens of minutes);
+#: 203², not 201², whose node rows take the notch line (the grid is refused)
+KALTHOFF_FINE = (203,)
 KALTHOFF_PLOT = "kalthoff_convergence.png"
-#: the bare notch (no pre-kink) is run up to this grid (201² takes ~10 min a run)
+#: the bare notch (no pre-kink) is run up to this grid
 BARE_UP_TO = 151
 
 
@@ -69,6 +72,27 @@ def richardson(h: np.ndarray, a: np.ndarray) -> dict:
     return out
 
 
+def _fits(pre_a, bare_a, grids) -> tuple[list[str], dict]:
+    """The notes on the converged angle with and without the pre-kink over
+    ``grids`` (angles in °), and the fit with the pre-kink."""
+    h = 0.1 / (np.array(grids) - 1)
+    notes = []
+    for label, a in (("with the pre-kink", np.array(pre_a)), ("from the bare notch",
+                                                              np.array(bare_a))):
+        fit = richardson(h[:a.size], a)
+        rich = (f"Richardson from the three finest grids: p = {fit['p']:.2f}, "
+                f"{fit['limit']:.1f}°" if fit["p"] is not None else
+                "no Richardson estimate (the three finest grids' differences change sign "
+                "or do not shrink)")
+        notes.append(f"- Converged angle {label}: {rich}; a∞ + C h fitted to {grids[1]}² … "
+                     f"{grids[a.size - 1]}²: "
+                     f"{fit['linear']:.1f}° (largest residual {fit['residual']:.1f}°), "
+                     f"{fit['linear'] - 70:+.1f}° from the experiment's 70°.")
+        if label.startswith("with"):
+            pre_fit = fit
+    return notes, pre_fit
+
+
 def _plot(grids, pre, bare, fit) -> None:
     import matplotlib
 
@@ -95,51 +119,77 @@ def _plot(grids, pre, bare, fit) -> None:
     plt.close(fig)
 
 
-def kalthoff_angles() -> Block:
+def _grid(n: int, with_bare: bool) -> dict:
+    """One grid's runs (with the pre-kink, and from the bare notch when
+    ``with_bare``): its table row, note, timing note and angles."""
     from skfem_efg.problems import kalthoff
 
-    rows, notes, timed, pre_a, bare_a = [], [], [], [], []
-    for n in KALTHOFF_GRIDS:
-        t0 = time.perf_counter()
-        pre = kalthoff.run(n=n)
-        wall = time.perf_counter() - t0
-        bare = kalthoff.run(n=n, prekink=None) if n <= BARE_UP_TO else None
-        pre_a.append(pre["angle"])
-        if bare is not None:
-            bare_a.append(bare["angle"])
-        rows.append([KALTHOFF_LABEL.get(n, f"{n}²"), f"{pre['angle']:.1f}°", f"{wall:.1f} s",
-                     f"{bare['angle']:.1f}°" if bare else "not run", KALTHOFF_SEED[n] or "—",
-                     "70°"])
-        tp, KIp, KIIp = _start(pre)
-        text = (f"- {n}²: starts at {tp * 1e6:.1f} µs with the pre-kink (K_I {KIp / 1e6:.0f}, "
-                f"K_II {KIIp / 1e6:.1f} MPa√m at the check before)")
-        if bare is not None:
-            tb, KIb, KIIb = _start(bare)
-            text += (f", {tb * 1e6:.1f} µs from the bare notch (K_I {_minus(KIb / 1e6)}, "
-                     f"K_II {_minus(KIIb / 1e6)})")
-        notes.append(text + f"; {pre['steps']} steps.")
-        t = pre["time"]
-        timed.append(f"- {n}², with the pre-kink: build {t['build']:.1f} s, run "
-                     f"{t['run']:.1f} s (updates {t['updates']:.1f} s, SIFs {t['sifs']:.1f} s).")
-    h = 0.1 / (np.array(KALTHOFF_GRIDS) - 1)
-    for label, a in (("with the pre-kink", np.array(pre_a)), ("from the bare notch",
-                                                              np.array(bare_a))):
-        fit = richardson(h[:a.size], a)
-        rich = (f"Richardson from the three finest grids: p = {fit['p']:.2f}, "
-                f"{fit['limit']:.1f}°" if fit["p"] is not None else
-                "no Richardson estimate (the three finest grids' differences change sign "
-                "or do not shrink)")
-        notes.append(f"- Converged angle {label}: {rich}; a∞ + C h fitted to 76² … "
-                     f"{KALTHOFF_GRIDS[a.size - 1]}²: "
-                     f"{fit['linear']:.1f}° (largest residual {fit['residual']:.1f}°), "
-                     f"{fit['linear'] - 70:+.1f}° from the experiment's 70°.")
-        if label.startswith("with"):
-            pre_fit = fit
-    _plot(KALTHOFF_GRIDS, pre_a, bare_a, pre_fit)
+    t0 = time.perf_counter()
+    pre = kalthoff.run(n=n)
+    wall = time.perf_counter() - t0
+    bare = kalthoff.run(n=n, prekink=None) if with_bare else None
+    row = [KALTHOFF_LABEL.get(n, f"{n}²"), f"{pre['angle']:.1f}°", f"{wall:.1f} s",
+           f"{bare['angle']:.1f}°" if bare else "not run", KALTHOFF_SEED[n] or "—", "70°"]
+    tp, KIp, KIIp = _start(pre)
+    text = (f"- {n}²: starts at {tp * 1e6:.1f} µs with the pre-kink (K_I {KIp / 1e6:.0f}, "
+            f"K_II {KIIp / 1e6:.1f} MPa√m at the check before)")
+    if bare is not None:
+        tb, KIb, KIIb = _start(bare)
+        text += (f", {tb * 1e6:.1f} µs from the bare notch (K_I {_minus(KIb / 1e6)}, "
+                 f"K_II {_minus(KIIb / 1e6)})")
+    t = pre["time"]
+    return {"n": n, "row": row, "note": text + f"; {pre['steps']} steps.",
+            "timed": f"- {n}², with the pre-kink: build {t['build']:.1f} s, run "
+                     f"{t['run']:.1f} s (updates {t['updates']:.1f} s, SIFs {t['sifs']:.1f} s).",
+            "pre": pre["angle"], "bare": None if bare is None else bare["angle"]}
+
+
+def _committed(name: str) -> list[dict]:
+    """The grids and angles of table ``name`` as committed in the page (none
+    when it has no rows yet)."""
+    from gen_numbers import page_rows  # docs/ is on the path when gen_numbers runs
+
+    try:
+        rows = page_rows(PAGE, name)
+    except ValueError:
+        return []
+    out = []
+    for r in rows:
+        bare = r[3].rstrip("°")
+        out.append({"n": int(r[0].split("²")[0]), "pre": float(r[1].rstrip("°")),
+                    "bare": None if bare == "not run" else float(bare)})
+    return out
+
+
+def _converged(grids: list[dict], notes: list[str], timed: list[str]) -> None:
+    """The fits and the plot over ``grids`` (every grid of both tables),
+    their notes appended to ``notes``, the peak memory to ``timed``."""
+    grids = sorted(grids, key=lambda g: g["n"])
+    ns = [g["n"] for g in grids]
+    pre = [g["pre"] for g in grids]
+    bare = [g["bare"] for g in grids if g["bare"] is not None]
+    fit_notes, pre_fit = _fits(pre, bare, ns)
+    notes += fit_notes
+    _plot(ns, pre, bare, pre_fit)
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
-    timed.append(f"- Peak memory of the process ({KALTHOFF_GRIDS[-1]}² is the largest): "
-                 f"{rss:.1f} GB.")
-    return Block(rows, notes=notes, timed_notes=timed)
+    timed.append(f"- Peak memory of the process: {rss:.1f} GB.")
+
+
+def kalthoff_angles() -> Block:
+    runs = [_grid(n, n <= BARE_UP_TO) for n in KALTHOFF_GRIDS]
+    notes, timed = [r["note"] for r in runs], [r["timed"] for r in runs]
+    _converged(runs + _committed("fracture-kalthoff-fine"), notes, timed)
+    return Block([r["row"] for r in runs], notes=notes, timed_notes=timed)
+
+
+def kalthoff_fine() -> Block:
+    """203² (and any finer grid of KALTHOFF_FINE) with and without the
+    pre-kink; the fits and the plot over these and fracture-kalthoff's
+    committed grids."""
+    runs = [_grid(n, True) for n in KALTHOFF_FINE]
+    notes, timed = [r["note"] for r in runs], [r["timed"] for r in runs]
+    _converged(runs + _committed("fracture-kalthoff"), notes, timed)
+    return Block([r["row"] for r in runs], notes=notes, timed_notes=timed)
 
 
 # -- the beam's transition against γ (slow: about 40 full runs on Dask) ------
@@ -177,6 +227,12 @@ TABLES = [
           kalthoff_angles, fast=False, timing_columns=(2,),
           what="Kalthoff–Winkler: average crack angle on 31²…151² nodes, with/without "
                "pre-kink, Richardson estimate, plot"),
+    Table("fracture-kalthoff-fine", PAGE,
+          ("nodes", "average angle (chord), default", "run time", "without the pre-kink",
+           "seed", "experiment"),
+          kalthoff_fine, fast=False, timing_columns=(2,),
+          what="Kalthoff–Winkler on 203² nodes, with/without pre-kink; the estimates and "
+               "the plot over every grid"),
     Table("fracture-beam-transition", PAGE,
           ("γ", "speed", "starts first", "grows", "first angles (midspan/notch)",
            "peak load", "first initiation"),

@@ -169,6 +169,77 @@ def pair_factor(ix: float, iy: float, x: float, y: float, table: ndarray, ids: n
     return _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam)
 
 
+@njit(cache=True)
+def node_segments(ix: float, iy: float, box: ndarray, table: ndarray, ids: ndarray, ns: int,
+                  sn: ndarray, k: int, split: ndarray, out: ndarray) -> int:
+    """The listed segments (positions t in ``ids[:ns]``) that can block a
+    segment from node k at (ix, iy) to one of a group's points, into
+    ``out``; their count. A segment can only where its box meets the box
+    of the node and the points (``box``: x0, y0, x1, y1), padded by 1e-9 of
+    the two boxes' size against round-off, and where the points are not
+    all on the node's side of its line (``split[t]``: 0 points on both
+    sides, else the side all are on)."""
+    n = 0
+    x0 = min(box[0], ix)
+    y0 = min(box[1], iy)
+    x1 = max(box[2], ix)
+    y1 = max(box[3], iy)
+    for t in range(ns):
+        if split[t] != 0 and split[t] == sn[k, t]:
+            continue
+        r = table[ids[t]]
+        pad = 1e-9 * (x1 - x0 + y1 - y0 + abs(r[2] - r[0]) + abs(r[3] - r[1]))
+        if (min(r[0], r[2]) > x1 + pad or max(r[0], r[2]) < x0 - pad
+                or min(r[1], r[3]) > y1 + pad or max(r[1], r[3]) < y0 - pad):
+            continue
+        out[n] = t
+        n += 1
+    return n
+
+
+@njit(cache=True)
+def _pair_factor_of(ix, iy, x, y, table, ids, ns, sn, sp, k, q, near, nnear, diffraction,
+                    lam):
+    """:func:`pair_factor` testing only the segments ``near[:nnear]`` (positions
+    in ids) for the pair's own crossing: those :func:`node_segments` keeps
+    (the others cannot meet it); the diffracted paths test every listed one."""
+    nblock = 0
+    sb = -1
+    for j in range(nnear):
+        t = near[j]
+        if sn[k, t] != sp[q, t] and segment_meets(ix, iy, x, y, table[ids[t]]):
+            nblock += 1
+            sb = ids[t]
+            if not diffraction:
+                break
+    if nblock == 0:
+        return 1.0, 0.0, 0.0
+    if not diffraction:
+        return 0.0, 0.0, 0.0
+    return _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam)
+
+
+@njit(cache=True)
+def _group_box(xq, g, sp, ns, box, split):
+    """The box of group g's points (x0, y0, x1, y1) and, per listed
+    segment, the side all its points are on (0 when on both)."""
+    nq = xq.shape[1]
+    box[0] = box[2] = xq[g, 0, 0]
+    box[1] = box[3] = xq[g, 0, 1]
+    for q in range(1, nq):
+        box[0] = min(box[0], xq[g, q, 0])
+        box[1] = min(box[1], xq[g, q, 1])
+        box[2] = max(box[2], xq[g, q, 0])
+        box[3] = max(box[3], xq[g, q, 1])
+    for t in range(ns):
+        side = sp[0, t]
+        for q in range(1, nq):
+            if sp[q, t] != side:
+                side = 0
+                break
+        split[t] = side
+
+
 @njit(cache=True, nogil=True)
 def _factors_part(p, parts, nodes_x, xq, nbr, table, over, lam, diffraction, out):
     """Groups p·chunk … (part p of parts) of :func:`crack_factors` into out
@@ -176,6 +247,7 @@ def _factors_part(p, parts, nodes_x, xq, nbr, table, over, lam, diffraction, out
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
     chunk = (ng + parts - 1) // parts
+    box = np.empty(4)
     for g in range(p * chunk, min(ng, (p + 1) * chunk)):
         ids = np.empty(table.shape[0], dtype=np.int64)
         ns = listed_segments(over, g, ids)
@@ -183,14 +255,20 @@ def _factors_part(p, parts, nodes_x, xq, nbr, table, over, lam, diffraction, out
             continue
         sn = np.empty((nmax, ns), dtype=np.int8)
         sp = np.empty((nq, ns), dtype=np.int8)
+        split = np.empty(ns, dtype=np.int8)
+        near = np.empty(ns, dtype=np.int64)
         nk = segment_sides(nodes_x, xq, nbr, table, ids, ns, g, sn, sp)
+        _group_box(xq, g, sp, ns, box, split)
         for k in range(nk):
             i = nbr[g, k]
             ix = nodes_x[i, 0]
             iy = nodes_x[i, 1]
+            nnear = node_segments(ix, iy, box, table, ids, ns, sn, k, split, near)
+            if nnear == 0:
+                continue
             for q in range(nq):
-                f, fx, fy = pair_factor(ix, iy, xq[g, q, 0], xq[g, q, 1], table, ids, ns,
-                                        sn, sp, k, q, diffraction, lam)
+                f, fx, fy = _pair_factor_of(ix, iy, xq[g, q, 0], xq[g, q, 1], table, ids, ns,
+                                            sn, sp, k, q, near, nnear, diffraction, lam)
                 if f != 1.0 or fx != 0.0 or fy != 0.0:
                     out[0, g, k, q] = f
                     out[1, g, k, q] = fx

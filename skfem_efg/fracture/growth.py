@@ -38,7 +38,7 @@ import numpy as np
 from numpy import ndarray
 from scipy.sparse import csr_matrix
 
-from ..geometry import Crack, segments_cross
+from ..geometry import Crack, segments_cross_many
 from ..partition import EFG, find_cells
 from .contact import touching_faces
 from .criterion import equivalent_k, kink_angle
@@ -368,9 +368,8 @@ class CrackGrowth:
             segs = c.segments
             if name == tip.crack:  # all but the segment(s) at this tip
                 segs = segs[:-2] if tip.which == "end" else segs[2:]
-            for a, b in segs:
-                if segments_cross(old, new, a, b):
-                    return f"it reached crack {name!r} near ({new[0]:.4g}, {new[1]:.4g})"
+            if len(segs) and segments_cross_many(old, new, segs[:, 0], segs[:, 1]).any():
+                return f"it reached crack {name!r} near ({new[0]:.4g}, {new[1]:.4g})"
         return ""
 
     def _stop(self, tip: Tip, reason: str, where: ndarray) -> None:

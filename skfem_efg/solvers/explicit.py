@@ -407,9 +407,8 @@ class Explicit:
         """Steps of the next kernel call: up to the next step at which the
         driver, a recorder, a checkpoint or the energy check acts, the
         run's end, or about ``BLOCK_SECONDS`` of steps (``step_time`` s
-        each, for the progress bar); one while the kernel choice probes."""
-        if self.kernel_choice.probing:
-            return 1
+        each, for the progress bar); while the kernel choice probes, its
+        block at most."""
         every = [self.energy_every,
                  *(r.every for r in recorders if not getattr(r, "from_reactions", False))]
         if driver is not None:
@@ -418,6 +417,8 @@ class Explicit:
             every.append(checkpoint_every)
         n = min(steps, *(step - step % e + e for e in every)) - step
         cap = BLOCK_SECONDS / step_time if step_time > 0 else 1
+        if self.kernel_choice.probing:
+            cap = min(cap, self.kernel_choice.block_steps())
         return int(max(1, min(n, cap)))
 
     def _steps(self, t_end: float | None, steps: int | None) -> int:
