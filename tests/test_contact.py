@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import skfem
 from conftest import assert_growth_resumes
+from scipy.sparse import csr_matrix
 
 from skfem_efg import Elastic, Model
 from skfem_efg.fracture.contact import face_contact, touching_faces
@@ -311,3 +312,50 @@ def test_bad_contact_keys_of_a_scene(solver, cracks, what):
         validate(scene)
     assert any(p == "solver.contact" and what in msg for p, msg in err.value.errors), \
         err.value.errors
+
+
+@pytest.mark.parametrize("release", ["sudden", "gradual"])
+def test_new_faces_that_read_overlapping_are_not_pushed_apart_at_once(release, monkeypatch):
+    """At a crack update the new contact points can read as overlapping
+    (through the new functions a field bonded an instant before, here by
+    5.6e-9 m² where the faces before were open by 1e-11 on the full beam).
+    Pushed apart in one step, that overlap is an impulse that pumps energy
+    in: the quick beam on the linear basis (row sums) with the
+    stress-driven speed at γ = 0.734 blew up at about 1.03 ms, released at
+    once or gradually. Settled (the overlap allowed and taken away over the
+    next n_c steps) it runs to the end and its notch crack grows; without
+    the settling the energy watch stops it."""
+    from skfem_efg.fracture import faces
+    from skfem_efg.problems import beam
+    from skfem_efg.solvers.errors import BlowUpError
+
+    kw = dict(nx=38, ny=13, model_options={"enrich": None, "lumping": "auto"}, contact=True,
+              release=release)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = beam.run(0.734, "stress", **kw)
+        assert r["grew"] == "notch"
+        monkeypatch.setattr(faces, "settled", lambda contact, u, steps: contact)
+        with pytest.raises(BlowUpError):
+            beam.run(0.734, "stress", **kw)
+
+
+def test_an_allowed_overlap_goes_linearly_over_its_steps():
+    """Contact.settle (an overlap the faces may keep) drops by settle_drop
+    each step in the step kernel, to zero and no further, and the gap the
+    kernel enforces includes it: one point, a unit mass pressed in."""
+    from skfem_efg.solvers.kernels import contact_correct
+
+    c = Contact(csr_matrix([[1.0]]), settle=[0.4], settle_drop=[0.1])
+    arrays = c.kernel_arrays(np.ones(1))
+    seen = []
+    for _ in range(6):
+        u, v, a = np.array([-0.5]), np.zeros(1), np.zeros(1)
+        contact_correct(u, v, a, 1.0, 0.5, arrays)
+        seen.append((c.settle[0], a[0]))
+    assert np.allclose([s for s, _ in seen], [0.3, 0.2, 0.1, 0.0, 0.0, 0.0])
+    # the correction closes the predicted gap −0.5 + settle to zero: a = (0.5 − settle)/c
+    assert np.allclose([a for _, a in seen], [(0.5 - s) / 1.0 for s in (0.4, 0.3, 0.2, 0.1, 0.0,
+                                                                         0.0)])
+    with pytest.raises(ValueError, match="settle"):
+        Contact(csr_matrix([[1.0]]), settle=[-1.0])

@@ -11,6 +11,16 @@ so the constraint measures the gap of the field the blend integrates
 the old tip reads as open or overlapping faces, and the contact forces
 pump energy in). The advance's own faces, still partly bonded, join when
 the release completes.
+
+Every contact a rebuild or a stage hands the solver is first *settled* on
+the displacement of that moment (:func:`settled`): where its faces read as
+overlapping, by a field that was bonded there an instant before or by the
+change of B, the overlap is allowed and taken away over the n_c steps to
+the next update (the step kernel lowers it each step). Pushed apart at
+once, the faces took an impulse of the overlap over Δt, which pumped
+energy in: the beam on the linear basis with contact blew up at the first
+rebuild whose new points read as overlapping (by 5.6e-9 m², about 2 µm
+over a face piece, where the faces before were open by 1e-11).
 """
 
 from __future__ import annotations
@@ -30,11 +40,23 @@ if TYPE_CHECKING:
     from ..solvers.explicit import Explicit
 
 
+def settled(contact: Contact, u: np.ndarray, steps: int) -> Contact:
+    """``contact`` allowed the overlap its faces read at ``u`` (N,),
+    max(0, −g) a point, taken away linearly over ``steps`` steps, so that
+    no face is pushed apart at once."""
+    overlap = np.maximum(0.0, -contact.gaps(u))
+    if not overlap.any():
+        return contact
+    settle = contact.settle + overlap
+    return replace(contact, settle=settle, settle_drop=settle / max(int(steps), 1))
+
+
 class GrowingFaces:
     """Keeps a solver's contact on a growing model's cracks."""
 
-    def __init__(self, model: Model):
+    def __init__(self, model: Model, settle_steps: int = 1):
         self.model = model
+        self.settle_steps = int(settle_steps)  # over which a measured overlap goes
         self.before: dict | None = None  # the cracks before the advance being released
         self.old: csr_matrix | None = None  # B of those faces in the model before it
         self.new: Contact | None = None  # the same faces in the model after it
@@ -49,15 +71,15 @@ class GrowingFaces:
         return face_contact(self.model, [geom[n] for n in names],
                             per_spacing=template.per_spacing, openings=template.openings)
 
-    def updated(self, solver: Explicit, before: dict, gradual: bool) -> None:
+    def updated(self, solver: Explicit, before: dict, gradual: bool, u: np.ndarray) -> None:
         """After a crack update: the solver's contact on the grown cracks, or,
         with a gradual release, on the cracks ``before`` it with B at the
-        start of its blend."""
+        start of its blend; settled at the displacement ``u`` (N,)."""
         if solver.contact is None:
             return
         if not gradual:
             self.before = self.old = self.new = None
-            solver.update_contact(self.build(solver.contact))
+            solver.update_contact(self._settled(self.build(solver.contact), u))
             return
         old = solver.contact
         new = self.build(old, before)
@@ -66,18 +88,22 @@ class GrowingFaces:
         self.old = old.B if same else new.B  # B_old: the faces as the old model saw them
         solver.update_contact(replace(new, B=self.old))
 
-    def stage(self, solver: Explicit, s: float, last: bool) -> None:
+    def stage(self, solver: Explicit, s: float, last: bool, u: np.ndarray) -> None:
         """Stage s ∈ (0, 1] of the release: B(s); at the last, the grown
-        cracks' contact in the new model."""
+        cracks' contact in the new model; settled at ``u`` (N,)."""
         if solver.contact is None or self.before is None:
             return
         if last:
             template = self.new
             self.before = self.old = self.new = None
-            solver.update_contact(self.build(template))
+            solver.update_contact(self._settled(self.build(template), u))
         else:
             self.s = float(s)
-            solver.update_contact(replace(self.new, B=self.old + self.s * (self.new.B - self.old)))
+            blend = replace(self.new, B=self.old + self.s * (self.new.B - self.old))
+            solver.update_contact(blend)
+
+    def _settled(self, contact: Contact, u: np.ndarray) -> Contact:
+        return settled(contact, u, self.settle_steps)
 
     @staticmethod
     def closed_at(faces: tuple | None, xy, radius: float) -> bool:
@@ -89,13 +115,19 @@ class GrowingFaces:
         return bool(r.min() <= radius)
 
     # ------------------------------------------------------------------
-    def get_state(self) -> dict:
-        """Arrays a checkpoint stores (empty outside a release)."""
+    def get_state(self, solver: Explicit | None) -> dict:
+        """Arrays a checkpoint stores: the overlap the solver's contact still
+        allows and its drop a step and, inside a release, the faces before
+        it and their B_old."""
+        out = {}
+        if solver is not None and solver.contact is not None:
+            out["contact_settle"] = solver.contact.settle.copy()
+            out["contact_drop"] = solver.contact.settle_drop.copy()
         if self.before is None:
-            return {}
+            return out
         faces = [self.before[c.name] for c in self.model.cracks]
         B = self.old.tocsr()
-        return {"faces_points": np.concatenate([c.points for c in faces]),
+        return {**out, "faces_points": np.concatenate([c.points for c in faces]),
                 "faces_sizes": np.array([len(c.points) for c in faces]),
                 "faces_B_data": B.data, "faces_B_indices": B.indices,
                 "faces_B_indptr": B.indptr, "faces_B_shape": np.array(B.shape),
@@ -103,12 +135,13 @@ class GrowingFaces:
 
     def set_state(self, state: dict, solver: Explicit | None) -> None:
         """Restore :meth:`get_state` (the model already on the restored
-        cracks) and the solver's contact where its blend was."""
+        cracks) and the solver's contact where its blend was, with its
+        settled gaps at rest."""
         self.before = self.old = self.new = None
         if solver is None or solver.contact is None:
             return
         if "faces_sizes" not in state:
-            solver.update_contact(self.build(solver.contact))
+            self._restored(solver, self.build(solver.contact), state)
             return
         pts = np.split(state["faces_points"], np.cumsum(state["faces_sizes"].astype(int))[:-1])
         self.before = {c.name: Crack(p, tips=c.tips, name=c.name)
@@ -118,4 +151,16 @@ class GrowingFaces:
                                state["faces_B_indptr"]),
                               shape=tuple(int(v) for v in state["faces_B_shape"]))
         self.s = float(state["faces_s"][0])
-        solver.update_contact(replace(self.new, B=self.old + self.s * (self.new.B - self.old)))
+        self._restored(solver, replace(self.new, B=self.old + self.s * (self.new.B - self.old)),
+                       state)
+
+    @staticmethod
+    def _restored(solver: Explicit, contact: Contact, state: dict) -> None:
+        """``contact`` into the solver with the checkpoint's allowed overlap."""
+        settle = state.get("contact_settle")
+        if settle is not None:
+            if settle.shape != (contact.n,):
+                raise ValueError(f"checkpoint: {settle.shape[0]} allowed overlaps for "
+                                 f"{contact.n} contact points")
+            contact = replace(contact, settle=settle, settle_drop=state["contact_drop"])
+        solver.update_contact(contact)

@@ -163,7 +163,7 @@ class CrackGrowth:
         self.release, self.release_stages = check_release(release, release_stages, self.n_c)
         self.every = self.n_c // self.release_stages
         self._release: Release | None = None
-        self._faces = GrowingFaces(model)  # the solver's contact follows the cracks
+        self._faces = GrowingFaces(model, self.n_c)  # the solver's contact follows the cracks
         if d is not None and not (np.isfinite(d) and d > 0):
             raise ValueError(f"d must be positive, got {d}")
         self.d = d
@@ -245,7 +245,7 @@ class CrackGrowth:
             return
         stage = state.step % self.n_c // self.every
         if self.release == "gradual":
-            self._release_stage(solver, stage if stage else self.release_stages)
+            self._release_stage(solver, stage if stage else self.release_stages, state.u)
         if state.step % self.n_c:
             return
         check = state.step % self.L_n == 0
@@ -257,26 +257,27 @@ class CrackGrowth:
         self._t_last = state.t
         if moved:
             t0 = time.perf_counter()
-            self._update(solver, moved, before)
+            self._update(solver, moved, before, state.u)
             self.timing["updates"] += time.perf_counter() - t0
         if evaluate and self.release == "sudden":
             self._evaluate(state, check)
 
-    def _release_stage(self, solver: Explicit, stage: int) -> None:
+    def _release_stage(self, solver: Explicit, stage: int, u: ndarray) -> None:
         """Stage ``stage`` of the pending release into the solver's K and m
-        (in place); the release ends at its last stage."""
+        (in place) and its contact (settled at ``u``); the release ends at
+        its last stage."""
         plan = self._release
         if plan is None:
             return
         t0 = time.perf_counter()
         plan.apply(solver.K, solver.m, stage)
         solver.update_masses(plan.mpos)
-        self._faces.stage(solver, stage / plan.stages, stage >= plan.stages)
+        self._faces.stage(solver, stage / plan.stages, stage >= plan.stages, u)
         if stage >= plan.stages:
             self._release = None
         self.timing["updates"] += time.perf_counter() - t0
 
-    def _update(self, solver: Explicit, cracks: list, before: list) -> None:
+    def _update(self, solver: Explicit, cracks: list, before: list, u: ndarray) -> None:
         """The one exchange of K and m: the model takes the advanced cracks
         and patches the solver's K and m in place, and the solver takes
         them back. When the model refuses (it is then left as it was), the
@@ -296,7 +297,7 @@ class CrackGrowth:
                 self._release = Release(old, m_old, K, m, self.release_stages)
                 self._release.apply(K, m, 0)
             solver.update_matrices(K, m)
-            self._faces.updated(solver, before_cracks, gradual)  # the faces follow
+            self._faces.updated(solver, before_cracks, gradual, u)  # the faces follow
             self.updates += 1
 
     # ------------------------------------------------------------------
@@ -475,7 +476,7 @@ class CrackGrowth:
                "updates": np.array([self.updates])}
         if self._release is not None:
             out.update(self._release.get_state())
-        out.update(self._faces.get_state())
+        out.update(self._faces.get_state(solver))
         if solver is not None:
             out.update(K_data=solver.K.data, K_indices=solver.K.indices,
                        K_indptr=solver.K.indptr, m=solver.m)

@@ -48,6 +48,11 @@ class Contact:
     opening : (n,) the gaps at rest (m², weighted as B's rows: a notch's
         faces stand apart, a crack's touch), None for zeros; openings: what
         they were built from, {crack name: (width, length)} (for the rebuild).
+    settle, settle_drop : (n,) an overlap the faces may keep on top of the
+        gaps at rest (m², ≥ 0), and how much of it goes each step (the
+        step kernel lowers ``settle`` in place): an overlap a crack update
+        measured is so removed over many steps, not at once
+        (:func:`skfem_efg.fracture.faces.settled`); None for zeros.
     """
 
     B: csr_matrix
@@ -60,6 +65,8 @@ class Contact:
     cracks: tuple[str, ...] | None = None
     opening: ndarray | None = None
     openings: dict | None = None
+    settle: ndarray | None = None
+    settle_drop: ndarray | None = None
 
     def __post_init__(self):
         self.B = csr_matrix(self.B, dtype=float)
@@ -70,6 +77,12 @@ class Contact:
         if g0.shape != (self.n,) or not np.all(np.isfinite(g0)) or np.any(g0 < 0):
             raise ValueError(f"contact opening must be ({self.n},) finite and ≥ 0")
         self.opening = g0
+        for name in ("settle", "settle_drop"):
+            v = getattr(self, name)
+            v = np.zeros(self.n) if v is None else np.array(v, dtype=float)
+            if v.shape != (self.n,) or not np.all(np.isfinite(v)) or np.any(v < 0):
+                raise ValueError(f"contact {name} must be ({self.n},) finite and ≥ 0")
+            setattr(self, name, v)
         if not (np.isfinite(self.tol) and 0 < self.tol < 1):
             raise ValueError(f"contact tol must lie in (0, 1), got {self.tol}")
         if int(self.sweeps) != self.sweeps or self.sweeps < 1:
@@ -94,15 +107,16 @@ class Contact:
         return self.points[e], np.stack([-d[:, 1], d[:, 0]], axis=1)
 
     def gaps(self, u: ndarray) -> ndarray:
-        """(n,) weighted normal openings (m², the opening at rest
-        included); < 0 is an overlap."""
-        return self.opening + self.B @ u
+        """(n,) weighted normal openings (m², the opening at rest and the
+        overlap still allowed included); < 0 is an overlap."""
+        return self.opening + self.settle + self.B @ u
 
     def kernel_arrays(self, free_minv: ndarray) -> tuple:
         """The step kernel's contact arrays: B (indptr, indices, data),
         A = B M⁻¹Bᵀ (indptr, indices, data), the DOFs of B, their 1/m
         (0 where prescribed), buffers (N,), (n,), (n,), tol, sweeps and
-        the openings at rest (n,).
+        the openings at rest (n,), the overlap allowed (``settle``, the
+        array itself: the kernel lowers it) and its drop a step (n,).
         ``free_minv`` (N,): 1/m on free DOFs, 0 elsewhere."""
         B = self.B
         A = (B @ diags(free_minv) @ B.T).tocsr()
@@ -111,11 +125,12 @@ class Contact:
         return (B.indptr.astype(np.int64), B.indices.astype(np.int64), B.data,
                 A.indptr.astype(np.int64), A.indices.astype(np.int64), A.data,
                 dofs, free_minv[dofs].copy(), np.zeros(B.shape[1]), np.zeros(self.n),
-                np.zeros(self.n), float(self.tol), int(self.sweeps), self.opening.copy())
+                np.zeros(self.n), float(self.tol), int(self.sweeps), self.opening.copy(),
+                self.settle, self.settle_drop)
 
 
 def no_contact(N: int) -> tuple:
     """The kernel's contact arrays of a run without contact."""
     i0, f0 = np.zeros(0, dtype=np.int64), np.zeros(0)
     return (np.zeros(1, dtype=np.int64), i0, f0, np.zeros(1, dtype=np.int64), i0, f0, i0, f0,
-            np.zeros(N), f0, f0, TOL, 1, f0)
+            np.zeros(N), f0, f0, TOL, 1, f0, f0, f0)

@@ -121,14 +121,19 @@ def contact_correct(u: ndarray, v: ndarray, a: ndarray, dt: float, beta1: float,
     gaps. ``contact``: the gap operator B (CSR ``cptr, cidx, cdat``, one
     row a point), A = B M⁻¹Bᵀ (``aptr, aidx, adat``), the DOFs of B and
     their 1/m (0 where prescribed), buffers (N,), λ and g* (points,), the
-    tolerance, the sweeps' limit and the gaps at rest g₀. Returns (sweeps, 1) or (0, 0) when
-    every point is open (then nothing changes)."""
-    cptr, cidx, cdat, aptr, aidx, adat, cdofs, cminv, fc, lam, gs, ctol, csweeps, g0 = contact
+    tolerance, the sweeps' limit, the gaps at rest g₀, and an overlap still
+    allowed on top (``settle``, lowered here by ``drop`` a step to 0).
+    Returns (sweeps, 1) or (0, 0) when every point is open (then nothing
+    changes)."""
+    (cptr, cidx, cdat, aptr, aidx, adat, cdofs, cminv, fc, lam, gs, ctol, csweeps, g0,
+     settle, drop) = contact
     n = lam.size
     h = 0.5 * dt * dt
     worst = 0.0
     for k in range(n):
-        g = g0[k]
+        g = g0[k] + settle[k]
+        if settle[k] > 0.0:
+            settle[k] = max(0.0, settle[k] - drop[k])
         for q in range(cptr[k], cptr[k + 1]):
             i = cidx[q]
             g += cdat[q] * (u[i] + dt * v[i] + h * a[i])
