@@ -7,8 +7,10 @@ explicit step. Models: pure-FE and hybrid (EFG in the middle third) strips
 of ~10⁴ and ~10⁵ DOFs, and the seed's beam (problems.beam, 74 × 25 nodes;
 its K has just over 10⁶ entries). Per model, in one run: scipy's K @ u (one
 thread), and the mean step of runs of at least 400 steps and 2 s (best of
-3, each on a fresh integrator, so ``auto`` pays its probes) with the serial
-kernel, the parallel kernel and ``auto`` (the kernel it settled on shown).
+3 rounds of the three, interleaved so that a change of the machine's load
+hits each alike, each on a fresh integrator, so ``auto`` pays its probes)
+with the serial kernel, the parallel kernel and ``auto`` (the kernel it
+settled on shown).
 The kernels give bit-identical results.
 
 Targets (issue 4 and "threads that never hurt"): auto step / K@u ≤ 1.3;
@@ -32,6 +34,7 @@ from skfem_efg import Elastic, Explicit, Load, Model, Motion, Step, Support
 STEPS = 400  # steps of a timed run at least
 RUN_SECONDS = 2.0  # and at least this long on one thread (probes amortise as in a run)
 MODES = ("serial", "parallel", "auto")
+REPEAT = 3  # rounds of the three modes (best of each)
 
 
 def _best(fn, repeat: int = 3) -> float:
@@ -94,13 +97,18 @@ def measure(dofs=(10_000, 100_000)) -> dict:
         t1 = _best(lambda probe=probe: probe.run(steps=20), 1) / 20
         steps = max(STEPS, int(np.ceil(RUN_SECONDS / t1)))
         row["steps"] = steps
-        for mode in MODES:
-            solvers = [_like(s, mode) for _ in range(4)]
-            solvers[0].run(steps=5)
-            runs = iter(solvers[1:])
-            row[mode] = _best(lambda runs=runs, n=steps: next(runs).run(steps=n)) / steps
-            if mode == "auto":
-                row["kernel"] = solvers[-1].kernel_choice.choice
+        for mode in MODES:  # load each kernel outside the timing
+            _like(s, mode).run(steps=5)
+        best = dict.fromkeys(MODES, np.inf)
+        for _ in range(REPEAT):  # the modes interleaved: a change of load hits all three
+            for mode in MODES:
+                fresh = _like(s, mode)
+                t0 = time.perf_counter()
+                fresh.run(steps=steps)
+                best[mode] = min(best[mode], (time.perf_counter() - t0) / steps)
+                if mode == "auto":
+                    row["kernel"] = fresh.kernel_choice.choice
+        row.update(best)
         row["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         rows.append(row)
     return {"threads": numba.get_num_threads(), "parallel_nnz": explicit.PARALLEL_NNZ,

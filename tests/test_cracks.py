@@ -614,7 +614,8 @@ def test_crack_factors_prune_only_segments_that_cannot_block():
     separates them (visibility.node_segments): on a zig-zag crack of 40
     short segments with both tips inside, points on its vertices and lines
     among random ones, the factors equal those of every listed segment
-    tested (pair_factor) bit for bit, with diffraction and visibility."""
+    tested (pair_factor against all) bit for bit, with diffraction and
+    visibility."""
     from numba import njit
 
     from skfem_efg.bases.visibility import (
@@ -636,11 +637,13 @@ def test_crack_factors_prune_only_segments_that_cannot_block():
             sn = np.empty((nbr.shape[1], ns), dtype=np.int8)
             sp = np.empty((nq, ns), dtype=np.int8)
             nk = segment_sides(nodes_x, xq, nbr, table, ids, ns, g, sn, sp)
+            every = np.arange(ns)
             for k in range(nk):
                 i = nbr[g, k]
                 for q in range(nq):
                     f, fx, fy = pair_factor(nodes_x[i, 0], nodes_x[i, 1], xq[g, q, 0], xq[g, q, 1],
-                                            table, ids, ns, sn, sp, k, q, diffraction, lam)
+                                            table, ids, ns, sn, sp, k, q, every, ns,
+                                            diffraction, lam)
                     out[0, g, k, q], out[1, g, k, q], out[2, g, k, q] = f, fx, fy
 
     rng = np.random.default_rng(3)

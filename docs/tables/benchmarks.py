@@ -195,7 +195,8 @@ def _step_notes(idle: dict, busy: dict) -> list[str]:
         f"{nt} numba threads; `auto` (the default) times both on the run's own steps from "
         f"`explicit.PARALLEL_NNZ` = {idle['parallel_nnz']:,} stiffness entries, below it one "
         "thread. Each step time is the mean of a run on a fresh integrator (its probes "
-        f"included) of at least 400 steps and 2 s on one thread "
+        "included; the best of three rounds of the three modes, interleaved) of at least "
+        "400 steps and 2 s on one thread "
         f"({min(r['steps'] for r in idle['rows']):,}–{max(r['steps'] for r in idle['rows']):,}"
         " steps).",
         f"Targets: idle, auto within 5 % of the better kernel: {_met(idle_best <= 1.05)} "

@@ -220,17 +220,16 @@ def beam_transition() -> Block:
     return Block(rows, notes=notes)
 
 
+KALTHOFF_HEADER = ("nodes", "average angle (chord), default", "run time",
+                   "without the pre-kink", "seed", "experiment")
+
 TABLES = [
-    Table("fracture-kalthoff", PAGE,
-          ("nodes", "average angle (chord), default", "run time", "without the pre-kink",
-           "seed", "experiment"),
-          kalthoff_angles, fast=False, timing_columns=(2,),
+    Table("fracture-kalthoff", PAGE, KALTHOFF_HEADER, kalthoff_angles, fast=False,
+          timing_columns=(2,),
           what="Kalthoff–Winkler: average crack angle on 31²…151² nodes, with/without "
                "pre-kink, Richardson estimate, plot"),
-    Table("fracture-kalthoff-fine", PAGE,
-          ("nodes", "average angle (chord), default", "run time", "without the pre-kink",
-           "seed", "experiment"),
-          kalthoff_fine, fast=False, timing_columns=(2,),
+    Table("fracture-kalthoff-fine", PAGE, KALTHOFF_HEADER, kalthoff_fine, fast=False,
+          timing_columns=(2,),
           what="Kalthoff–Winkler on 203² nodes, with/without pre-kink; the estimates and "
                "the plot over every grid"),
     Table("fracture-beam-transition", PAGE,

@@ -84,6 +84,7 @@ def _weights_change(p, parts, nodes_x, isupp, xq, nbr, t_old, over_old, watch_ol
         pn = np.empty((nq, nn), dtype=np.int8)
         nk = segment_sides(nodes_x, xq, nbr, t_old, io, no, g, so, po)
         segment_sides(nodes_x, xq, nbr, t_new, jn, nn, g, sn, pn)
+        every = np.arange(max(no, nn))  # each pair tested against every listed segment
         for k in range(nk):
             if out[g]:
                 break
@@ -99,8 +100,10 @@ def _weights_change(p, parts, nodes_x, isupp, xq, nbr, t_old, over_old, watch_ol
                         or _watched_cross(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q,
                                           watch_new)):
                     continue  # the same segments block it (or none): same factor
-                fo = pair_factor(ix, iy, x, y, t_old, io, no, so, po, k, q, diffraction, lam)
-                fn = pair_factor(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q, diffraction, lam)
+                fo = pair_factor(ix, iy, x, y, t_old, io, no, so, po, k, q, every, no,
+                                 diffraction, lam)
+                fn = pair_factor(ix, iy, x, y, t_new, jn, nn, sn, pn, k, q, every, nn,
+                                 diffraction, lam)
                 if fo[0] == fn[0] and fo[1] == fn[1] and fo[2] == fn[2]:
                     continue
                 wo = _no_weight(fo[0], x - ix, y - iy, isupp[i, 0], isupp[i, 1], wkind)

@@ -147,29 +147,6 @@ def _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam):
 
 
 @njit(cache=True)
-def pair_factor(ix: float, iy: float, x: float, y: float, table: ndarray, ids: ndarray, ns: int,
-                sn: ndarray, sp: ndarray, k: int, q: int, diffraction: bool,
-                lam: float) -> tuple[float, float, float]:
-    """(f, ∂f/∂x, ∂f/∂y) of node k, at (ix, iy), at point q, at (x, y), for
-    the listed segments ``ids[:ns]`` of the table, given the nodes' and the
-    points' sides of them, sn (nmax, ns) and sp (nq, ns) (see
-    :func:`crack_factors`)."""
-    nblock = 0
-    sb = -1
-    for t in range(ns):
-        if sn[k, t] != sp[q, t] and segment_meets(ix, iy, x, y, table[ids[t]]):
-            nblock += 1
-            sb = ids[t]
-            if not diffraction:
-                break
-    if nblock == 0:
-        return 1.0, 0.0, 0.0
-    if not diffraction:
-        return 0.0, 0.0, 0.0
-    return _diffracted(ix, iy, x, y, table, ids, ns, nblock, sb, lam)
-
-
-@njit(cache=True)
 def node_segments(ix: float, iy: float, box: ndarray, table: ndarray, ids: ndarray, ns: int,
                   sn: ndarray, k: int, split: ndarray, out: ndarray) -> int:
     """The listed segments (positions t in ``ids[:ns]``) that can block a
@@ -198,11 +175,16 @@ def node_segments(ix: float, iy: float, box: ndarray, table: ndarray, ids: ndarr
 
 
 @njit(cache=True)
-def _pair_factor_of(ix, iy, x, y, table, ids, ns, sn, sp, k, q, near, nnear, diffraction,
-                    lam):
-    """:func:`pair_factor` testing only the segments ``near[:nnear]`` (positions
-    in ids) for the pair's own crossing: those :func:`node_segments` keeps
-    (the others cannot meet it); the diffracted paths test every listed one."""
+def pair_factor(ix: float, iy: float, x: float, y: float, table: ndarray, ids: ndarray, ns: int,
+                sn: ndarray, sp: ndarray, k: int, q: int, near: ndarray, nnear: int,
+                diffraction: bool, lam: float) -> tuple[float, float, float]:
+    """(f, ∂f/∂x, ∂f/∂y) of node k, at (ix, iy), at point q, at (x, y), for
+    the listed segments ``ids[:ns]`` of the table, given the nodes' and the
+    points' sides of them, sn (nmax, ns) and sp (nq, ns) (see
+    :func:`crack_factors`). The pair's own crossing is tested against the
+    positions ``near[:nnear]`` in ``ids`` only (all of them, or those
+    :func:`node_segments` keeps: the others cannot meet it); the diffracted
+    paths test every listed segment."""
     nblock = 0
     sb = -1
     for j in range(nnear):
@@ -267,8 +249,8 @@ def _factors_part(p, parts, nodes_x, xq, nbr, table, over, lam, diffraction, out
             if nnear == 0:
                 continue
             for q in range(nq):
-                f, fx, fy = _pair_factor_of(ix, iy, xq[g, q, 0], xq[g, q, 1], table, ids, ns,
-                                            sn, sp, k, q, near, nnear, diffraction, lam)
+                f, fx, fy = pair_factor(ix, iy, xq[g, q, 0], xq[g, q, 1], table, ids, ns, sn,
+                                        sp, k, q, near, nnear, diffraction, lam)
                 if f != 1.0 or fx != 0.0 or fy != 0.0:
                     out[0, g, k, q] = f
                     out[1, g, k, q] = fx
