@@ -12,11 +12,13 @@ the old tip reads as open or overlapping faces, and the contact forces
 pump energy in). The advance's own faces, still partly bonded, join when
 the release completes.
 
-Every contact a rebuild or a stage hands the solver is first *settled* on
-the displacement of that moment (:func:`settled`): where its faces read as
-overlapping, by a field that was bonded there an instant before or by the
-change of B, the overlap is allowed and taken away over the n_c steps to
-the next update (the step kernel lowers it each step). Pushed apart at
+A contact rebuilt on new points (an advance released at once, or the
+join where a release completes) is first *settled* on the displacement of
+that moment (:func:`settled`): where its faces read as overlapping, by a
+field that was bonded there an instant before, the overlap is allowed and
+taken away over the n_c steps to the next update (the step kernel lowers
+it each step). The blend's stages are not settled: each would measure
+again the overlap the last one allowed and keep it for good. Pushed apart at
 once, the faces took an impulse of the overlap over Δt, which pumped
 energy in: the beam on the linear basis with contact blew up at the first
 rebuild whose new points read as overlapping (by 5.6e-9 m², about 2 µm
@@ -90,7 +92,7 @@ class GrowingFaces:
 
     def stage(self, solver: Explicit, s: float, last: bool, u: np.ndarray) -> None:
         """Stage s ∈ (0, 1] of the release: B(s); at the last, the grown
-        cracks' contact in the new model; settled at ``u`` (N,)."""
+        cracks' contact in the new model, settled at ``u`` (N,)."""
         if solver.contact is None or self.before is None:
             return
         if last:
