@@ -1,8 +1,8 @@
 """The seed's parameter study (S5.2, Sim-01…Sim-18) on its beam, reduced.
 
 One parameter at a time around a reference "Sim-03" (γ = 0.672, constant
-speed; the beam's defaults: ¾-in notch, Fleming, contact, gradual
-release): the J-domain d (seed Table 5.1), the time step Δt (5.2), d_max
+speed; the beam's defaults: ¾-in notch, Fleming, gradual release, no
+contact): the J-domain d (seed Table 5.1), the time step Δt (5.2), d_max
 (5.3; 3.0 … 4.5, where the seed's 2.5 leaves Fleming's 7-term moment
 matrix singular next to the notch), the stiffness-update interval n_c
 (5.5) and β₁ (5.8), each run
@@ -25,7 +25,7 @@ import argparse
 import numpy as np
 
 from skfem_efg.files import script_folder
-from skfem_efg.studies import run_id, run_study
+from skfem_efg.studies import local_dask, run_id, run_study
 
 K_IC = 0.8e6
 
@@ -76,19 +76,12 @@ def main(argv=None):
         for p in runs:
             unique[tuple(sorted(p.items()))] = p
     params = list(unique.values())
-    client = cluster = None
-    if args.dask:
-        from dask.distributed import Client, LocalCluster  # optional (the [dask] extra)
-
-        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True)
-        client = Client(cluster)
+    client, close = local_dask(args.workers) if args.dask else (None, lambda: None)
     try:
         res = run_study("beam", params, out / "study", executor=client,
                         max_workers=args.workers, progress=False)
     finally:
-        if client is not None:
-            client.close()
-            cluster.close()
+        close()
 
     by_id = {r["run_id"]: r for r in res.rows}
 

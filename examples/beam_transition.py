@@ -4,7 +4,7 @@ The notch sits at γ·4 in from midspan; near midspan (small γ) it is the
 notch crack that grows, far from it (large γ) the midspan crack (seed
 Table 5.11: 0.672 notch, 0.705 both, 0.734 midspan). This scans γ at the
 beam's defaults (:mod:`skfem_efg.problems.beam`: John & Shah's ¾-in notch,
-Fleming, contact, gradual release, 74 × 25 nodes, 1.5 ms) with the
+Fleming, gradual release, no contact, 74 × 25 nodes, 1.5 ms) with the
 constant crack speed and with the stress-driven one, on a coarse grid
 (0.60 … 0.80, step 0.02) and then finer (0.005) inside every bracket
 where the outcome changes. For each γ: which crack starts first, which
@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from skfem_efg.files import script_folder, write_atomically
-from skfem_efg.studies import run_id, run_study
+from skfem_efg.studies import local_dask, run_id, run_study
 
 SPEEDS = ("constant", "stress")
 #: outcomes in the order γ moves them (notch near midspan, midspan far)
@@ -86,16 +86,7 @@ def _executor(pool: bool, workers: int):
 
         ex = ProcessPoolExecutor(workers)
         return ex, ex.shutdown
-    from dask.distributed import Client, LocalCluster  # optional (the [dask] extra)
-
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0")
-    client = Client(cluster)
-
-    def close():
-        client.close()
-        cluster.close()
-    return client, close
+    return local_dask(workers)
 
 
 def scan(out: Path, quick: bool = False, pool: bool = False, workers: int = 2,

@@ -33,7 +33,7 @@ from pathlib import Path
 
 from skfem_efg.files import write_atomically
 from skfem_efg.problems.edge_crack import sent_scene, warm_up
-from skfem_efg.studies import run_id, run_study
+from skfem_efg.studies import local_dask, run_id, run_study
 
 BASES = {"linear": None, "√r": "sqrt-r", "Fleming": "fleming"}
 
@@ -62,16 +62,8 @@ def make_executor(args):
     """(executor, cleanup): a warmed-up local pool or a Dask LocalCluster
     client; numba's kernels are loaded in every worker before timing."""
     if args.dask:
-        from distributed import Client, LocalCluster  # optional (the [dask] extra)
-
-        cluster = LocalCluster(n_workers=args.workers, processes=True, threads_per_worker=1,
-                               dashboard_address=":0")
-        client = Client(cluster)
+        client, close = local_dask(args.workers)
         client.run(warm_up)
-
-        def close():
-            client.close()
-            cluster.close()
         return client, close
     pool = ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("forkserver"),
                                initializer=warm_up)

@@ -59,7 +59,7 @@ def _close(a, b):
 def test_beam_scene_reproduces_the_beam(tmp_path, capsys):
     """beam --quick = problems.beam.run at examples/beam_crack_growth.py
     --quick (38 × 13 nodes, Δt = h/(10 c_d), n_c = 100, L_n = 500; ¾-in notch,
-    Fleming, contact, gradual release): the notch crack grows 63.7 mm and
+    Fleming, gradual release, no contact): the notch crack grows 63.7 mm and
     the midspan crack not; peak load 4536 N."""
     from skfem_efg.problems import beam
 

@@ -27,7 +27,7 @@ VISIBILITY = {"criterion": "visibility", **LINEAR}
 SEED_SCHEME = {"release": "sudden", "contact": False}
 GAMMAS = (0.672, 0.705, 0.734)
 #: rows of the notch/basis table: label, basis, run arguments over the beam's
-#: defaults (¾ in, Fleming, contact, gradual release, 300-step updates),
+#: defaults (¾ in, Fleming, gradual release, no contact, 300-step updates),
 #: which cells (γ, speed) are run ("all": the three γ at constant speed and
 #: 0.734 stress)
 BEAM_ROWS = (

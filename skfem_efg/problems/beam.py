@@ -28,8 +28,8 @@ Table 5.11 and the experiment):
   advance of 1.15 nodal spacings (0.2 c_R at 300 steps) K is 20–27 % low
   on Freund's plate, released gradually within 5 % (docs/fracture.md);
   ``release="sudden"`` gives the seed's scheme back; ``contact=True``
-  lets the crack faces touch (opt-in: on the linear basis with the
-  stress-driven speed it blows up, docs/fracture.md);
+  lets the crack faces touch (opt-in: the scenes' tables are measured
+  without it, docs/fracture.md);
 - the constant crack speed is ``CONSTANT_SPEED`` = 0.2 c_R (Organ's
   variable-speed runs averaged 19 % of c_R); the supports sit on the
   nearest nodes (7.96 in apart on 74 nodes); FE cells use 2×2 Gauss

@@ -27,9 +27,10 @@ where it stopped. Workers must see ``folder`` (a shared file system on a
 cluster).
 """
 
+from .cluster import local_dask
 from .runner import run_study
 from .runs import RESERVED, Scene, execute, grid, normalise, read_record, run_id, scene_name
 from .table import StudyResult, read_table, write_table
 
-__all__ = ["RESERVED", "Scene", "StudyResult", "execute", "grid", "normalise", "read_record",
-           "read_table", "run_id", "run_study", "scene_name", "write_table"]
+__all__ = ["RESERVED", "Scene", "StudyResult", "execute", "grid", "local_dask", "normalise",
+           "read_record", "read_table", "run_id", "run_study", "scene_name", "write_table"]
