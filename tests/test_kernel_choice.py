@@ -100,15 +100,23 @@ def test_a_probe_of_the_slower_kernel_stops_early():
 
 def test_a_kernel_with_rare_long_steps_is_judged_by_its_mean():
     """On a shared machine a parallel step now and then waits for a core:
-    one step in four taking 10× as long makes the kernel slower on average
-    though most of its steps are twice as fast. Blocks of steps (not single
-    ones) carry those waits in their share: auto keeps one thread; with
-    the waits gone it takes the parallel kernel."""
-    count = iter(range(10**6))
-    spiky = {"serial": 1.0, "parallel": lambda: 5.0 if next(count) % 4 == 3 else 0.5}
+    one step in eight taking 10× as long makes the kernel slower on average
+    (1.06 against 1.0) though most of its steps are twice as fast. Blocks
+    of steps carry those waits in their share (the probe's mean 0.95, not
+    faster by the margin): auto keeps one thread.
+    Probed on single steps (blocks shorter than a step) the same kernel
+    looks twice as fast and is taken; with the waits gone, blocks take it
+    too."""
+    def spiky():
+        count = iter(range(10**6))
+        return {"serial": 1.0, "parallel": lambda: 5.0 if next(count) % 8 == 7 else 0.5}
+
     c = KernelChoice("S", "P", nnz=10**7, block=4.0, rounds=3)
-    _until_probe(c, spiky)
-    assert c.kernel() == "S" and c.means["parallel"] > 1.5
+    _until_probe(c, spiky())
+    assert c.kernel() == "S" and c.means["parallel"] > 0.9
+    single = KernelChoice("S", "P", nnz=10**7, block=1e-9, rounds=3)
+    _until_probe(single, spiky())
+    assert single.kernel() == "P" and single.means["parallel"] == 0.5  # fooled
     c = KernelChoice("S", "P", nnz=10**7, block=4.0, rounds=3)
     _until_probe(c, {"serial": 1.0, "parallel": 0.5})
     assert c.kernel() == "P"
