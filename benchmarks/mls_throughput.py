@@ -16,8 +16,8 @@ Gauss point sees 7 × 7 = 49 nodes. Measured in one run, best of 3, warm
 and the neighbour search for each kind of list, which the kernel-only rows
 leave out.
 
-Target (issue 2): ≥ 2,000,000 points/s on 2 cores (set for the kernel;
-the whole build is reported against it too).
+Targets (issue #22), idle, on 2 cores: the kernel ≥ 3 M points/s and a
+whole build ≥ 1.5 M points/s.
 
     python benchmarks/mls_throughput.py [--n 100]
 """
@@ -138,12 +138,14 @@ def main(argv=None):
     print(f"{'':52} {'time [s]':>9} {'points/s':>12} {'vs naive':>9}")
     for key, name in KINDS:
         print(f"{name:52} {t[key]:9.3f} {npts / t[key]:12,.0f} {t['naive'] / t[key]:9.0f}×")
-    print(f"neighbour search (KD-tree + filter), not in the kernel rows: per-cell lists "
+    print(f"neighbour search (node bins + support test), not in the kernel rows: per-cell lists "
           f"{r['search_cell']:.3f} s, per-point lists {r['search_point']:.3f} s")
-    for name, key in (("whole EFGBasis build", "build"), ("kernel only, per-point", "per_point")):
+    for name, key, target in (("whole EFGBasis build", "build", 1.5e6),
+                              ("kernel only, per-cell", "per_cell", 3e6),
+                              ("kernel only, per-point", "per_point", 3e6)):
         rate = npts / t[key]
-        print(f"target >= 2,000,000 points/s, {name}: "
-              f"{'met' if rate >= 2e6 else 'NOT met'} ({rate:,.0f})")
+        print(f"target >= {target:,.0f} points/s, {name}: "
+              f"{'met' if rate >= target else 'NOT met'} ({rate:,.0f})")
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import skfem
 from conftest import grid
 
 from skfem_efg import EFGBasis, mls
@@ -179,3 +180,48 @@ def test_support_range_keeps_consistency(dmax):
     X = nodal(b, b.mesh.p[0])
     assert abs(b.phi.sum(axis=1) - 1).max() < 1e-12
     assert abs(np.einsum("gk,gkq->gq", X, b.dphi[0]) - 1).max() < 1e-11
+
+
+def _brute_force_lists(cloud, xq):
+    """Every node whose support holds at least one point of a group, by
+    testing all (node, point) pairs."""
+    d = xq[:, :, None, :] - cloud.x[None, None, :, :]  # (ng, nq, nn, 2)
+    if cloud.wkind <= 1:
+        inside = (np.abs(d) < cloud.supp).all(axis=-1)
+    else:
+        inside = (d ** 2).sum(-1) < cloud.supp[:, 0] ** 2
+    return [np.nonzero(row)[0] for row in inside.any(axis=1)]
+
+
+@pytest.mark.parametrize("weight", ["cubic-tensor", "cubic-circle"])
+@pytest.mark.parametrize("layout", ["regular", "graded", "perturbed", "one row"])
+def test_binned_search_finds_exactly_the_supports_that_hold_a_point(weight, layout):
+    """The neighbour search (nodes in bins, then the support test) gives,
+    per group, exactly the nodes a test of every (node, point) pair finds,
+    sorted: on graded spacings (supports 27× apart), perturbed nodes, a
+    single row of nodes, points outside the cloud and points on the edge
+    of a support (not held: the weight is zero there)."""
+    rng = np.random.default_rng(7)
+    x, y = np.linspace(0, 1, 23), np.linspace(0, 2, 13)
+    if layout == "graded":
+        x = x ** 3
+    if layout == "one row":
+        y = np.array([0.0, 0.1])
+    mesh = skfem.MeshQuad.init_tensor(x, y)
+    if layout == "perturbed":
+        h = np.array([[x[1] - x[0]], [y[1] - y[0]]])
+        inner = (mesh.p[0] > 0) & (mesh.p[0] < 1) & (mesh.p[1] > 0) & (mesh.p[1] < y[-1])
+        mesh = type(mesh)(mesh.p + inner * rng.uniform(-0.25, 0.25, mesh.p.shape) * h, mesh.t)
+    cloud = NodeCloud(mesh, np.arange(mesh.nvertices), dmax=2.5, weight=weight)
+    lo, hi = cloud.x.min(axis=0), cloud.x.max(axis=0)
+    span = hi - lo
+    xq = lo - 0.2 * span + rng.uniform(0, 1.4, (300, 4, 2)) * span
+    xq[:20, 0] = cloud.x[:20] + cloud.supp[:20] * [1.0, 0.0]  # on a support's edge
+    xq = np.ascontiguousarray(xq)
+    nbr, nnb = cloud.neighbours(xq)
+    want = _brute_force_lists(cloud, xq)
+    assert nbr.shape[1] == max(1, max(w.size for w in want))
+    for g, w in enumerate(want):
+        assert nnb[g] == w.size
+        np.testing.assert_array_equal(nbr[g, :w.size], w)
+        assert (nbr[g, w.size:] == -1).all()

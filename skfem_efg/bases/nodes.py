@@ -109,6 +109,7 @@ class NodeCloud:
         self._reach = (float(np.max(np.hypot(self.supp[:, 0], self.supp[:, 1])))
                        if self.wkind <= 1 else float(np.max(self.supp[:, 0])))
         self._tree = None
+        self._bins = None
         self.nvertices = mesh.nvertices
         if self.dmax > DMAX_WARN:
             warnings.warn(f"dmax = {self.dmax:g} is large: a point sees about "
@@ -160,16 +161,10 @@ class NodeCloud:
 
         xq : (ng, nq, 2). Returns (nbr (ng, nmax) local indices, -1 padded,
         sorted; nnb (ng,))."""
-        centre = xq.mean(axis=1)
-        radius = np.sqrt(((xq - centre[:, None, :]) ** 2).sum(-1)).max(axis=1)
-        lists = self.tree.query_ball_point(centre, radius * (1 + 1e-12) + self.reach * (1 + 1e-12))
-        lens = np.fromiter((len(a) for a in lists), dtype=np.int64, count=len(lists))
-        ptr = np.zeros(len(lists) + 1, dtype=np.int64)
-        np.cumsum(lens, out=ptr[1:])
-        idx = (np.concatenate([np.asarray(a, dtype=np.int64) for a in lists])
-               if ptr[-1] else np.zeros(0, dtype=np.int64))
-        return mls.filter_candidates(np.ascontiguousarray(xq), self.x, self.supp, ptr, idx,
-                                     self.wkind)
+        if self._bins is None:
+            self._bins = mls.node_bins(self.x, self.supp)
+        return mls.search_candidates(np.ascontiguousarray(xq), self.x, self.supp, self.wkind,
+                                     self._bins)
 
     def evaluate(self, xq: ndarray, basis: str = "linear", tips: ndarray | None = None,
                  mask_fn: Callable | None = None, cond_max: float = 1e12,

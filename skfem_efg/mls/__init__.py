@@ -49,11 +49,12 @@ from .codes import (
 )
 from .general import shape_general
 from .linear import shape_linear
-from .search import filter_candidates
+from .search import NodeBins, node_bins, search_candidates
 
 __all__ = ["AT_TIP", "BASES", "FASTMATH", "ILL_CONDITIONED", "OK", "PIVOT_TOL", "SINGULAR",
-           "WEIGHTS", "basis_code", "codes", "filter_candidates", "general", "linear",
-           "polynomials", "search", "shape_functions", "weight_code", "weights"]
+           "WEIGHTS", "NodeBins", "basis_code", "codes", "general", "linear", "node_bins",
+           "polynomials", "search", "search_candidates", "shape_functions", "weight_code",
+           "weights"]
 
 
 def shape_functions(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,

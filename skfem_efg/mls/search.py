@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 from numpy import ndarray
@@ -28,47 +30,101 @@ def sort_inplace(a: ndarray) -> None:
             a[j] = v
 
 
+class NodeBins(NamedTuple):
+    """Nodes sorted into a uniform grid of square bins.
+
+    origin (2,) lower-left corner; size: bin width; shape (nbx, nby);
+    ptr (nbx·nby + 1,) and order: the nodes of bin b = by·nbx + bx are
+    order[ptr[b]:ptr[b + 1]] (ascending); reach (2,) largest support
+    half-width along x and y."""
+
+    origin: ndarray
+    size: float
+    shape: tuple[int, int]
+    ptr: ndarray
+    order: ndarray
+    reach: ndarray
+
+
+def node_bins(nodes: ndarray, supp: ndarray) -> NodeBins:
+    """Bin the nodes (nn, 2) with support half-widths supp (nn, 2): bins
+    half as wide as the largest half-width, fewer than 4 per node."""
+    reach = supp.max(axis=0)
+    lo = nodes.min(axis=0)
+    extent = nodes.max(axis=0) - lo
+    size = 0.5 * float(reach.max())
+    while (extent[0] / size + 1) * (extent[1] / size + 1) > 4 * nodes.shape[0] + 16:
+        size *= 2.0
+    nbx, nby = (int(e // size) + 1 for e in extent)
+    ij = np.minimum(((nodes - lo) // size).astype(np.int64), [nbx - 1, nby - 1])
+    b = ij[:, 1] * nbx + ij[:, 0]
+    order = np.argsort(b, kind="stable")
+    ptr = np.zeros(nbx * nby + 1, dtype=np.int64)
+    np.cumsum(np.bincount(b, minlength=nbx * nby), out=ptr[1:])
+    return NodeBins(lo, size, (nbx, nby), ptr, order.astype(np.int64), reach)
+
+
 @njit(cache=True, nogil=True)
-def _filter_part(p, n, xq, nodes, supp, cand_ptr, cand_idx, wkind, keep, nnb, nbr, fill):
-    """Groups p·chunk … : mark the kept candidates in ``keep`` and count them
-    into nnb (``fill`` False), or write them sorted into the rows of nbr."""
+def _search_part(p, n, xq, nodes, supp, wkind, origin, size, nbx, nby, ptr, order, reach, nnb,
+                 nbr, fill):
+    """Groups p·chunk … : count into nnb (``fill`` False), or write sorted
+    into the rows of nbr, the nodes whose support holds a point of the
+    group, visiting the bins within the largest reach of the group's box
+    (and one more ring, against round-off at bin edges)."""
     ng, nq = xq.shape[0], xq.shape[1]
     chunk = (ng + n - 1) // n
     for g in range(p * chunk, min(ng, (p + 1) * chunk)):
-        if fill:
-            k = 0
-            for t in range(cand_ptr[g], cand_ptr[g + 1]):
-                if keep[t]:
-                    nbr[g, k] = cand_idx[t]
-                    k += 1
-            sort_inplace(nbr[g, :k])
-            continue
+        xmin = xmax = xq[g, 0, 0]
+        ymin = ymax = xq[g, 0, 1]
+        for q in range(1, nq):
+            xmin = min(xmin, xq[g, q, 0])
+            xmax = max(xmax, xq[g, q, 0])
+            ymin = min(ymin, xq[g, q, 1])
+            ymax = max(ymax, xq[g, q, 1])
+        bx0 = max(int(np.floor((xmin - reach[0] - origin[0]) / size)) - 1, 0)
+        bx1 = min(int(np.floor((xmax + reach[0] - origin[0]) / size)) + 1, nbx - 1)
+        by0 = max(int(np.floor((ymin - reach[1] - origin[1]) / size)) - 1, 0)
+        by1 = min(int(np.floor((ymax + reach[1] - origin[1]) / size)) + 1, nby - 1)
         cnt = 0
-        for t in range(cand_ptr[g], cand_ptr[g + 1]):
-            i = cand_idx[t]
-            for q in range(nq):
-                if covers(xq[g, q, 0] - nodes[i, 0], xq[g, q, 1] - nodes[i, 1],
-                          supp[i, 0], supp[i, 1], wkind):
-                    keep[t] = True
-                    cnt += 1
-                    break
-        nnb[g] = cnt
+        for by in range(by0, by1 + 1):
+            for bx in range(bx0, bx1 + 1):
+                b = by * nbx + bx
+                for t in range(ptr[b], ptr[b + 1]):
+                    i = order[t]
+                    x, y, sx, sy = nodes[i, 0], nodes[i, 1], supp[i, 0], supp[i, 1]
+                    # no point of the box is held; the offsets are rounded as in
+                    # covers(), so a point it holds by round-off is not skipped
+                    if xmin - x >= sx or xmax - x <= -sx or ymin - y >= sy or ymax - y <= -sy:
+                        continue
+                    for q in range(nq):
+                        if covers(xq[g, q, 0] - x, xq[g, q, 1] - y, sx, sy, wkind):
+                            if fill:
+                                nbr[g, cnt] = i
+                            cnt += 1
+                            break
+        if fill:
+            sort_inplace(nbr[g, :cnt])
+        else:
+            nnb[g] = cnt
 
 
-def filter_candidates(xq: ndarray, nodes: ndarray, supp: ndarray, cand_ptr: ndarray,
-                      cand_idx: ndarray, wkind: int) -> tuple[ndarray, ndarray]:
-    """Per group, the sorted candidate nodes whose support contains at
-    least one of the group's points.
+def search_candidates(xq: ndarray, nodes: ndarray, supp: ndarray, wkind: int,
+                      bins: NodeBins) -> tuple[ndarray, ndarray]:
+    """Per group, the sorted nodes whose support contains at least one of
+    the group's points.
 
-    xq (ng, nq, 2) points; nodes (nn, 2); supp (nn, 2) half-widths; the
-    candidates of group g are cand_idx[cand_ptr[g]:cand_ptr[g + 1]] (CSR).
-    Returns (nbr (ng, nmax) -1 padded, nnb (ng,))."""
+    xq (ng, nq, 2) points; nodes (nn, 2); supp (nn, 2) half-widths;
+    bins: :func:`node_bins` of these nodes. Returns (nbr (ng, nmax) -1
+    padded, nnb (ng,))."""
     ng = xq.shape[0]
-    keep = np.zeros(cand_idx.size, dtype=np.bool_)
     nnb = np.zeros(ng, dtype=np.int64)
     nbr = -np.ones((ng, 1), dtype=np.int64)
     n = nparts()
-    run_parts(n, _filter_part, xq, nodes, supp, cand_ptr, cand_idx, wkind, keep, nnb, nbr, False)
+    args = (xq, nodes, supp, wkind, bins.origin, bins.size, bins.shape[0], bins.shape[1],
+            bins.ptr, bins.order, bins.reach, nnb)
+    if ng and nodes.shape[0]:
+        run_parts(n, _search_part, *args, nbr, False)
     nbr = -np.ones((ng, max(int(nnb.max(initial=0)), 1)), dtype=np.int64)
-    run_parts(n, _filter_part, xq, nodes, supp, cand_ptr, cand_idx, wkind, keep, nnb, nbr, True)
+    if ng and nodes.shape[0]:
+        run_parts(n, _search_part, *args, nbr, True)
     return nbr, nnb
