@@ -129,6 +129,35 @@ def test_enriched_bases_reproduce_their_terms(basis):
             assert abs(np.einsum("gk,gk->g", T, d.dphi[k, ..., 0]) - fd).max() < 1e-6
 
 
+@pytest.mark.parametrize("basis", ["sqrt-r", "fleming"])
+def test_a_group_whose_points_have_other_tips_gets_each_points_functions(basis):
+    """The enriched kernel keeps a group's candidate terms for the points
+    that share the first point's tip: points of one group whose tips
+    differ (two tips with kinked paths) get the functions each point gets
+    alone in a group of its own (to round-off: a group's basis scale and
+    candidate list are its own)."""
+    m = grid(10, 6, perturb=0.2, seed=3)
+    cloud = NodeCloud(m, np.arange(m.nvertices), dmax=3.0)
+    rng = np.random.default_rng(4)
+    pts = np.stack([rng.uniform(0.6, 1.4, 16), rng.uniform(0.2, 0.8, 16)], axis=1)
+    path = [2.0, 0.15, -0.15, 0.0, np.pi, 0.3, -0.3, 0.1, 2.9]  # n = 2, (d, u, v, ψ) rows
+    tip_a = np.array([1.013, 0.507, 0.3] + path)
+    tip_b = np.array([0.9, 0.45, -0.4] + path)
+    tips = np.where((np.arange(16) % 3 == 1)[:, None], tip_b, tip_a)
+    together = cloud.evaluate(pts[None], basis=basis, tips=tips[None])
+    alone = cloud.evaluate(pts[:, None], basis=basis, tips=tips[:, None])
+    for g in range(16):
+        k = together.nbr[0] >= 0
+        mine = {n: j for j, n in enumerate(alone.nbr[g]) if n >= 0}
+        order = [mine.get(n, -1) for n in together.nbr[0, k]]
+        got = together.phi[0, k, g]
+        want = np.where(np.array(order) >= 0, alone.phi[g, order, 0], 0.0)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-13)
+        got = together.dphi[:, 0, k, g]
+        want = np.where(np.array(order) >= 0, alone.dphi[:, g, order, 0], 0.0)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-11)
+
+
 def test_enriched_basis_refuses_the_tip_point():
     m = grid(6, 4)
     cloud = NodeCloud(m, np.arange(m.nvertices), dmax=3.0)

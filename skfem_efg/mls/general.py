@@ -20,11 +20,11 @@ from .weights import scaled_weight, weight
 
 
 @njit(cache=True)
-def invert(A: ndarray, Ainv: ndarray, m: int) -> float:
-    """Gauss–Jordan inverse of A[:m, :m] with partial pivoting into Ainv.
+def invert(A: ndarray, Ainv: ndarray, m: int, work: ndarray) -> float:
+    """Gauss–Jordan inverse of A[:m, :m] with partial pivoting into Ainv
+    (work: scratch of shape (m, 2m)).
 
     Returns the 1-norm condition estimate ‖A‖₁‖A⁻¹‖₁ (inf if singular)."""
-    work = np.empty((m, 2 * m))
     anorm = 0.0
     for j in range(m):
         s = 0.0
@@ -70,10 +70,14 @@ def invert(A: ndarray, Ainv: ndarray, m: int) -> float:
 
 @njit(cache=True, inline="always")
 def _moments(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip, mask, r, phi, dphx,
-             dphy, c, q, P, A, Ax, Ay, p0):
+             dphy, c, q, P, A, Ax, Ay, p0, E, reuse):
     """Weights of the candidates at (px, py) into phi, dphx, dphy (slot k,
     point q of group c), their basis rows into P and the upper triangles of
-    A, A_,x, A_,y; p0 = p̂(x). Returns the count of positive weights."""
+    A, A_,x, A_,y; p0 = p̂(x). With ``reuse`` (the point has the tip the
+    group's first point has) a candidate's enriched terms (columns 3…m − 1
+    of its row, which depend on the node and the tip only) are read from
+    row k of E (nmax, m) if an earlier point put them there (E[k, 0] = 1),
+    else computed and put there. Returns the count of positive weights."""
     for a_ in range(m):
         for b_ in range(m):
             A[a_, b_] = 0.0
@@ -101,7 +105,18 @@ def _moments(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip, mask, 
             continue
         if w > 0.0:
             seen += 1
-        fill_basis(nodes[i, 0], nodes[i, 1], px, py, rho, bkind, tip, P[k])
+        if reuse and E[k, 0] == 1.0:  # the same values fill_basis gives
+            P[k, 0] = 1.0
+            P[k, 1] = (nodes[i, 0] - px) / rho
+            P[k, 2] = (nodes[i, 1] - py) / rho
+            for a_ in range(3, m):
+                P[k, a_] = E[k, a_]
+        else:
+            fill_basis(nodes[i, 0], nodes[i, 1], px, py, rho, bkind, tip, P[k])
+            if reuse:
+                for a_ in range(3, m):
+                    E[k, a_] = P[k, a_]
+                E[k, 0] = 1.0
         for a_ in range(3, m):  # subtract the value at x̄: p̂(x̄) = e₀
             P[k, a_] -= p0[a_]
         for a_ in range(m):
@@ -165,18 +180,20 @@ def general_point(px: float, py: float, rho: float, nodes: ndarray, supp: ndarra
                   mask: ndarray, r: int, phi: ndarray, dphx: ndarray, dphy: ndarray, c: int,
                   q: int, P: ndarray, A: ndarray, Ax: ndarray, Ay: ndarray, Ainv: ndarray,
                   p0: ndarray, gx: ndarray, gy: ndarray, gam: ndarray, gamx: ndarray,
-                  gamy: ndarray) -> tuple[float, int, int]:
+                  gamy: ndarray, work: ndarray, E: ndarray,
+                  reuse: bool) -> tuple[float, int, int]:
     """MLS at point q of group c for any basis kind (m terms), written into
     phi, dphx, dphy; returns (condition estimate, count of positive
-    weights, status). The arrays from P on are scratch of the group."""
+    weights, status). The arrays from P on are scratch of the group (E
+    and ``reuse``: the candidates' enriched terms, see :func:`_moments`)."""
     seen = _moments(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip, mask, r, phi,
-                    dphx, dphy, c, q, P, A, Ax, Ay, p0)
+                    dphx, dphy, c, q, P, A, Ax, Ay, p0, E, reuse)
     for a_ in range(m):
         for b_ in range(a_):
             A[a_, b_] = A[b_, a_]
             Ax[a_, b_] = Ax[b_, a_]
             Ay[a_, b_] = Ay[b_, a_]
-    cond = invert(A, Ainv, m)
+    cond = invert(A, Ainv, m, work)
     if not np.isfinite(cond) or seen < m:
         return np.inf, seen, SINGULAR
     if not basis_gradient(px, py, rho, bkind, tip, gx, gy):
@@ -209,8 +226,14 @@ def shape_general(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb:
         gam = np.empty(m)
         gamx = np.empty(m)
         gamy = np.empty(m)
+        work = np.empty((m, 2 * m))
+        E = np.zeros((nmax, m))  # E[k, 0] = 0: no enriched terms of candidate k yet
         row = nbr[c]
+        ntip = tips.shape[2]
         for q in range(nq):
+            reuse = bkind != 0
+            for t in range(ntip):
+                reuse = reuse and tips[c, q, t] == tips[c, 0, t]
             for k in range(nmax):
                 phi[c, k, q] = 0.0
                 dphx[c, k, q] = 0.0
@@ -218,7 +241,7 @@ def shape_general(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb:
             cn, sn, st = general_point(xq[c, q, 0], xq[c, q, 1], rho[c], nodes, supp, row,
                                        nnb[c], wkind, bkind, m, tips[c, q], mask, mask_row[c],
                                        phi, dphx, dphy, c, q, P, A, Ax, Ay, Ainv, p0, gx, gy,
-                                       gam, gamx, gamy)
+                                       gam, gamx, gamy, work, E, reuse)
             if st != OK:
                 for k in range(nmax):
                     phi[c, k, q] = 0.0
