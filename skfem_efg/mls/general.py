@@ -5,15 +5,18 @@ own kernel, :mod:`skfem_efg.mls.linear`). Per point: the weights and basis
 rows p̂_I of the group's candidates, A = Σ w p̂ p̂ᵀ and A_,k, the
 Gauss–Jordan inverse with a 1-norm condition estimate, then
 φ_I = γᵀ p̂_I w_I, γ = A⁻¹ p̂(x), γ_,k = A⁻¹(p̂_,k − A_,k γ),
-φ_I,k = γ_,kᵀ p̂_I w_I + γᵀ p̂_I w_I,k.
+φ_I,k = γ_,kᵀ p̂_I w_I + γᵀ p̂_I w_I,k. Serial (``nogil``), run in parts
+on Python threads (:func:`skfem_efg.threads.run_parts`) like the linear
+kernel.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy import ndarray
 
+from ..threads import nparts, run_parts
 from .codes import AT_TIP, OK, PIVOT_TOL, SINGULAR
 from .polynomials import basis_gradient, fill_basis
 from .weights import scaled_weight, weight
@@ -203,33 +206,30 @@ def general_point(px: float, py: float, rho: float, nodes: ndarray, supp: ndarra
     return cond, seen, OK
 
 
-@njit(cache=True, parallel=True)
-def shape_general(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
-                  rho: ndarray, wkind: int, bkind: int, m: int, tips: ndarray, mask: ndarray,
-                  mask_row: ndarray, phi: ndarray, dphx: ndarray, dphy: ndarray,
-                  cond: ndarray, seen: ndarray, status: ndarray) -> None:
-    """MLS functions of groups of points for any basis kind, written into
-    phi, dphx, dphy (ng, nmax, nq), cond, seen and status (ng, nq)
-    (arguments as :func:`skfem_efg.mls.shape_functions`); points that fail
-    get zero functions."""
+@njit(cache=True, nogil=True)
+def _general_part(p, n, xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips, mask, mask_row,
+                  phi, dphx, dphy, cond, seen, status):
+    """Groups p, p + n, p + 2n, … (part p of n, the parts run at once on n
+    threads), the scratch arrays allocated once a part."""
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    for c in prange(ng):
-        P = np.empty((nmax, m))
-        A = np.empty((m, m))
-        Ax = np.empty((m, m))
-        Ay = np.empty((m, m))
-        Ainv = np.empty((m, m))
-        p0 = np.empty(m)
-        gx = np.empty(m)
-        gy = np.empty(m)
-        gam = np.empty(m)
-        gamx = np.empty(m)
-        gamy = np.empty(m)
-        work = np.empty((m, 2 * m))
-        E = np.zeros((nmax, m))  # E[k, 0] = 0: no enriched terms of candidate k yet
+    P = np.empty((nmax, m))
+    A = np.empty((m, m))
+    Ax = np.empty((m, m))
+    Ay = np.empty((m, m))
+    Ainv = np.empty((m, m))
+    p0 = np.empty(m)
+    gx = np.empty(m)
+    gy = np.empty(m)
+    gam = np.empty(m)
+    gamx = np.empty(m)
+    gamy = np.empty(m)
+    work = np.empty((m, 2 * m))
+    E = np.empty((nmax, m))
+    ntip = tips.shape[2]
+    for c in range(p, ng, n):
+        E[:, 0] = 0.0  # no enriched terms of the group's candidates yet
         row = nbr[c]
-        ntip = tips.shape[2]
         for q in range(nq):
             reuse = bkind != 0
             for t in range(ntip):
@@ -250,3 +250,16 @@ def shape_general(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb:
             cond[c, q] = cn
             seen[c, q] = sn
             status[c, q] = st
+
+
+def shape_general(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
+                  rho: ndarray, wkind: int, bkind: int, m: int, tips: ndarray, mask: ndarray,
+                  mask_row: ndarray, phi: ndarray, dphx: ndarray, dphy: ndarray,
+                  cond: ndarray, seen: ndarray, status: ndarray) -> None:
+    """MLS functions of groups of points for any basis kind, written into
+    phi, dphx, dphy (ng, nmax, nq), cond, seen and status (ng, nq)
+    (arguments as :func:`skfem_efg.mls.shape_functions`), in parts on
+    numba's thread count (:func:`skfem_efg.threads.run_parts`); points that
+    fail get zero functions."""
+    run_parts(nparts(), _general_part, xq, nodes, supp, nbr, nnb, rho, wkind, bkind, m, tips,
+              mask, mask_row, phi, dphx, dphy, cond, seen, status)

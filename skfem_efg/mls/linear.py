@@ -6,15 +6,20 @@ inverted by cofactors, and singularity is judged on its Cholesky pivots.
 Candidates are gathered per group so the neighbour loops are contiguous
 and vectorise (fast-math reassociation, see
 :data:`skfem_efg.mls.codes.FASTMATH`). The helpers are inlined into the
-kernel, so the compiled code is one loop nest.
+kernel, so the compiled code is one loop nest. The kernel is serial
+(``nogil``) and runs in parts on Python threads
+(:func:`skfem_efg.threads.run_parts`): numba's parallel loop round the
+same body compiled in about three times as long on a fresh install
+(docs/benchmarks.md, cold start).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy import ndarray
 
+from ..threads import nparts, run_parts
 from .codes import FASTMATH, PIVOT_TOL
 from .weights import scaled_weight, weight_fast
 
@@ -198,37 +203,48 @@ def _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB):
     return anorm * inorm
 
 
-@njit(cache=True, parallel=True, fastmath=FASTMATH)
-def shape_linear(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
-                 rho: ndarray, wkind: int, mask: ndarray, mask_row: ndarray, phi: ndarray,
-                 dphx: ndarray, dphy: ndarray, cond: ndarray, seen: ndarray) -> None:
-    """Linear-basis MLS functions of groups of points, written into phi,
-    dphx, dphy (ng, nmax, nq), cond and seen (ng, nq) (arguments as
-    :func:`skfem_efg.mls.shape_functions`, whose wrapper sets the status)."""
+@njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
+def _linear_part(p, n, xq, nodes, supp, nbr, nnb, rho, wkind, mask, mask_row, phi, dphx, dphy,
+                 cond, seen):
+    """Groups p, p + n, p + 2n, … (part p of n, the parts run at once on n
+    threads), the helpers above inlined and the scratch arrays allocated
+    once a part; NumPy's error model (a zero support or scale gives inf,
+    which the caller refuses)."""
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    for c in prange(ng):
-        n = nnb[c]
-        CX = np.empty(n)
-        CY = np.empty(n)
-        ISX = np.empty(n)
-        ISY = np.empty(n)
-        W = np.empty(n)
-        WX = np.empty(n)
-        WY = np.empty(n)
-        AA = np.empty(n)
-        BB = np.empty(n)
-        M = np.empty(18)
-        _gather(nodes, supp, nbr, c, n, CX, CY, ISX, ISY)
-        _zero(phi, dphx, dphy, c, n, nmax, 0, nq)
+    CX = np.empty(nmax)
+    CY = np.empty(nmax)
+    ISX = np.empty(nmax)
+    ISY = np.empty(nmax)
+    W = np.empty(nmax)
+    WX = np.empty(nmax)
+    WY = np.empty(nmax)
+    AA = np.empty(nmax)
+    BB = np.empty(nmax)
+    M = np.empty(18)
+    for c in range(p, ng, n):
+        k = nnb[c]
+        _gather(nodes, supp, nbr, c, k, CX, CY, ISX, ISY)
+        _zero(phi, dphx, dphy, c, k, nmax, 0, nq)
         ir = 1.0 / rho[c]
         r = mask_row[c]
         for q in range(nq):
             px = xq[c, q, 0]
             py = xq[c, q, 1]
-            _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, n, W, WX, WY, AA, BB)
+            _point_weights(px, py, CX, CY, ISX, ISY, wkind, ir, k, W, WX, WY, AA, BB)
             if r >= 0:
-                _apply_factors(mask, r, q, px, py, CX, CY, ISX, ISY, wkind, n, W, WX, WY)
-            cnt = _moments(W, WX, WY, AA, BB, n, M)
+                _apply_factors(mask, r, q, px, py, CX, CY, ISX, ISY, wkind, k, W, WX, WY)
+            cnt = _moments(W, WX, WY, AA, BB, k, M)
             seen[c, q] = cnt
-            cond[c, q] = _solve_point(phi, dphx, dphy, c, q, n, cnt, M, ir, W, WX, WY, AA, BB)
+            cond[c, q] = _solve_point(phi, dphx, dphy, c, q, k, cnt, M, ir, W, WX, WY, AA, BB)
+
+
+def shape_linear(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nnb: ndarray,
+                 rho: ndarray, wkind: int, mask: ndarray, mask_row: ndarray, phi: ndarray,
+                 dphx: ndarray, dphy: ndarray, cond: ndarray, seen: ndarray) -> None:
+    """Linear-basis MLS functions of groups of points, written into phi,
+    dphx, dphy (ng, nmax, nq), cond and seen (ng, nq) (arguments as
+    :func:`skfem_efg.mls.shape_functions`, whose wrapper sets the status),
+    in parts on numba's thread count (:func:`skfem_efg.threads.run_parts`)."""
+    run_parts(nparts(), _linear_part, xq, nodes, supp, nbr, nnb, rho, wkind, mask, mask_row,
+              phi, dphx, dphy, cond, seen)

@@ -1,4 +1,4 @@
-"""Support search: keep the candidate nodes that some point of a group sees."""
+"""Support search: per group of points, the nodes whose support holds one of them."""
 
 from __future__ import annotations
 
@@ -48,7 +48,11 @@ class NodeBins(NamedTuple):
 
 def node_bins(nodes: ndarray, supp: ndarray) -> NodeBins:
     """Bin the nodes (nn, 2) with support half-widths supp (nn, 2): bins
-    half as wide as the largest half-width, fewer than 4 per node."""
+    half as wide as the largest half-width, made wider while there would be
+    more than four a node (a cloud spread far apart)."""
+    if not nodes.shape[0]:
+        return NodeBins(np.zeros(2), 1.0, (1, 1), np.zeros(2, dtype=np.int64),
+                        np.zeros(0, dtype=np.int64), np.zeros(2))
     reach = supp.max(axis=0)
     lo = nodes.min(axis=0)
     extent = nodes.max(axis=0) - lo
