@@ -1,5 +1,8 @@
 """MLS kernels: consistency, gradients, weights, enriched bases, errors."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import skfem
@@ -254,3 +257,32 @@ def test_binned_search_finds_exactly_the_supports_that_hold_a_point(weight, layo
         assert nnb[g] == w.size
         np.testing.assert_array_equal(nbr[g, :w.size], w)
         assert (nbr[g, w.size:] == -1).all()
+
+
+def test_each_mls_kernel_compiles_once_whatever_views_it_is_given():
+    """Read-only points, a tip broadcast to every point (a read-only view)
+    and a strided selection reach the kernels as one array type each, so
+    every MLS kernel has one compiled version (each further one cost
+    seconds on a fresh install). In a subprocess, to count from zero."""
+    code = """
+import numpy as np, skfem
+from skfem_efg.bases.nodes import NodeCloud
+from skfem_efg.mls import general, linear, search
+m = skfem.MeshQuad.init_tensor(np.linspace(0, 2, 9), np.linspace(0, 1, 5))
+cloud = NodeCloud(m, np.arange(m.nvertices), dmax=3.0)
+pts = np.random.default_rng(0).uniform(0.1, 0.9, (12, 4, 2))
+ro = pts.copy()
+ro.flags.writeable = False
+strided = np.concatenate([pts, pts], axis=1)[:, ::2]
+tip = np.array([1.013, 0.507, 0.3])
+for xq in (pts, ro, strided):
+    cloud.evaluate(xq, basis="linear")
+    full = np.broadcast_to(tip, xq.shape[:2] + (3,))
+    for tips in (tip, full, full.copy()):
+        cloud.evaluate(xq, basis="fleming", tips=tips)
+print(*(len(k.overloads) for k in (linear._linear_part, general._general_part,
+                                    search._search_part)))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["1", "1", "1"], out

@@ -45,6 +45,7 @@ from .codes import (
     SINGULAR,
     WEIGHTS,
     basis_code,
+    kernel_array,
     weight_code,
 )
 from .general import shape_general
@@ -74,7 +75,10 @@ def shape_functions(xq: ndarray, nodes: ndarray, supp: ndarray, nbr: ndarray, nn
     nmax, nq), cond (ng, nq), seen (ng, nq), status (ng, nq); points that
     fail have all-zero functions and a nonzero status.
     """
-    mask_row = np.ascontiguousarray(mask_row, dtype=np.int64)
+    # one array type per argument, so that each kernel compiles once
+    xq, nodes, supp, rho, tips, mask = (kernel_array(a, np.float64)
+                                        for a in (xq, nodes, supp, rho, tips, mask))
+    nbr, nnb, mask_row = (kernel_array(a, np.int64) for a in (nbr, nnb, mask_row))
     if mask_row.shape != (xq.shape[0],):
         raise ValueError(f"mask_row must have one entry a group ({xq.shape[0]}), got "
                          f"{mask_row.shape}")

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
+from numpy import ndarray
+
 WEIGHTS = {"cubic-tensor": 0, "quartic-tensor": 1, "cubic-circle": 2, "quartic-circle": 3}
 BASES = {"linear": (0, 3), "sqrt-r": (1, 4), "fleming": (2, 7)}
 
@@ -32,3 +35,13 @@ def basis_code(basis: str) -> tuple[int, int]:
         return BASES[basis]
     except KeyError:
         raise ValueError(f"unknown MLS basis {basis!r}; choose one of {sorted(BASES)}") from None
+
+
+def kernel_array(a: ndarray, dtype: type) -> ndarray:
+    """a as a writable C-ordered array of dtype (a itself if it is one): one
+    array type per kernel argument, so that a kernel compiles once (a
+    read-only or strided view is a numba type of its own)."""
+    a = np.asarray(a)
+    if a.dtype == dtype and a.flags.c_contiguous and a.flags.writeable:
+        return a
+    return np.array(a, dtype=dtype, order="C")

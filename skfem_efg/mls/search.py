@@ -9,6 +9,7 @@ from numba import njit
 from numpy import ndarray
 
 from ..threads import nparts, run_parts
+from .codes import kernel_array
 from .weights import covers
 
 #: Ciura's gaps of a Shell sort (ending in 1, a plain insertion sort)
@@ -120,6 +121,7 @@ def search_candidates(xq: ndarray, nodes: ndarray, supp: ndarray, wkind: int,
     xq (ng, nq, 2) points; nodes (nn, 2); supp (nn, 2) half-widths;
     bins: :func:`node_bins` of these nodes. Returns (nbr (ng, nmax) -1
     padded, nnb (ng,))."""
+    xq, nodes, supp = (kernel_array(a, np.float64) for a in (xq, nodes, supp))
     ng = xq.shape[0]
     nnb = np.zeros(ng, dtype=np.int64)
     nbr = -np.ones((ng, 1), dtype=np.int64)
