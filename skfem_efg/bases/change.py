@@ -67,11 +67,11 @@ def _watched_cross(ix, iy, x, y, table, ids, ns, sn, sp, k, q, watch):
 @njit(cache=True, nogil=True)
 def _weights_change(p, parts, nodes_x, isupp, xq, nbr, t_old, over_old, watch_old, t_new,
                     over_new, watch_new, diffraction, lam, wkind, out):
-    """Groups p·chunk … (part p of parts) of :func:`weights_change` into out."""
+    """Groups p, p + parts, … (part p of parts: the groups near a tip cost
+    most and lie together) of :func:`weights_change` into out."""
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    chunk = (ng + parts - 1) // parts
-    for g in range(p * chunk, min(ng, (p + 1) * chunk)):
+    for g in range(p, ng, parts):
         io = np.empty(t_old.shape[0], dtype=np.int64)
         jn = np.empty(t_new.shape[0], dtype=np.int64)
         no = listed_segments(over_old, g, io)

@@ -224,13 +224,13 @@ def _group_box(xq, g, sp, ns, box, split):
 
 @njit(cache=True, nogil=True)
 def _factors_part(p, parts, nodes_x, xq, nbr, table, over, lam, diffraction, out):
-    """Groups p·chunk … (part p of parts) of :func:`crack_factors` into out
-    (set to f = 1, ∂f = 0 before)."""
+    """Groups p, p + parts, … (part p of parts: the groups near a tip cost
+    most and lie together) of :func:`crack_factors` into out (set to f = 1,
+    ∂f = 0 before)."""
     ng, nq = xq.shape[0], xq.shape[1]
     nmax = nbr.shape[1]
-    chunk = (ng + parts - 1) // parts
     box = np.empty(4)
-    for g in range(p * chunk, min(ng, (p + 1) * chunk)):
+    for g in range(p, ng, parts):
         ids = np.empty(table.shape[0], dtype=np.int64)
         ns = listed_segments(over, g, ids)
         if ns == 0:
