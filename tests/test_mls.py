@@ -221,7 +221,8 @@ def _brute_force_lists(cloud, xq):
     if cloud.wkind <= 1:
         inside = (np.abs(d) < cloud.supp).all(axis=-1)
     else:
-        inside = (d ** 2).sum(-1) < cloud.supp[:, 0] ** 2
+        with np.errstate(over="ignore"):  # a point at 1e300: inf, not held
+            inside = (d ** 2).sum(-1) < cloud.supp[:, 0] ** 2
     return [np.nonzero(row)[0] for row in inside.any(axis=1)]
 
 
@@ -231,8 +232,9 @@ def test_binned_search_finds_exactly_the_supports_that_hold_a_point(weight, layo
     """The neighbour search (nodes in bins, then the support test) gives,
     per group, exactly the nodes a test of every (node, point) pair finds,
     sorted: on graded spacings (supports 27× apart), perturbed nodes, a
-    single row of nodes, points outside the cloud and points on the edge
-    of a support (not held: the weight is zero there)."""
+    single row of nodes, points outside the cloud, points on the edge of a
+    support (not held: the weight is zero there) and groups with a point
+    at 1e300 (whose bin index would overflow an integer)."""
     rng = np.random.default_rng(7)
     x, y = np.linspace(0, 1, 23), np.linspace(0, 2, 13)
     if layout == "graded":
@@ -249,6 +251,7 @@ def test_binned_search_finds_exactly_the_supports_that_hold_a_point(weight, layo
     span = hi - lo
     xq = lo - 0.2 * span + rng.uniform(0, 1.4, (300, 4, 2)) * span
     xq[:20, 0] = cloud.x[:20] + cloud.supp[:20] * [1.0, 0.0]  # on a support's edge
+    xq[20:23, 1, 0] = [1e300, -1e300, 1e20]  # far points: the group's others keep their lists
     xq = np.ascontiguousarray(xq)
     nbr, nnb = cloud.neighbours(xq)
     want = _brute_force_lists(cloud, xq)

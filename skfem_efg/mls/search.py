@@ -86,10 +86,11 @@ def _search_part(p, n, xq, nodes, supp, wkind, origin, size, nbx, nby, ptr, orde
             xmax = max(xmax, xq[g, q, 0])
             ymin = min(ymin, xq[g, q, 1])
             ymax = max(ymax, xq[g, q, 1])
-        bx0 = max(int(np.floor((xmin - reach[0] - origin[0]) / size)) - 1, 0)
-        bx1 = min(int(np.floor((xmax + reach[0] - origin[0]) / size)) + 1, nbx - 1)
-        by0 = max(int(np.floor((ymin - reach[1] - origin[1]) / size)) - 1, 0)
-        by1 = min(int(np.floor((ymax + reach[1] - origin[1]) / size)) + 1, nby - 1)
+        # clamped as floats: a far point (1e300) must not overflow the int
+        bx0 = int(min(max(np.floor((xmin - reach[0] - origin[0]) / size) - 1, 0.0), nbx - 1.0))
+        bx1 = int(min(max(np.floor((xmax + reach[0] - origin[0]) / size) + 1, -1.0), nbx - 1.0))
+        by0 = int(min(max(np.floor((ymin - reach[1] - origin[1]) / size) - 1, 0.0), nby - 1.0))
+        by1 = int(min(max(np.floor((ymax + reach[1] - origin[1]) / size) + 1, -1.0), nby - 1.0))
         cnt = 0
         for by in range(by0, by1 + 1):
             for bx in range(bx0, bx1 + 1):
