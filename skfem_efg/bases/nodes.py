@@ -163,8 +163,7 @@ class NodeCloud:
         sorted; nnb (ng,))."""
         if self._bins is None:
             self._bins = mls.node_bins(self.x, self.supp)
-        return mls.search_candidates(np.ascontiguousarray(xq), self.x, self.supp, self.wkind,
-                                     self._bins)
+        return mls.search_candidates(xq, self.x, self.supp, self.wkind, self._bins)
 
     def evaluate(self, xq: ndarray, basis: str = "linear", tips: ndarray | None = None,
                  mask_fn: Callable | None = None, cond_max: float = 1e12,

@@ -18,7 +18,7 @@ from numpy import ndarray
 
 from ..threads import nparts, run_parts
 from .codes import AT_TIP, OK, PIVOT_TOL, SINGULAR
-from .polynomials import basis_gradient, fill_basis
+from .polynomials import basis_gradient, fill_basis, fill_linear
 from .weights import scaled_weight, weight
 
 
@@ -108,10 +108,8 @@ def _moments(px, py, rho, nodes, supp, nbr, ng_row, wkind, bkind, m, tip, mask, 
             continue
         if w > 0.0:
             seen += 1
-        if reuse and E[k, 0] == 1.0:  # the same values fill_basis gives
-            P[k, 0] = 1.0
-            P[k, 1] = (nodes[i, 0] - px) / rho
-            P[k, 2] = (nodes[i, 1] - py) / rho
+        if reuse and E[k, 0] == 1.0:  # the values fill_basis gives
+            fill_linear(nodes[i, 0], nodes[i, 1], px, py, rho, P[k])
             for a_ in range(3, m):
                 P[k, a_] = E[k, a_]
         else:

@@ -71,13 +71,19 @@ def _fleming_terms(zx, zy, tx, ty, ca, sa, out, k0, tip):
     out[k0 + 3] = sr * c2 * st
 
 
+@njit(cache=True, inline="always")
+def fill_linear(zx: float, zy: float, x0: float, y0: float, rho: float, out: ndarray) -> None:
+    """The linear terms of p̂(z), [1, (x − x̄)/rho, (y − ȳ)/rho], into out[:3]."""
+    out[0] = 1.0
+    out[1] = (zx - x0) / rho
+    out[2] = (zy - y0) / rho
+
+
 @njit(cache=True)
 def fill_basis(zx: float, zy: float, x0: float, y0: float, rho: float, bkind: int,
                tip: ndarray, out: ndarray) -> None:
     """p̂(z) into out[:m] (without subtracting the value at x̄ for √r terms)."""
-    out[0] = 1.0
-    out[1] = (zx - x0) / rho
-    out[2] = (zy - y0) / rho
+    fill_linear(zx, zy, x0, y0, rho, out)
     if bkind == 1:
         ex = zx - tip[0]
         ey = zy - tip[1]

@@ -123,15 +123,17 @@ def search_candidates(xq: ndarray, nodes: ndarray, supp: ndarray, wkind: int,
     bins: :func:`node_bins` of these nodes. Returns (nbr (ng, nmax) -1
     padded, nnb (ng,))."""
     xq, nodes, supp = (kernel_array(a, np.float64) for a in (xq, nodes, supp))
+    if bins.order.size != nodes.shape[0]:
+        raise ValueError(f"the bins hold {bins.order.size} nodes, not the {nodes.shape[0]} "
+                         f"given: bin these nodes (node_bins)")
     ng = xq.shape[0]
     nnb = np.zeros(ng, dtype=np.int64)
-    nbr = -np.ones((ng, 1), dtype=np.int64)
+    if not (ng and nodes.shape[0]):
+        return -np.ones((ng, 1), dtype=np.int64), nnb
     n = nparts()
     args = (xq, nodes, supp, wkind, bins.origin, bins.size, bins.shape[0], bins.shape[1],
             bins.ptr, bins.order, bins.reach, nnb)
-    if ng and nodes.shape[0]:
-        run_parts(n, _search_part, *args, nbr, False)
-    nbr = -np.ones((ng, max(int(nnb.max(initial=0)), 1)), dtype=np.int64)
-    if ng and nodes.shape[0]:
-        run_parts(n, _search_part, *args, nbr, True)
+    run_parts(n, _search_part, *args, np.empty((1, 1), dtype=np.int64), False)  # counts
+    nbr = -np.ones((ng, max(int(nnb.max()), 1)), dtype=np.int64)
+    run_parts(n, _search_part, *args, nbr, True)
     return nbr, nnb
