@@ -51,6 +51,13 @@ class Discontinuities:
         for c in self.cavities:
             if not isinstance(c, Cavity):
                 raise ValueError(f"cavities must be Cavity objects, got {type(c).__name__}")
+        names = [c.name for c in self.cracks]
+        twice = next((n for n in names if names.count(n) > 1), None)
+        if twice is not None:
+            where = [i for i, n in enumerate(names) if n == twice]
+            raise ValueError(f"cracks {where} are all named {twice!r}: give each crack a name "
+                             f"of its own (Crack(points, tips, name=...)); crack updates, "
+                             f"growth and SIF records tell cracks apart by name")
         for i in range(len(self.cracks)):
             for j in range(i + 1, len(self.cracks)):
                 if cracks_overlap(self.cracks[i], self.cracks[j]):

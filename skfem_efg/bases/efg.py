@@ -29,15 +29,32 @@ from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
 from ..checks import positive_integer, positive_number
+from ..geometry import crack_segment_table
 from ..materials import Elastic
 from ..partition import as_points, check_duplicate_vertices, check_mesh, facet_normals, find_cells
 from .compact import CompactBasis
+from .cutcells import cells_cut
 from .discontinuity import Discontinuities
 from .nodes import MLSData, NodeCloud
 from .q1 import probe_matrix
 from .toolbox import CellMethods
 
 DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
+
+
+def _check_cracks_meet(mesh, tind: ndarray, cracks: Sequence) -> None:
+    """Every crack cuts a cell of ``tind`` or has a vertex inside one: a
+    crack that misses the basis's cells (mistyped coordinates, another
+    unit) would silently leave it uncut."""
+    mine = np.zeros(mesh.nelements, dtype=bool)
+    mine[tind] = True
+    for c in cracks:
+        cells = find_cells(mesh, c.points.T)
+        if mine[cells[cells >= 0]].any() or cells_cut(mesh, tind, crack_segment_table([c])).size:
+            continue
+        lo, hi = c.points.min(axis=0), c.points.max(axis=0)
+        raise ValueError(f"crack {c.name!r} (x {lo[0]:.6g} … {hi[0]:.6g}, y {lo[1]:.6g} … "
+                         f"{hi[1]:.6g}) meets none of the basis's cells")
 
 
 def _normalize_elements(mesh, elements: Any) -> ndarray:
@@ -93,6 +110,7 @@ class EFGBasis(CellMethods, CompactBasis, CellBasis):
         cell the cavity's boundary crosses is integrated as a staircase;
         :class:`~skfem_efg.Model` gives such cells a rule of their own
         (:mod:`~skfem_efg.bases.cavitycells`, and cut cells at cracks).
+        A crack given here that meets none of ``elements`` is refused.
     cloud : a :class:`~skfem_efg.bases.nodes.NodeCloud` to share (its nodes
         and supports replace ``nodes``, ``dmax``, ``weight``, ``support``).
 
@@ -125,6 +143,7 @@ class EFGBasis(CellMethods, CompactBasis, CellBasis):
         self.nelems = len(self.tind)
         if discontinuities is None and (cracks or cavities or enrich):
             discontinuities = Discontinuities(cracks, cavities, enrich=enrich)
+            _check_cracks_meet(mesh, self.tind, discontinuities.cracks)  # the user's own
         self.disc = discontinuities
         if cloud is None:
             if nodes is None:
@@ -135,6 +154,9 @@ class EFGBasis(CellMethods, CompactBasis, CellBasis):
                     raise ValueError(f"EFG node indices must lie in [0, {mesh.nvertices})")
             if self.disc is not None and self.disc.cavities:
                 nodes = nodes[~self.disc.inside_cavity(mesh.p[:, nodes])]
+                if nodes.size == 0:
+                    raise ValueError("the cavities hold every node of the basis: no EFG node "
+                                     "is left")
             check_duplicate_vertices(mesh, nodes)
             cloud = NodeCloud(mesh, nodes, dmax=dmax, weight=weight, support=support)
         self.cloud = cloud

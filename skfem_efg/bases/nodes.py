@@ -84,6 +84,8 @@ class NodeCloud:
         self.weight = weight
         self.dmax = float(dmax)
         self.index = np.asarray(nodes, dtype=np.int64)
+        if self.index.size == 0:
+            raise ValueError("a node cloud needs at least one node, got none")
         self.x = np.ascontiguousarray(mesh.p[:, self.index].T, dtype=float)
         if support is None:
             c = nodal_spacing(mesh)[:, self.index]
