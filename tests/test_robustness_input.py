@@ -10,6 +10,7 @@ import skfem
 from conftest import grid
 
 from skfem_efg import (
+    CrackGrowth,
     Dirichlet,
     EFGBasis,
     Elastic,
@@ -194,6 +195,18 @@ CASES = {
     "SIF domain, cavity": (lambda c: stress_intensity(Model(
         c["m"], MAT, efg=EFG_ALL, cracks=[EDGE], cavities=[Circle(0.6, 0.75, 0.05)]),
         np.zeros(90), EDGE, d=0.35), r"\(end tip, d = 0.35\) enters a cavity"),
+    "cracks share a name": (lambda c: Model(c["m"], MAT, efg=EFG_ALL, cracks=[
+        EDGE, Crack(np.array([[1.2, 0.3], [1.6, 0.3]]), tips="both")]),
+        r"cracks \[0, 1\] are all named 'crack': give each crack a name of its own"),
+    "EFGBasis crack off the mesh": (lambda c: EFGBasis(c["m"], cracks=[
+        Crack(np.array([[20.0, 5.0], [26.0, 5.0]]), tips="end")]),
+        r"crack 'crack' \(x 20 … 26, y 5 … 5\) meets none of the basis's cells"),
+    "EFGBasis cavity over all": (lambda c: EFGBasis(c["m"], cavities=[Circle(1.0, 0.5, 5.0)]),
+                                 r"the cavities hold every node of the basis"),
+    "SIF u shape": (lambda c: stress_intensity(c["cracked"], np.zeros(7), EDGE),
+                    r"u must be a DOF vector of shape \(90,\), got shape \(7,\)"),
+    "growth d too large": (lambda c: CrackGrowth(c["cracked"], K_Ic=1.0, d=3.0),
+                           r"J-domain of crack 'crack' \(end tip, d = 3\) leaves the body"),
     "seam unmerged": (lambda c: Model(c["seam"], MAT, efg=EFG_ALL),
                       r"mesh vertices \[\(20, 45\), .* coincide .* merge them"),
     "Elastic E = True": (lambda c: Elastic(True, 0.3),

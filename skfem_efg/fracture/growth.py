@@ -43,7 +43,7 @@ from ..partition import EFG, find_cells
 from .contact import touching_faces
 from .criterion import equivalent_k, kink_angle
 from .faces import GrowingFaces
-from .interaction import SEED_D_SPACINGS, spacing_at, stress_intensity
+from .interaction import SEED_D_SPACINGS, check_domain, spacing_at, stress_intensity
 from .release import Release, check_release
 
 if TYPE_CHECKING:
@@ -91,6 +91,8 @@ class CrackGrowth:
     d : J-domain half side (m); default that of
         :func:`~skfem_efg.fracture.interaction.default_domain` at each
         evaluation (3 nodal spacings at the tip, less where the room is less).
+        A d given here must fit at every tip now (ValueError naming the tip
+        otherwise); where it stops fitting later, that tip stops.
     region : (xmin, ymin, xmax, ymax) where cracks may grow (seed xcrack);
         default the whole EFG part.
     segment : minimum segment length before a new kink (m); default d/2,
@@ -183,6 +185,10 @@ class CrackGrowth:
             if t not in all_tips:
                 raise ValueError(f"no crack tip {t}; the model's tips are {all_tips}")
         self.tips = [Tip(n, w) for n, w in tips]
+        if d is not None:  # a d that does not fit now would stop the tip at its first K
+            byname = {c.name: c for c in model.cracks}
+            for t in self.tips:
+                check_domain(model, byname[t.crack], t.which, d, model.cracks)
         self.stops: list = []
         self.timing = {"updates": 0.0, "sifs": 0.0}
         self.updates = 0

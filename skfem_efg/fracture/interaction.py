@@ -317,7 +317,8 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     with u alone; dynamic with the DOF vectors ``velocity`` and
     ``acceleration`` (inertia terms), for a tip running at ``speed`` (m/s,
     moving-crack auxiliary fields) or stationary (0). ValueError when
-    ``crack`` is not one of ``model.cracks`` (:func:`model_crack`), or the
+    ``crack`` is not one of ``model.cracks`` (:func:`model_crack`), a DOF
+    vector is not of the model's size, or the
     square holds no integration point, leaves the body, enters a cavity,
     reaches another crack (of the model or ``others``) or spans two
     materials. ``faces``: the face pieces that touch, (ends (k, 2, 2),
@@ -332,8 +333,11 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     if which == "end" and crack.tips not in ("end", "both") or \
             which == "start" and crack.tips not in ("start", "both"):
         raise ValueError(f"crack {crack.name!r} has no tip at its {which}")
-    own = model_crack(model, crack)
-    tip = _tip_domain(model, crack, own, which, d, others)
+    for name, vec in (("u", u), ("velocity", velocity), ("acceleration", acceleration)):
+        if vec is not None and np.shape(vec) != (model.N,):
+            raise ValueError(f"{name} must be a DOF vector of shape ({model.N},), got shape "
+                             f"{np.shape(vec)}")
+    tip = check_domain(model, crack, which, d, others)
     I = tip.integrals(u, velocity, acceleration, speed)
     if faces is not None:
         I = I + face_integrals(tip.dom, faces, tip.material, lambda x: model.stress(u, x),
@@ -408,6 +412,14 @@ class _TipDomain:
 _TIP_DOMAINS: WeakKeyDictionary = WeakKeyDictionary()
 #: tip domains kept per model (the most recent)
 TIP_DOMAINS_KEPT = 16
+
+
+def check_domain(model: Model, crack: Crack, which: str = "end", d: float | None = None,
+                 others: Sequence[Crack] = ()) -> _TipDomain:
+    """The J-domain :func:`stress_intensity` integrates over at this tip
+    (held while the model's cracks stay); ValueError naming the tip and d
+    where it would refuse it (see there)."""
+    return _tip_domain(model, crack, model_crack(model, crack), which, d, others)
 
 
 def _tip_domain(model: Model, crack: Crack, own: Crack, which: str, d: float | None,
