@@ -134,6 +134,23 @@ def find_cells(mesh, x: ndarray) -> ndarray:
         return out
 
 
+def on_boundary(mesh, x: ndarray, rel: float = 1e-6) -> ndarray:
+    """Boolean (n,): the points x (2, n) that lie outside ``mesh`` or on
+    its boundary (a ring of 8 points at ``rel`` times the size of the
+    point's cell round it leaves the mesh)."""
+    cells = find_cells(mesh, x)
+    out = cells < 0
+    k = np.nonzero(~out)[0]
+    if k.size:
+        p = mesh.p[:, mesh.t[:, cells[k]]]  # (2, 4, k)
+        size = (p.max(axis=1) - p.min(axis=1)).max(axis=0)
+        ang = np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False)
+        step = rel * size[None, :, None] * np.array([np.cos(ang), np.sin(ang)])[:, None]
+        ring = x[:, k, None] + step
+        out[k] = (find_cells(mesh, ring.reshape(2, -1)).reshape(k.size, 8) < 0).any(axis=1)
+    return out
+
+
 def region_mask(mesh, spec: Any, name: str = "region") -> ndarray:
     """Boolean (ncells,) mask of the cells a region spec selects."""
     n = mesh.nelements
@@ -167,6 +184,11 @@ def region_mask(mesh, spec: Any, name: str = "region") -> ndarray:
         bad = spec[(spec < 0) | (spec >= n)]
         if bad.size:
             raise ValueError(f"{name}: cell indices out of range [0, {n}): {bad[:10].tolist()}")
+        u, count = np.unique(spec, return_counts=True)
+        if np.any(count > 1):
+            raise ValueError(f"{name}: cells {u[count > 1][:10].tolist()} are listed more than "
+                             f"once: an integer array is read as cell indices (a 0/1 selection "
+                             f"must be a boolean mask)")
         out = np.zeros(n, dtype=bool)
         out[spec] = True
         return out
@@ -196,11 +218,23 @@ def facets_of(mesh, spec: Any, name: str = "facets", boundary_only: bool = False
                                                         for s in spec):
         return np.unique(np.concatenate([facets_of(mesh, s, name, boundary_only)
                                          for s in spec]))
-    idx = np.asarray(spec, dtype=np.int64).ravel()
+    arr = np.asarray(spec)
+    if arr.dtype == bool:
+        if arr.shape != (mesh.nfacets,):
+            raise ValueError(f"{name}: a boolean facet mask must have shape ({mesh.nfacets},), "
+                             f"got {arr.shape}")
+        return np.nonzero(arr)[0]
+    if arr.size and not np.issubdtype(arr.dtype, np.integer):
+        raise ValueError(f"{name}: facet indices must be integers, got {arr.dtype} values")
+    idx = arr.astype(np.int64).ravel()
     bad = idx[(idx < 0) | (idx >= mesh.nfacets)]
     if bad.size:
         raise ValueError(f"{name}: facet indices out of range [0, {mesh.nfacets}): "
                          f"{bad[:10].tolist()}")
+    u, count = np.unique(idx, return_counts=True)
+    if np.any(count > 1):
+        raise ValueError(f"{name}: facets {u[count > 1][:10].tolist()} are listed more than "
+                         f"once (each facet once: a load would count them twice)")
     return idx
 
 

@@ -232,21 +232,31 @@ def test_tip_on_a_gauss_point_is_stable_under_round_off():
     assert np.all(abs(ref) < 0.03)
 
 
-def test_crack_reaching_the_boundary_with_a_tip_there():
+def test_a_tip_on_the_boundary_is_refused_and_the_mouth_is_open():
     """A crack whose 'tip' lies on the boundary (tips="both" for an edge
-    crack) is accepted (the mouth may touch the boundary), but asking for
-    K at that end is a clear error; a crack beyond the boundary is refused."""
+    crack) is refused, naming the tip: diffraction joins the faces round
+    such a tip, which closed the mouth (the opening there was 1.2e-8 of
+    the 7.8 of tips="end", and K_I at the real tip 61 % low). With
+    tips="end" the mouth opens and K at the end tip is positive; asking
+    for K at the mouth is a clear error; a crack beyond the boundary is
+    refused."""
     m = grid(12, 12, L=2.0, H=2.0)
-    c = Crack(np.array([[0.0, 1.0], [0.8, 1.0]]), tips="both")
+    with pytest.raises(ValueError, match=r"its start tip at \(0, 1\) lies on the body's "
+                                         r"boundary .* give tips='end'"):
+        Model(m, STRAIN, efg=(None, None, None, None),
+              cracks=[Crack(np.array([[0.0, 1.0], [0.8, 1.0]]), tips="both")])
+    c = Crack(np.array([[0.0, 1.0], [0.8, 1.0]]), tips="end")
     model = Model(m, STRAIN, efg=(None, None, None, None), cracks=[c])
     u = model.solve(model.stiffness(), model.traction(lambda x: np.isclose(x[1], 2.0),
                                                       (0.0, 1e-3)),
                     bcs=[Dirichlet(model.efg_boundary(lambda x: np.isclose(x[1], 0.0)),
                                    lambda x: 0 * x)])
     assert np.all(np.isfinite(u))
+    d = model.displacement(u, np.array([[1e-9, 1e-9], [1.0 + 1e-9, 1.0 - 1e-9]]))
+    assert d[1, 0] - d[1, 1] > 0.3 * abs(d).max()  # the mouth opens
     KI, _ = stress_intensity(model, u, c, "end", d=0.5)
     assert np.isfinite(KI) and KI > 0
-    with pytest.raises(ValueError, match="leaves the body"):
+    with pytest.raises(ValueError, match="has no tip at its start"):
         stress_intensity(model, u, c, "start", d=0.5)
     with pytest.raises(ValueError, match="leaves the body"):
         Model(m, STRAIN, efg=(None, None, None, None),

@@ -65,6 +65,7 @@ def bottom(x):
 
 
 PT = np.array([[1.0], [0.5]])
+RIGHT_FACETS = np.nonzero(np.isclose(grid(8, 4).p[0, grid(8, 4).facets].mean(axis=0), 2.0))[0]
 EDGE = Crack(np.array([[0.0, 0.5], [0.6, 0.5]]), tips="end")
 
 # id: (call on the fixture dict, regex the message must match)
@@ -207,6 +208,48 @@ CASES = {
                     r"u must be a DOF vector of shape \(90,\), got shape \(7,\)"),
     "growth d too large": (lambda c: CrackGrowth(c["cracked"], K_Ic=1.0, d=3.0),
                            r"J-domain of crack 'crack' \(end tip, d = 3\) leaves the body"),
+    "crack tip on the boundary": (lambda c: Model(c["m"], MAT, efg=EFG_ALL, cracks=[
+        Crack(np.array([[0.0, 0.5], [0.6, 0.5]]), tips="both")]),
+        r"crack 'crack': its start tip at \(0, 0.5\) lies on the body's boundary or outside; "
+        r"a crack's mouth is not a tip .* give tips='end'"),
+    "efg_gauss 1": (lambda c: Model(c["m"], MAT, efg=ISLAND, efg_gauss=1),
+                    r"efg_gauss = 1: one Gauss point per direction cannot integrate"),
+    "EFGBasis intorder 1": (lambda c: EFGBasis(c["m"], intorder=1),
+                            r"intorder = 1 puts one Gauss point in a cell"),
+    "update_cracks mass shape": (lambda c: Model(c["m"], MAT, efg=EFG_ALL, cracks=[EDGE])
+                                 .update_cracks([EDGE], K=None, m=np.ones(3)),
+                                 r"update_cracks: m must be the model's lumped mass of shape "
+                                 r"\(90,\), got shape \(3,\)"),
+    "update_cracks dense K": (lambda c: Model(c["m"], MAT, efg=EFG_ALL, cracks=[EDGE])
+                              .update_cracks([EDGE], K=np.eye(90)),
+                              r"update_cracks: K must be the model's sparse \(90, 90\) "
+                              r"stiffness, got ndarray"),
+    "traction scalar callable": (lambda c: c["fe"].traction(right, lambda x: x[0]),
+                                 r"traction: the callable must return both components, shape "
+                                 r"\(2, 4, 4\) like its argument x \(or a pair\), got shape "
+                                 r"\(4, 4\)"),
+    "pressure vector callable": (lambda c: c["fe"].pressure(right, lambda x: np.ones_like(x)),
+                                 r"pressure: the callable must return one value per point, "
+                                 r"shape \(4, 4\) \(like x\[0\]\), got shape \(2, 4, 4\)"),
+    "facets twice": (lambda c: c["fe"].traction(np.r_[RIGHT_FACETS, RIGHT_FACETS], (1.0, 0.0)),
+                     r"traction facets: facets \[.*\] are listed more than once"),
+    "facets float": (lambda c: c["fe"].traction(RIGHT_FACETS + 0.5, (1.0, 0.0)),
+                     r"traction facets: facet indices must be integers, got float64 values"),
+    "traction no facets": (lambda c: c["fe"].traction([], (1.0, 0.0)),
+                           r"traction: the facets \[\] select none"),
+    "nodes 0/1 integers": (lambda c: c["fe"].dofs(nodes=np.r_[np.ones(5, int), np.zeros(40, int)]),
+                           r"nodes \[0, 1\] are listed more than once: an integer array is "
+                           r"read as vertex indices"),
+    "cells 0/1 integers": (lambda c: Model(c["m"], MAT, efg=np.r_[np.ones(16, int),
+                                                                  np.zeros(16, int)]),
+                           r"efg: cells \[0, 1\] are listed more than once: an integer array "
+                           r"is read as cell indices"),
+    "dofs callable floats": (lambda c: c["fe"].dofs(nodes=lambda x: x[0]),
+                             r"nodes: the callable must return a boolean array of shape \(45,\)"),
+    "cavity off the body": (lambda c: Model(c["m"], MAT, efg=EFG_ALL,
+                                            cavities=[Circle(50.0, 50.0, 0.1)]),
+                            r"cavity 0 \(Circle, box x 49.9 … 50.1, y 49.9 … 50.1\) meets "
+                            r"none of the cells"),
     "seam unmerged": (lambda c: Model(c["seam"], MAT, efg=EFG_ALL),
                       r"mesh vertices \[\(20, 45\), .* coincide .* merge them"),
     "Elastic E = True": (lambda c: Elastic(True, 0.3),

@@ -15,6 +15,7 @@ from numpy import ndarray
 
 from ..checks import real_number
 from ..geometry import Cavity, Crack, crack_segment_table, cracks_overlap
+from ..partition import find_cells, on_boundary
 from .nodes import GroupMask
 from .visibility import crack_factors
 
@@ -93,6 +94,54 @@ class Discontinuities:
         self._paths = [c.points[::-1] if w == "end" else c.points
                        for c in self.cracks for w in ("start", "end")
                        if c.tips in (w, "both")]
+
+    def check_meets(self, mesh, cells: ndarray) -> None:
+        """Every crack cuts one of ``cells`` or has a vertex in one, every
+        cavity holds a point of one or crosses one (ValueError naming it
+        otherwise): one that misses the cells (mistyped coordinates,
+        another unit) would silently change nothing."""
+        from .cavitycells import cells_cut_by
+        from .cutcells import cells_cut
+
+        mine = np.zeros(mesh.nelements, dtype=bool)
+        mine[cells] = True
+        for c in self.cracks:
+            at = find_cells(mesh, c.points.T)
+            if mine[at[at >= 0]].any() or cells_cut(mesh, cells, crack_segment_table([c])).size:
+                continue
+            lo, hi = c.points.min(axis=0), c.points.max(axis=0)
+            raise ValueError(f"crack {c.name!r} (x {lo[0]:.6g} … {hi[0]:.6g}, y {lo[1]:.6g} … "
+                             f"{hi[1]:.6g}) meets none of the basis's cells")
+        verts = mesh.p[:, np.unique(mesh.t[:, cells])]
+        for k, cav in enumerate(self.cavities):
+            if cav.contains(verts).any() or cells_cut_by(mesh, cells, [cav]).size:
+                continue
+            centres = np.array([p.inner_point() for p in cav.parts()]).T
+            at = find_cells(mesh, centres)
+            if mine[at[at >= 0]].any():
+                continue
+            b = cav.box()
+            raise ValueError(f"cavity {k} ({type(cav).__name__}, box x {b[0]:.6g} … {b[2]:.6g}, "
+                             f"y {b[1]:.6g} … {b[3]:.6g}) meets none of the cells")
+
+    def check_tips(self, mesh) -> None:
+        """No crack tip lies on the boundary of ``mesh`` (or outside):
+        diffraction would join the faces round such a tip, closing the
+        crack's mouth; ValueError naming the crack and the tip."""
+        for c in self.cracks:
+            ends = [w for w in ("start", "end") if c.tips in (w, "both")]
+            xy = np.array([c.points[0] if w == "start" else c.points[-1] for w in ends])
+            if not ends:
+                continue
+            bad = on_boundary(mesh, xy.T)
+            for w, p, b in zip(ends, xy, bad):
+                if b:
+                    keep = {"both": ("end" if w == "start" else "start"), "start": "none",
+                            "end": "none"}[c.tips]
+                    raise ValueError(f"crack {c.name!r}: its {w} tip at ({p[0]:.6g}, "
+                                     f"{p[1]:.6g}) lies on the body's boundary or outside; a "
+                                     f"crack's mouth is not a tip (the faces would be joined "
+                                     f"round it): give tips={keep!r}")
 
     def _cut_nodes(self, cav: Cavity, reach: float, nvertices: int, cloud=None):
         """Which nodes' weights the cavity cuts: (nvertices,) bool, or None

@@ -29,32 +29,15 @@ from skfem.quadrature import get_quadrature
 from skfem.refdom import RefLine
 
 from ..checks import positive_integer, positive_number
-from ..geometry import crack_segment_table
 from ..materials import Elastic
 from ..partition import as_points, check_duplicate_vertices, check_mesh, facet_normals, find_cells
 from .compact import CompactBasis
-from .cutcells import cells_cut
 from .discontinuity import Discontinuities
 from .nodes import MLSData, NodeCloud
 from .q1 import probe_matrix
 from .toolbox import CellMethods
 
 DEFAULT_INTORDER = 7  # 4×4 Gauss points per cell, as in the seed
-
-
-def _check_cracks_meet(mesh, tind: ndarray, cracks: Sequence) -> None:
-    """Every crack cuts a cell of ``tind`` or has a vertex inside one: a
-    crack that misses the basis's cells (mistyped coordinates, another
-    unit) would silently leave it uncut."""
-    mine = np.zeros(mesh.nelements, dtype=bool)
-    mine[tind] = True
-    for c in cracks:
-        cells = find_cells(mesh, c.points.T)
-        if mine[cells[cells >= 0]].any() or cells_cut(mesh, tind, crack_segment_table([c])).size:
-            continue
-        lo, hi = c.points.min(axis=0), c.points.max(axis=0)
-        raise ValueError(f"crack {c.name!r} (x {lo[0]:.6g} … {hi[0]:.6g}, y {lo[1]:.6g} … "
-                         f"{hi[1]:.6g}) meets none of the basis's cells")
 
 
 def _normalize_elements(mesh, elements: Any) -> ndarray:
@@ -133,6 +116,10 @@ class EFGBasis(CellMethods, CompactBasis, CellBasis):
         check_mesh(mesh)
         if intorder is not None:
             intorder = positive_integer(intorder, "intorder (the Gauss order per cell)")
+            if intorder < 2:
+                raise ValueError("intorder = 1 puts one Gauss point in a cell, too few to "
+                                 "integrate the products of MLS gradients (a near-singular "
+                                 "stiffness); use at least 2 (the default 7 gives 4 × 4)")
         cond_max = positive_number(cond_max, "cond_max")
         elem = ElementVector(ElementQuad1())
         # scikit-fem's CellBasis set-up would build FE functions: only the common part
@@ -143,7 +130,8 @@ class EFGBasis(CellMethods, CompactBasis, CellBasis):
         self.nelems = len(self.tind)
         if discontinuities is None and (cracks or cavities or enrich):
             discontinuities = Discontinuities(cracks, cavities, enrich=enrich)
-            _check_cracks_meet(mesh, self.tind, discontinuities.cracks)  # the user's own
+            discontinuities.check_meets(mesh, self.tind)  # the user's own cracks
+            discontinuities.check_tips(mesh)
         self.disc = discontinuities
         if cloud is None:
             if nodes is None:

@@ -101,7 +101,12 @@ def _node_indices(nodes: ndarray, n: int) -> ndarray:
     if nodes.size and nodes.dtype.kind not in "iu":
         raise ValueError(f"nodes must be vertex indices or a boolean mask, got {nodes.dtype} "
                          f"values")
-    return np.unique(nodes.astype(np.int64))
+    idx, count = np.unique(nodes.astype(np.int64), return_counts=True)
+    if np.any(count > 1):
+        raise ValueError(f"nodes {idx[count > 1][:10].tolist()} are listed more than once: an "
+                         f"integer array is read as vertex indices (a 0/1 selection must be a "
+                         f"boolean mask)")
+    return idx
 
 
 def _check_memory(mesh, part: Partition, options) -> None:
@@ -387,7 +392,12 @@ class Model:
         if facets is not None:
             verts = np.unique(self.mesh.facets[:, facets_of(self.mesh, facets)])
         elif callable(nodes):
-            verts = np.nonzero(nodes(self.mesh.p))[0]
+            sel = np.asarray(nodes(self.mesh.p))
+            if sel.dtype != bool or sel.shape != (self.mesh.nvertices,):
+                raise ValueError(f"nodes: the callable must return a boolean array of shape "
+                                 f"({self.mesh.nvertices},) for vertices of shape (2, "
+                                 f"{self.mesh.nvertices}), got {sel.dtype} {sel.shape}")
+            verts = np.nonzero(sel)[0]
         else:
             verts = _node_indices(np.asarray(nodes), self.mesh.nvertices)
         if verts.size == 0:

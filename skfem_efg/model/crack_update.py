@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy import ndarray
+from scipy.sparse import issparse
 
 from ..assembly import Pattern, node_masses
 from ..bases.cutcells import cells_refined, cut_cell_quadrature
@@ -74,8 +75,17 @@ class CrackUpdate:
 
     def run(self, K=None, m: ndarray | None = None,
             inplace: bool = False) -> tuple[object, ndarray | None, ndarray]:
-        """(K, m, cells rebuilt): see :meth:`Model.update_cracks`."""
+        """(K, m, cells rebuilt): see :meth:`Model.update_cracks`. K and m
+        are checked before anything changes: a failure part-way would leave
+        the model with the new cracks and the matrices without them."""
         model = self.model
+        n = model.N
+        if K is not None and not (issparse(K) and K.shape == (n, n)):
+            raise ValueError(f"update_cracks: K must be the model's sparse ({n}, {n}) stiffness, "
+                             f"got {type(K).__name__} of shape {np.shape(K)}")
+        if m is not None and np.shape(m) != (n,):
+            raise ValueError(f"update_cracks: m must be the model's lumped mass of shape ({n},), "
+                             f"got shape {np.shape(m)}")
         cells = affected_cells(model.mesh, model.partition.kind, model.cloud, self.old, self.new)
         with threads_for(cells.size):
             out = self._apply(cells, K, m, inplace)

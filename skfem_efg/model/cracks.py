@@ -164,6 +164,9 @@ def check_discontinuities(mesh, kind: ndarray, disc, old=None) -> None:
                                       for seg in c.segments}
     for c in disc.cracks:
         _check_crack(mesh, kind, c, known)
+    disc.check_tips(mesh)
+    if old is None:
+        disc.check_meets(mesh, np.nonzero(kind != FE)[0])
     for cav in disc.cavities if old is None else ():
         c = mesh.p[:, mesh.t].mean(axis=1)
         inside = cav.contains(c) | cav.contains(mesh.p[:, mesh.t]).any(axis=0)

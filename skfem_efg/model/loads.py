@@ -28,7 +28,12 @@ def field_at(value: Field, x: ndarray, name: str) -> ndarray:
     """A vector field (2, ...) at points x (2, ...): constant (2,) or callable."""
     if callable(value):
         v = np.asarray(value(x), dtype=float)
-        v = np.broadcast_to(v, x.shape) if v.shape != x.shape else v
+        if v.shape == (2,):  # a constant pair
+            v = v.reshape((2,) + (1,) * (x.ndim - 1))
+        if v.ndim != x.ndim or v.shape[0] != 2:
+            raise ValueError(f"{name}: the callable must return both components, shape "
+                             f"{x.shape} like its argument x (or a pair), got shape {v.shape}")
+        v = np.broadcast_to(v, x.shape)
     else:
         a = np.asarray(value, dtype=float)
         if a.shape != (2,):
@@ -70,6 +75,9 @@ def body_force(model: Model, b: Field) -> ndarray:
 def traction(model: Model, facets: Any, t: Field, intorder: int = 7) -> ndarray:
     """(N,) load vector of a line traction t (force per area) on facets."""
     fac = facets_of(model.mesh, facets, "traction facets")
+    if not fac.size:
+        raise ValueError(f"traction: the facets {facets!r} select none" if not callable(facets)
+                         else "traction: the facet callable selects none")
     x, w, cells = facet_points(model.mesh, fac, intorder)
     tx = field_at(t, x, "traction")  # (2, nf, nq)
     thick = model.cell_materials.factor(cells, "thickness")[:, None]
@@ -88,8 +96,11 @@ def pressure(model: Model, facets: Any, p: float | Callable, intorder: int = 7) 
     n = facet_normals(model.mesh, fac)
 
     def load(x):
-        pv = p(x) if callable(p) else p
-        return -np.asarray(pv, dtype=float) * n[:, :, None]
+        pv = np.asarray(p(x) if callable(p) else p, dtype=float)
+        if pv.ndim and pv.shape != x.shape[1:]:
+            raise ValueError(f"pressure: the callable must return one value per point, shape "
+                             f"{x.shape[1:]} (like x[0]), got shape {pv.shape}")
+        return -pv * n[:, :, None]
 
     return traction(model, fac, load, intorder)
 

@@ -67,6 +67,11 @@ class EFGOptions:
     def __post_init__(self):
         positive_number(self.dmax, "dmax")
         positive_integer(self.gauss, "efg_gauss: the number of Gauss points per direction")
+        if self.gauss < 2:
+            raise ValueError("efg_gauss = 1: one Gauss point per direction cannot integrate the "
+                             "products of MLS gradients (the stiffness is near-singular: a bar "
+                             "in tension stretched −47 instead of 1.985); use at least 2 (the "
+                             "default is 4)")
         positive_number(self.cond_max, "cond_max")
         if self.lumping not in LUMPINGS:
             raise ValueError(f"lumping must be 'auto', 'rowsum' or 'hrz', got {self.lumping!r}")

@@ -173,7 +173,7 @@ PARTITION = Table({
                    "\"auto\" (\"hrz\" with enrichment, else \"rowsum\"), \"rowsum\" or \"hrz\""),
     "criterion": Key(one_of("diffraction", "visibility"), "diffraction",
                      "crack weight criterion"),
-    "efg_gauss": Key(integer(1), 4, "Gauss points per direction in EFG/interface cells"),
+    "efg_gauss": Key(integer(2), 4, "Gauss points per direction in EFG/interface cells"),
     "fe_gauss": Key(integer(2), 2, "Gauss points per direction in FE cells"),
 }, doc="FE / EFG / interface cells and EFG options", extra=_partition_extra)
 
