@@ -47,9 +47,18 @@ from .checkpoint import (
 from .contact import Contact, no_contact
 from .errors import BlowUpError, LumpedMassError, TimeStepError
 from .kernel_choice import KernelChoice
-from .loads import Load, Motion, Support, check_load, check_motion
+from .loads import (
+    Load,
+    Motion,
+    Support,
+    as_list,
+    check_load,
+    check_motion,
+    check_motion_names,
+    prescribe_start,
+)
 from .protocols import Driver, Recorder, check_plugins
-from .state import State
+from .state import State, start_vector
 from .stepping import Stepper
 from .stepsize import courant_dt, estimate_omega_max, stable_limit
 from .watch import Progress, Watch
@@ -95,14 +104,16 @@ class Explicit:
     dt : time step (s); None takes ``safety`` × the stability limit. A given
         dt above the limit raises :class:`TimeStepError` unless ``force=True``.
     beta1 : Newmark γ in [0.5, 1).
-    loads, motions : :class:`Load` and :class:`Motion` lists.
+    loads, motions : :class:`Load` and :class:`Motion` lists (or a single
+        one); the motions' names distinct (unnamed ones may share theirs).
     omega_max : largest frequency (rad/s) of M⁻¹K, if known (else
         estimated by Lanczos).
     check_every : steps between non-finite checks (in the step kernel; a run
         also checks, and keeps a last-good copy, after every kernel call).
     energy_every : steps between energy evaluations and balance checks.
     energy_tol : a run stops when kinetic + strain energy exceeds
-        ``energy_tol`` × (|external work| + initial energy) (a blow-up).
+        ``energy_tol`` × (|external work| + initial energy) (a blow-up);
+        > 0, inf turns the check off.
     threads : "auto" (time the one-thread and the all-thread step kernels on
         the run's own steps and keep the faster, again when the machine's
         load changes; :mod:`.kernel_choice`), "serial" or "parallel". The
@@ -122,7 +133,8 @@ class Explicit:
     """
 
     def __init__(self, K: spmatrix | ndarray, m: ndarray, dt: float | None = None,
-                 beta1: float = 0.5, loads: Sequence[Load] = (), motions: Sequence[Motion] = (),
+                 beta1: float = 0.5, loads: Sequence[Load] | Load = (),
+                 motions: Sequence[Motion] | Motion = (),
                  omega_max: float | None = None, safety: float = 0.9, force: bool = False,
                  check_every: int = 10, energy_every: int = 100, energy_tol: float = 10.0,
                  threads: str = "auto", contact: Contact | None = None):
@@ -139,10 +151,12 @@ class Explicit:
         for name, val in (("check_every", check_every), ("energy_every", energy_every)):
             if int(val) != val or val < 1:
                 raise ValueError(f"{name} must be a positive integer, got {val}")
+        if not energy_tol > 0:  # NaN too: it would turn the blow-up check off
+            raise ValueError(f"energy_tol must be positive, got {energy_tol}")
         self.N = N
         self.beta1 = float(beta1)
-        self.loads = [check_load(ld, N) for ld in loads]
-        self.motions = [check_motion(mo, N) for mo in motions]
+        self.loads = [check_load(ld, N) for ld in as_list(loads, Load, "loads")]
+        self.motions = [check_motion(mo, N) for mo in as_list(motions, Motion, "motions")]
         self.check_every = int(check_every)
         self.energy_every = int(energy_every)
         self.energy_tol = float(energy_tol)
@@ -154,6 +168,7 @@ class Explicit:
                            if self.motions else np.zeros(0, dtype=np.int64))
         if np.unique(self.prescribed).size != self.prescribed.size:
             raise ValueError("a DOF is prescribed by two motions")
+        check_motion_names(self.motions)
         free = np.ones(N, dtype=bool)
         free[self.prescribed] = False
         free &= active
@@ -232,21 +247,17 @@ class Explicit:
 
     # ------------------------------------------------------------------
     def initial_state(self, u0: ndarray | None = None, v0: ndarray | None = None) -> State:
-        """State at t = 0 with a₀ = M⁻¹(F₀ − K u₀) on free DOFs."""
-        u = np.zeros(self.N) if u0 is None else np.array(u0, dtype=float)
-        v = np.zeros(self.N) if v0 is None else np.array(v0, dtype=float)
-        if u.shape != (self.N,) or v.shape != (self.N,):
-            raise ValueError(f"initial u, v must have shape ({self.N},)")
+        """State at t = 0 from u0 (m) and v0 (m/s), (N,) and finite (default
+        0), with the motions' DOFs at their values at t = 0 (a displacement's
+        u = amplitude · f(0) at rest; a u0 or v0 that differs there is
+        replaced, with a warning: :func:`~.loads.prescribe_start`) and
+        a₀ = M⁻¹(F₀ − K u₀) on free DOFs."""
+        u, v = start_vector(u0, self.N, "u0"), start_vector(v0, self.N, "v0")
+        a = np.zeros(self.N)
+        prescribe_start(self.motions, u, v, a, u0 is not None, v0 is not None)
         f = self.force_at(0.0)
         r = f - self.K @ u
-        a = np.zeros(self.N)
         a[self.free] = r[self.free] / self.m[self.free]
-        for mo in self.motions:
-            val = mo.amplitude * mo.f(0.0)
-            if mo.kind == "velocity":
-                v[mo.dofs] = val
-            elif mo.kind == "acceleration":
-                a[mo.dofs] = val
         st = State(0, 0.0, u, v, a, 0.0, np.zeros(self.prescribed.size))
         st.reactions = self._reactions(st.a, r)
         return st
@@ -325,13 +336,14 @@ class Explicit:
         return problem_signature(self)
 
     def run(self, t_end: float | None = None, steps: int | None = None,
-            state: State | None = None, recorders: Sequence[Recorder] = (),
+            state: State | None = None, recorders: Sequence[Recorder] | Recorder = (),
             driver: Driver | None = None, checkpoint: str | Path | None = None,
             checkpoint_every: int = 1000, resume: bool = True,
             progress: bool | None = None) -> Result:
         """Integrate to ``t_end`` (s) or for ``steps`` steps from the start.
 
-        recorders : :class:`~.protocols.Recorder` objects; each records every
+        recorders : :class:`~.protocols.Recorder` objects (or one), with
+            distinct names (their histories' keys); each records every
             ``every`` steps and at the last one.
         driver : a :class:`~.protocols.Driver` (e.g.
             :class:`~skfem_efg.fracture.growth.CrackGrowth`): called every

@@ -94,10 +94,18 @@ def _missing(obj, protocol) -> list[str]:
             + [n for n in methods if not callable(getattr(obj, n, None))])
 
 
-def check_plugins(recorders: Iterable[Recorder], driver: Driver | None) -> list[Recorder]:
-    """The recorders as a list, each a :class:`Recorder`, and ``driver`` a
-    :class:`Driver` (or None); TypeError otherwise, naming ``driver=``
-    for a driver passed among the recorders."""
+def check_plugins(recorders: Iterable[Recorder] | Recorder,
+                  driver: Driver | None) -> list[Recorder]:
+    """The recorders as a list (one recorder: a list of one), each a
+    :class:`Recorder`, and ``driver`` a :class:`Driver` (or None);
+    TypeError otherwise, naming ``driver=`` for a driver passed among the
+    recorders; ValueError when two of them have one name (the key of their
+    histories)."""
+    if isinstance(recorders, (Recorder, Driver)):
+        recorders = [recorders]
+    elif isinstance(recorders, (str, bytes, dict)) or not isinstance(recorders, Iterable):
+        raise ValueError(f"recorders must be a list of Recorder objects, got "
+                         f"{type(recorders).__name__}: pass a list")
     recorders = list(recorders)
     for rec in recorders:
         if isinstance(rec, Driver) and not isinstance(rec, Recorder):
@@ -109,4 +117,18 @@ def check_plugins(recorders: Iterable[Recorder], driver: Driver | None) -> list[
     if driver is not None and not isinstance(driver, Driver):
         raise TypeError(f"{type(driver).__name__} is not a Driver: it lacks "
                         f"{', '.join(_missing(driver, Driver))}")
+    check_history_names(recorders, driver)
     return recorders
+
+
+def check_history_names(recorders: list[Recorder], driver: Driver | None) -> None:
+    """ValueError naming the recorders (and the driver) that share a
+    ``name``: each would overwrite the other's history."""
+    plugins = ([] if driver is None else [("the driver", driver)]) + [
+        (f"recorders[{i}]", rec) for i, rec in enumerate(recorders)]
+    names = [p.name for _, p in plugins]
+    for name in dict.fromkeys(names):
+        same = [f"{where} ({type(p).__name__})" for where, p in plugins if p.name == name]
+        if len(same) > 1:
+            raise ValueError(f"{' and '.join(same)} all write the history {name!r}: "
+                             f"pass name=... to give each its own")

@@ -138,8 +138,13 @@ class ReactionHistory(HistoryRecorder):
         return {"motion": self.motion, "each": self.each}
 
     def start(self, solver: Explicit) -> None:
-        """Find the motion's reactions in the solver (ValueError: no such motion)."""
+        """Find the motion's reactions in the solver (ValueError: no such
+        motion, or several: unnamed ones share a name)."""
         super().start(solver)
+        same = sum(mo.name == self.motion for mo in solver.motions)
+        if same > 1:
+            raise ValueError(f"{same} motions or supports are named {self.motion!r} (the "
+                             f"name of unnamed ones): give the one to record a name=...")
         o = 0
         for mo in solver.motions:
             if mo.name == self.motion:

@@ -1,5 +1,5 @@
 """The state of an explicit integration: what a step advances and a
-checkpoint stores."""
+checkpoint stores, and the checked initial vectors it starts from."""
 
 from __future__ import annotations
 
@@ -26,3 +26,18 @@ class State:
         """A deep copy (the arrays copied)."""
         return State(self.step, self.t, self.u.copy(), self.v.copy(), self.a.copy(),
                      self.work, self.reactions.copy())
+
+
+def start_vector(x: ndarray | None, N: int, arg: str) -> ndarray:
+    """An initial u or v: a float copy of ``x`` (N,), zeros if None;
+    ValueError naming ``arg`` for another shape or non-finite entries."""
+    if x is None:
+        return np.zeros(N)
+    x = np.array(x, dtype=float)
+    if x.shape != (N,):
+        raise ValueError(f"{arg} must have shape ({N},), got {x.shape}")
+    bad = np.nonzero(~np.isfinite(x))[0]
+    if bad.size:
+        raise ValueError(f"{arg} must be finite; it is not at {bad.size} of its {N} DOFs "
+                         f"({bad[:5].tolist()}{' ...' if bad.size > 5 else ''})")
+    return x
