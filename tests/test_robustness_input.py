@@ -21,6 +21,8 @@ from skfem_efg import (
     PointHistory,
     RampHold,
     Support,
+    render,
+    write_state,
 )
 from skfem_efg.fracture import stress_intensity
 from skfem_efg.geometry import Circle, Crack
@@ -250,6 +252,18 @@ CASES = {
                                             cavities=[Circle(50.0, 50.0, 0.1)]),
                             r"cavity 0 \(Circle, box x 49.9 … 50.1, y 49.9 … 50.1\) meets "
                             r"none of the cells"),
+    "mass lumped text": (lambda c: c["fe"].mass(lumped="no"),
+                         r"lumped must be True or False, got 'no'"),
+    "planes mixed": (lambda c: Model(c["m"], [(Elastic(1.0, 0.3, plane="stress"), (None, 1.0, None,
+                                                                               None)),
+                                              (Elastic(1.0, 0.3, plane="strain"), (1.0, None,
+                                                                               None, None))]),
+                     r"material\[1\] is plane strain, material\[0\] plane stress"),
+    "write_state time NaN": (lambda c: write_state("/tmp/never.pvd", c["fe"], np.zeros(90),
+                                                   time=np.nan),
+                             r"time must be a finite number \(s\), got nan"),
+    "render NaN u": (lambda c: render("/tmp/never.png", c["fe"], np.full(90, np.nan)),
+                     r"u has non-finite values at 90 of its 90 DOFs: nothing to render"),
     "seam unmerged": (lambda c: Model(c["seam"], MAT, efg=EFG_ALL),
                       r"mesh vertices \[\(20, 45\), .* coincide .* merge them"),
     "Elastic E = True": (lambda c: Elastic(True, 0.3),

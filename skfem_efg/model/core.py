@@ -341,6 +341,8 @@ class Model:
     def mass(self, lumped: bool = True) -> ndarray | csr_matrix:
         """Mass: lumped (N,) vector (row sums, or "hrz" in EFG and interface
         cells: ``options.lumping``), or the consistent (N, N) matrix."""
+        if not isinstance(lumped, (bool, np.bool_)):
+            raise ValueError(f"lumped must be True or False, got {lumped!r}")
         if lumped:
             return self._lumped_mass()
         if self.cloud is None:

@@ -45,6 +45,10 @@ class CellMaterials:
                                  f"{twice[:10].tolist()}")
             cm[mask] = k
             materials.append(pair[0])
+            if pair[0].plane != materials[0].plane:
+                raise ValueError(f"material[{k}] is plane {pair[0].plane}, material[0] plane "
+                                 f"{materials[0].plane}: a model is one 2D idealisation (give "
+                                 f"every material the same plane)")
         missing = np.nonzero(cm < 0)[0]
         if missing.size:
             raise ValueError(f"no material covers cells {missing[:10].tolist()} "

@@ -139,6 +139,9 @@ def render(path: str | Path, model: Model, u: ndarray, component: str = "von_mis
     u = np.asarray(u, dtype=float)
     if u.shape != (model.N,):
         raise ValueError(f"u must have shape ({model.N},), got {u.shape}")
+    if not np.all(np.isfinite(u)):
+        raise ValueError(f"u has non-finite values at {np.count_nonzero(~np.isfinite(u))} of "
+                         f"its {model.N} DOFs: nothing to render")
     pv = import_pyvista()
     path = Path(path)
     check_folder(path.parent)

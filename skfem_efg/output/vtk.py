@@ -310,12 +310,15 @@ def write_state(path: str | Path, model: Model, u: ndarray, v: ndarray | None = 
     callable returning one, or None for the model's own. Returns the PVD
     path.
     """
+    if not isinstance(time, (int, float, np.number)) or isinstance(time, bool) \
+            or not np.isfinite(time):
+        raise ValueError(f"time must be a finite number (s), got {time!r}")
     path = Path(path)
     if path.suffix != ".pvd":
         path = path.with_suffix(".pvd")
     folder = check_folder(path.parent)
     stem = path.stem
-    entries = [(time, 0, f"{stem}.vtu", "body")]
+    entries = [(float(time), 0, f"{stem}.vtu", "body")]
     write_mesh(folder / f"{stem}.vtu", body_mesh(model, u, v, a))
     cm = crack_mesh(resolve_cracks(model, cracks))
     if cm is not None:
