@@ -158,6 +158,8 @@ def test_unknown_keys_and_wrong_types(tmp_path, capsys):
      "partition: efg: the region (None, None, 5.0, 6.0) selects no cells"),
     (lambda d: d["report"][0].update(crack="other"),
      "report[0].crack: no crack named 'other'; there are ['edge']"),
+    (lambda d: d["materials"][0].update(region={"x0": 0.5}),
+     "materials[0].region: selects 410 of the 820 cells: a single material covers every cell"),
     (lambda d: d["loads"][0].update(time={"type": "step", "t0": 1e-3}),
      "loads[0].time: a static solve takes constant loads"),
     (lambda d: d["loads"][0].update(box={"x0": 2.0}),

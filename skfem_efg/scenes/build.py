@@ -144,6 +144,12 @@ def _materials(scene: dict, mesh, source: str):
         except ValueError as err:
             raise _err(f"materials[{i}]", str(err).removeprefix("Elastic: "), source) from None
     if len(mats) == 1:
+        reg = scene["materials"][0]["region"]
+        mask = None if reg is None else region_mask(mesh, box_tuple(reg))
+        if mask is not None and not mask.all():
+            raise _err("materials[0].region", f"selects {int(mask.sum())} of the "
+                       f"{mesh.nelements} cells: a single material covers every cell (leave "
+                       f"region out, or give the rest a material)", source)
         return mats[0]
     masks = [None if m["region"] is None else region_mask(mesh, box_tuple(m["region"]))
              for m in scene["materials"]]
@@ -216,7 +222,13 @@ def _model(scene: dict, mesh, cracks: list, cavities: list, source: str) -> Mode
     elif part["enrich"] != "none":
         raise _err("partition.enrich", "enrichment needs cracks", source)
     try:
-        return Model(mesh, _materials(scene, mesh, source), **kw)
+        materials = _materials(scene, mesh, source)
+    except SceneError:
+        raise
+    except ValueError as err:  # a region the schema let through
+        raise _err("materials", str(err), source) from None
+    try:
+        return Model(mesh, materials, **kw)
     except ValueError as err:
         raise _err("partition", str(err), source) from None
 
