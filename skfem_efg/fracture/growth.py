@@ -180,7 +180,13 @@ class CrackGrowth:
                     if c.tips in (w, "both")]
         if tips is None:
             tips = all_tips
-        tips = [(str(n), str(w)) for n, w in tips]
+        if isinstance(tips, tuple) and len(tips) == 2 and all(isinstance(t, str) for t in tips):
+            tips = [tips]  # one (crack name, which) pair
+        try:
+            tips = [(str(n), str(w)) for n, w in tips]
+        except (TypeError, ValueError):
+            raise ValueError(f"tips must be (crack name, which) pairs, e.g. [('notch', 'end')], "
+                             f"got {tips!r}") from None
         for t in tips:
             if t not in all_tips:
                 raise ValueError(f"no crack tip {t}; the model's tips are {all_tips}")

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 from ..solvers.recorders import HistoryRecorder
 from .contact import touching_faces
-from .interaction import model_crack, stress_intensity
+from .interaction import as_crack, model_crack, stress_intensity
 
 if TYPE_CHECKING:
     from ..geometry import Crack
@@ -33,7 +33,15 @@ class SIFHistory(HistoryRecorder):
                  every: int = 1, name: str | None = None):
         super().__init__(every, name)
         self.model = model
-        self.tips = [(c, w) for c, w in tips]
+        if isinstance(tips, tuple) and len(tips) == 2 and isinstance(tips[1], str):
+            tips = [tips]  # one (crack, which) pair
+        try:
+            self.tips = [(as_crack(model, c, "tips"), str(w)) for c, w in tips]
+        except (TypeError, ValueError) as err:
+            if isinstance(err, ValueError) and str(err).startswith("tips"):
+                raise
+            raise ValueError(f"tips must be (crack, which) pairs, e.g. [(crack, 'end')], got "
+                             f"{tips!r}") from None
         if not self.tips:
             raise ValueError("SIFHistory needs at least one (crack, which) tip")
         self.d = d

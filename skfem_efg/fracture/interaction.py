@@ -199,6 +199,21 @@ def _same_crack(a: Crack, b: Crack) -> bool:
             and np.array_equal(a.points, b.points))
 
 
+def as_crack(model: Model, crack: Crack | str, what: str = "crack") -> Crack:
+    """``crack`` itself, or the model's crack of that name; ValueError
+    naming ``what`` for anything else."""
+    if isinstance(crack, str):
+        named = [c for c in getattr(model, "cracks", ()) if c.name == crack]
+        if not named:
+            raise ValueError(f"{what}: no crack named {crack!r}; the model's cracks are "
+                             f"{[c.name for c in getattr(model, 'cracks', ())]}")
+        return named[0]
+    if not (hasattr(crack, "points") and hasattr(crack, "tips") and hasattr(crack, "name")):
+        raise ValueError(f"{what} must be a Crack (or a crack's name), got "
+                         f"{type(crack).__name__}")
+    return crack
+
+
 def model_crack(model: Model, crack: Crack) -> Crack:
     """The crack of ``model`` that ``crack`` is (the same object, or the
     same name, tips and points); ValueError naming it and the model's
@@ -324,6 +339,8 @@ def stress_intensity(model: Model, u: ndarray, crack: Crack, which: str = "end",
     materials. ``faces``: the face pieces that touch, (ends (k, 2, 2),
     normals (k, 2)) as :meth:`~skfem_efg.solvers.contact.Contact.closed_pieces`
     gives them (:func:`face_integrals`; a closed crack then reads K_I ≈ 0)."""
+    crack = as_crack(model, crack)
+    others = [as_crack(model, o, "others") for o in others]
     if (velocity is None) != (acceleration is None):
         raise ValueError("give both velocity and acceleration (a dynamic state) or neither")
     if not (np.isfinite(speed) and speed >= 0):
