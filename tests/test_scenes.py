@@ -158,6 +158,9 @@ def test_unknown_keys_and_wrong_types(tmp_path, capsys):
      "partition: efg: the region (None, None, 5.0, 6.0) selects no cells"),
     (lambda d: d["report"][0].update(crack="other"),
      "report[0].crack: no crack named 'other'; there are ['edge']"),
+    (lambda d: (d["loads"][0].update(type="point", value=[0.0, 1.0], box={"x0": 0.9}),
+                d["loads"][0].pop("edge")),
+     "loads[0].point: a point load needs point = [x, y]"),
     (lambda d: d["materials"][0].update(region={"x0": 0.5}),
      "materials[0].region: selects 410 of the 820 cells: a single material covers every cell"),
     (lambda d: d["loads"][0].update(time={"type": "step", "t0": 1e-3}),
@@ -493,3 +496,13 @@ def test_a_blow_up_of_fleming_growth_names_the_enrich_key(tmp_path, capsys, monk
     assert "the run failed: energy" in err
     assert 'partition.enrich = "fleming": the step is kept' in err
     assert 'grow cracks with enrich = "sqrt" or "none"' in err
+
+
+def test_a_zero_reference_reports_the_difference(tmp_path, capsys):
+    """A [[report]] with reference = 0: no relative error, the difference is
+    printed and written (a format error after the solve before)."""
+    path = write_scene(tmp_path, "sent", lambda d: d["report"][0].update(reference=0.0))
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
+    assert "K_I: 3.53499 (Tada 0, difference +3.53499)" in capsys.readouterr().out
+    rows = list(csv.DictReader(open(tmp_path / "out" / "report.csv")))
+    assert float(rows[0]["reference"]) == 0.0 and rows[0]["error"] == ""

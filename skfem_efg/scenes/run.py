@@ -207,9 +207,11 @@ def _static(scene, built, folder: Path, source: str, say) -> SceneResult:
     if res.reports:
         for r in res.reports:
             line = f"  {r['name']}: {r['value']:.6g}"
-            if r["reference"] is not None:
+            if r["reference"] is not None and r["error"] is not None:
                 line += (f" ({r['reference_name']} {r['reference']:.6g}, "
                          f"{r['error']:+.3%})")
+            elif r["reference"] is not None:  # a zero reference: no relative error
+                line += f" ({r['reference_name']} 0, difference {r['value']:+.6g})"
             say(line)
         res.files.append(write_csv(folder / "report.csv",
                                     ["name", "type", "value", "reference", "reference_name",

@@ -214,6 +214,9 @@ def _load_extra(t, path):
         out.append((f"{path}.value", f"a {t['type']} is a pair [x, y]"))
     if t["profile"] != "uniform" and t["type"] == "point":
         out.append((f"{path}.profile", "does not apply to point loads"))
+    if t["type"] == "point" and t.get("point") is None and not out:
+        out.append((f"{path}.point", "a point load needs point = [x, y] (an edge or a box "
+                                     "takes a traction or a pressure)"))
     return out
 
 
