@@ -505,4 +505,4 @@ def test_a_zero_reference_reports_the_difference(tmp_path, capsys):
     assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
     assert "K_I: 3.53499 (Tada 0, difference +3.53499)" in capsys.readouterr().out
     rows = list(csv.DictReader(open(tmp_path / "out" / "report.csv")))
-    assert float(rows[0]["reference"]) == 0.0 and rows[0]["error"] == ""
+    assert float(rows[0]["reference"]) == 0.0 and rows[0]["relative_error"] == ""
