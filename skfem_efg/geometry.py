@@ -33,7 +33,9 @@ class Crack:
 
     points : (k, 2) vertices, k ≥ 2; tips : which ends are crack tips:
     "both" (an interior crack), "end" (a crack from a free edge at the
-    first vertex), "start", or "none".
+    first vertex), "start", or "none". A model refuses a tip on the
+    body's boundary: an edge crack's mouth is not a tip. Cracks of one
+    model need names of their own.
     """
 
     points: ndarray
