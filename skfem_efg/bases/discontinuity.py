@@ -129,10 +129,10 @@ class Discontinuities:
         diffraction would join the faces round such a tip, closing the
         crack's mouth; ValueError naming the crack and the tip."""
         for c in self.cracks:
-            ends = [w for w in ("start", "end") if c.tips in (w, "both")]
-            xy = np.array([c.points[0] if w == "start" else c.points[-1] for w in ends])
+            ends = [w for w in ("start", "end") if c.tips in (w, "both")]  # tip_points' order
             if not ends:
                 continue
+            xy = np.array([p for p, _ in c.tip_points])
             bad = on_boundary(mesh, xy.T)
             for w, p, b in zip(ends, xy, bad):
                 if b:

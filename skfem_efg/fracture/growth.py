@@ -173,9 +173,6 @@ class CrackGrowth:
             raise ValueError(f"segment must be >= 0, got {segment}")
         self.segment = segment
         self.region = self._check_region(region)
-        names = {c.name for c in model.cracks}
-        if len(names) != len(model.cracks):
-            raise ValueError("cracks need distinct names to be grown")
         all_tips = [(c.name, w) for c in model.cracks for w in ("start", "end")
                     if c.tips in (w, "both")]
         if tips is None:

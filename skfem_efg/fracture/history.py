@@ -35,13 +35,11 @@ class SIFHistory(HistoryRecorder):
         self.model = model
         if isinstance(tips, tuple) and len(tips) == 2 and isinstance(tips[1], str):
             tips = [tips]  # one (crack, which) pair
-        try:
-            self.tips = [(as_crack(model, c, "tips"), str(w)) for c, w in tips]
-        except (TypeError, ValueError) as err:
-            if isinstance(err, ValueError) and str(err).startswith("tips"):
-                raise
+        tips = list(tips)
+        if not all(isinstance(t, (tuple, list)) and len(t) == 2 for t in tips):
             raise ValueError(f"tips must be (crack, which) pairs, e.g. [(crack, 'end')], got "
-                             f"{tips!r}") from None
+                             f"{tips!r}")
+        self.tips = [(as_crack(model, c, "tips"), str(w)) for c, w in tips]
         if not self.tips:
             raise ValueError("SIFHistory needs at least one (crack, which) tip")
         self.d = d

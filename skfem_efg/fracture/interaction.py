@@ -203,10 +203,10 @@ def as_crack(model: Model, crack: Crack | str, what: str = "crack") -> Crack:
     """``crack`` itself, or the model's crack of that name; ValueError
     naming ``what`` for anything else."""
     if isinstance(crack, str):
-        named = [c for c in getattr(model, "cracks", ()) if c.name == crack]
+        named = [c for c in model.cracks if c.name == crack]
         if not named:
             raise ValueError(f"{what}: no crack named {crack!r}; the model's cracks are "
-                             f"{[c.name for c in getattr(model, 'cracks', ())]}")
+                             f"{[c.name for c in model.cracks]}")
         return named[0]
     if not (hasattr(crack, "points") and hasattr(crack, "tips") and hasattr(crack, "name")):
         raise ValueError(f"{what} must be a Crack (or a crack's name), got "

@@ -120,7 +120,6 @@ def prescribe_start(motions: list[Motion], u: ndarray, v: ndarray, a: ndarray,
             _replace(v, mo, np.zeros(mo.dofs.size), "v0", v_given)
         elif mo.kind == "velocity":
             _replace(v, mo, val, "v0", v_given)
-            v[mo.dofs] = val
         else:
             a[mo.dofs] = val
 

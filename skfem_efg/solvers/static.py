@@ -251,14 +251,18 @@ def _factor(A):
 def _jacobi_scale(Kff, Gf) -> ndarray:
     """s (n,) with Â = S⁻¹ A S⁻¹ of unit diagonal on the displacements and
     multiplier rows of unit norm (S = diag(s))."""
-    d = np.abs(Kff.diagonal())
-    d = np.where(d > 0, d, d.max() if d.size and d.max() > 0 else 1.0)
+    d = _positive(np.abs(Kff.diagonal()))
     if Gf is None:
         return np.sqrt(d)
     Gs = csr_matrix(Gf) @ diags(1.0 / np.sqrt(d))
-    dl = np.asarray(Gs.multiply(Gs).sum(axis=1)).ravel()
-    dl = np.where(dl > 0, dl, dl.max() if dl.size and dl.max() > 0 else 1.0)
+    dl = _positive(np.asarray(Gs.multiply(Gs).sum(axis=1)).ravel())
     return np.sqrt(np.concatenate([d, dl]))
+
+
+def _positive(d: ndarray) -> ndarray:
+    """d (n,) ≥ 0 with its zeros replaced by its largest entry (1 if all are
+    zero): scale factors for rows and columns."""
+    return np.where(d > 0, d, d.max() if d.size and d.max() > 0 else 1.0)
 
 
 def _scaled(A, s: ndarray):
@@ -316,8 +320,7 @@ def _refuse_free_motion(Ah, lu, s: ndarray, n: int, layout: _Layout) -> None:
     W[layout.free] = P[:, sv > 1e-3] / s[:n, None]  # physical motions
     if not W.shape[1]:
         return
-    root = np.abs(layout.K0.diagonal())
-    root = np.sqrt(np.where(root > 0, root, root.max() if root.max() > 0 else 1.0))
+    root = np.sqrt(_positive(np.abs(layout.K0.diagonal())))
     q, Z = _quotients(W, layout.K0, root)
     Z = Z[:, q < RIGID]
     head = "the linear system is singular as some rigid-body motion is not constrained: "
@@ -405,7 +408,7 @@ def _free_motion_text(found: list[tuple], layout: _Layout) -> str:
                      f"{S[:6].tolist()}{', …' if S.size > 6 else ''}: a crack cuts it off or "
                      f"no cell joins it to the rest)")
         texts.append(text)
-    return f"{layout.given} {'; '.join(texts)} free ({_hint(texts)})"
+    return f"{layout.given} {'; '.join(texts)} free ({_hint(found)})"
 
 
 def _motion_words(moves: ndarray, rotations: int) -> str:
@@ -423,13 +426,14 @@ def _motion_words(moves: ndarray, rotations: int) -> str:
     return " and ".join(words)
 
 
-def _hint(texts: list[str]) -> str:
-    """What to add for the free motions texts."""
-    all_text = " ".join(texts)
-    if "translations in x and y and a rigid-body rotation" in all_text:
+def _hint(found: list[tuple]) -> str:
+    """What to add for the free motions of :func:`_rigid_parts`."""
+    moves = [len(f[3]) for f in found]
+    rotations = [f[4] > 0 for f in found]
+    if any(m == 2 and r for m, r in zip(moves, rotations)):
         return "nothing supports it: give D or a Dirichlet condition in bcs"
-    if "translation" not in all_text:
+    if not any(moves):
         return "fix a second point, or a DOF that the rotation about the fixed point moves"
-    if "rotation" in all_text:
+    if any(rotations):
         return "prescribe the free displacement at a point and fix a second point"
     return "prescribe the displacement in that direction at a point"
